@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from ..errors import LieshapeError
-from . import affine, bench, deform, meshes
+from . import affine, bench, deform, gui, meshes, render, transfer
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,6 +27,9 @@ def build_parser() -> argparse.ArgumentParser:
     affine.register(sub)
     meshes.register(sub)
     deform.register(sub)
+    transfer.register(sub)
+    render.register(sub)
+    gui.register(sub)
     bench.register(sub)
     return parser
 
