@@ -32,6 +32,11 @@ def register(sub) -> None:
     p.add_argument("--components", type=int, default=1, help="principal directions kept (--data-driven)")
     p.add_argument("--blend", type=float, default=1.0, help="0: Alg. 1 result, 1: its projection (--data-driven)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
+    p.add_argument(
+        "--glb",
+        metavar="FILE.glb",
+        help="also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)",
+    )
     p.set_defaults(func=cmd_deform)
 
 
@@ -39,6 +44,10 @@ def cmd_deform(args) -> int:
     from ..deform.deformer import Deformer
     from ..deform.handles import read_handles
 
+    if args.glb is not None:
+        from ..io.gltf import check_glb_path
+
+        check_glb_path(args.glb)
     V, F = read_mesh(args.mesh, repair=args.repair)
     dim = 12 if F.shape[1] == 4 else 9
 
@@ -86,12 +95,18 @@ def cmd_deform(args) -> int:
 
     if args.frames is None:
         out = Path(args.output)
-        write_mesh(out, frame(1.0), F)
+        result = frame(1.0)
+        write_mesh(out, result, F)
         print(f"wrote {out}")
+        if args.glb is not None:
+            from ..io.gltf import write_glb
+
+            write_glb(args.glb, [V, result], F, times=[0.0, 1.0])
+            print(f"wrote {args.glb}")
         return 0
     ext = Path(args.mesh).suffix.lower()
     meta = {"mesh": args.mesh, "handles": args.handles, "method": args.method}
     write_frames(args.output, ({"t": float(t)} for t in times), lambda e: frame(e["t"]), F, ext, meta=meta,
-                 desc="deform")  # fmt: skip
+                 desc="deform", glb=args.glb)  # fmt: skip
     print(f"wrote {len(times)} frames to {args.output}")
     return 0

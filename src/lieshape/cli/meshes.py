@@ -46,6 +46,11 @@ def _outputs(p) -> None:
     p.add_argument("-o", "--output", required=True, help="output folder: frame_0000.<ext> ..., frames.json")
     p.add_argument("--format", help="output extension (default: the input's), e.g. obj, ply, vtu")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
+    p.add_argument(
+        "--glb",
+        metavar="FILE.glb",
+        help="also write all frames as one animated glTF binary (morph targets; tetrahedra: their boundary)",
+    )
 
 
 def times_of(args) -> list[float]:
@@ -87,7 +92,8 @@ def cmd_interpolate(args) -> int:
     ext = output_extension(args, args.source, F)
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
-    write_frames(args.output, ({"t": x} for x in t), lambda e: path(e["t"]), F, ext, meta=meta, desc="interpolate")
+    write_frames(args.output, ({"t": x} for x in t), lambda e: path(e["t"]), F, ext, meta=meta, desc="interpolate",
+                 glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
     return 0
 
@@ -107,6 +113,7 @@ def cmd_morph(args) -> int:
     ext = output_extension(args, args.base, F)
     morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
     meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
-    write_frames(args.output, ({"t": x} for x in t), lambda e: morph(e["t"]), F, ext, meta=meta, desc="morph")
+    write_frames(args.output, ({"t": x} for x in t), lambda e: morph(e["t"]), F, ext, meta=meta, desc="morph",
+                 glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
     return 0

@@ -2,7 +2,8 @@
 
 The frames are written into a temporary folder beside DIR, which then replaces DIR's frames (each file by an atomic
 rename, ``frames.json`` last), so an error half-way leaves DIR as it was. Shared by every command that writes a
-sequence (interpolate, morph, and later deform --frames, transfer).
+sequence (interpolate, morph, and later deform --frames, transfer). With ``glb=FILE.glb`` the same frames are also
+written as one animated glTF binary (``io.gltf.write_glb``), after all frames are made and before DIR is touched.
 """
 
 from __future__ import annotations
@@ -29,23 +30,38 @@ def write_frames(
     *,
     meta: dict | None = None,
     desc: str = "frames",
+    glb=None,
 ) -> list[Path]:
     """For each entry (a dict such as ``{"t": 0.5}``) write ``frame(entry)`` vertices with faces F.
 
     ``frames.json`` lists ``{"file": "frame_0000.obj", **entry}`` per frame, plus ``meta``. Returns the paths.
+    ``glb``: also write all frames as one ``.glb`` there (tetrahedra: their boundary), shown at ``entry["t"]``
+    seconds when every entry has a ``"t"`` and they are >= 0 and strictly increasing, else at 24 frames per second.
+    A failure there (bad path, over 4 GiB) leaves DIR as it was.
     """
+    if glb is not None:
+        from .gltf import check_glb_path
+
+        check_glb_path(glb)
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     ext = ext if ext.startswith(".") else "." + ext
     entries = list(entries)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
     try:
-        listing = []
+        listing, vertices = [], []
         for i, entry in enumerate(progress(entries, total=len(entries), desc=desc, unit="frame")):
             name = f"frame_{i:04d}{ext}"
-            write_mesh(tmp / name, frame(entry), F)
+            V = frame(entry)
+            write_mesh(tmp / name, V, F)
             listing.append({"file": name, **entry})
+            if glb is not None:
+                vertices.append(np.asarray(V, dtype=float))
         (tmp / "frames.json").write_text(json.dumps({**(meta or {}), "frames": listing}, indent=1) + "\n")
+        if glb is not None:
+            from .gltf import write_glb
+
+            write_glb(glb, vertices, F, glb_times(entries))
         out.mkdir(exist_ok=True)
         names = sorted(p.name for p in tmp.iterdir())
         for name in [n for n in names if n != "frames.json"] + ["frames.json"]:
@@ -53,3 +69,15 @@ def write_frames(
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return [out / e["file"] for e in listing]
+
+
+def glb_times(entries: list[dict], fps: float = 24.0) -> np.ndarray:
+    """Seconds per frame for a ``.glb``: the entries' ``"t"`` when all have one and they are >= 0 and strictly
+    increasing (also as float32, as glTF stores them), else ``k / fps``."""
+    try:
+        t = np.array([e["t"] for e in entries], dtype=float)
+    except (KeyError, TypeError, ValueError):
+        t = None
+    if t is not None and len(t) and np.isfinite(t).all() and t[0] >= 0 and (np.diff(t.astype(np.float32)) > 0).all():
+        return t
+    return np.arange(len(entries), dtype=float) / fps

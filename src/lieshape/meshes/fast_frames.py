@@ -40,7 +40,7 @@ try:
 except ImportError:  # pragma: no cover - exercised only without numba
     _HAVE_NUMBA = False
 
-__all__ = ["FastFrames", "available", "corners_at", "tangent_corners"]
+__all__ = ["FastFrames", "FastPoisson", "available", "corners_at", "tangent_corners"]
 
 # numba's on-disk cache (cache=True) is keyed on this file alone, not on the njit helpers it calls from
 # ``affine.fast``. This literal fingerprints their source (and affine.fast's own constants fingerprint);
@@ -150,7 +150,7 @@ class FastFrames:
         F = reconstructor.F
         m, k = F.shape
         self._corners = np.empty((m, k, 3))
-        self._placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame
+        self._solve = FastPoisson(reconstructor, weights)
 
     @classmethod
     def of(cls, interpolation) -> FastFrames:
@@ -174,6 +174,22 @@ class FastFrames:
 
     def solve(self, corners: np.ndarray) -> np.ndarray:
         """Corners (m, k, 3) -> vertices (n, 3): ``reconstructor(corners, translation_weights=weights)``."""
+        return self._solve(corners)
+
+
+class FastPoisson:
+    """``PoissonReconstructor(...)(corners, translation_weights=weights)`` for an unconstrained reconstructor, with
+    the placement plan computed once and the row gathers compiled: the per-frame reconstruction of every fast path
+    (interpolation frames, transferred poses)."""
+
+    def __init__(self, reconstructor, weights=None):
+        if getattr(reconstructor, "name", None) != "poisson" or reconstructor.constrained.size:
+            raise LieshapeError("FastPoisson needs an unconstrained PoissonReconstructor")
+        self.reconstructor = reconstructor
+        self._placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame
+
+    def __call__(self, corners: np.ndarray) -> np.ndarray:
+        """Corners (m, k, 3) -> vertices (n, 3)."""
         rec = self.reconstructor
         P = corners.reshape(-1, 3)
         x = np.zeros((rec.n, 3))

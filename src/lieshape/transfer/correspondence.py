@@ -1,0 +1,120 @@
+"""Dense face correspondence from sparse markers by matching in weight space (thesis sec. 4.3.2, Alg. 4).
+
+Both meshes get one weight per marker on their dual graphs (bounded biharmonic weights, the markers' faces as
+handles: ``deform.weights.bbw_dual``). Target face i corresponds to the source faces C_i whose weight vectors are
+nearest to its own: the thesis takes C_i = argmin_j ||w^P_j - w^Q_i|| (all ties); ``neighbours = K > 1`` (beyond
+the thesis) takes the K nearest, weighted by a Gaussian of their distance, which smooths the map where
+nearest-neighbour matching is noisy.
+
+The result is a :class:`Correspondence`: a sparse (target faces x source faces) matrix whose rows are the
+non-negative weights of C_i, summing to 1. Registered meshes (same faces) use :meth:`Correspondence.identity`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import LieshapeError
+from .markers import Markers
+
+__all__ = ["Correspondence", "match_weights", "marker_correspondence"]
+
+_TIE = 1e-9  # relative: source faces within (1 + _TIE) of the nearest distance are ties (the thesis' C_i)
+
+
+@dataclass
+class Correspondence:
+    """``matrix`` (m_target, m_source) CSR, rows non-negative and summing to 1."""
+
+    matrix: sp.csr_matrix
+    source_markers: np.ndarray | None = None
+    target_markers: np.ndarray | None = None
+
+    @classmethod
+    def identity(cls, m: int) -> Correspondence:
+        return cls(sp.identity(m, format="csr"))
+
+    @property
+    def is_identity(self) -> bool:
+        M = self.matrix
+        return M.shape[0] == M.shape[1] and M.nnz == M.shape[0] and bool((M.indices == np.arange(M.shape[0])).all())
+
+    @property
+    def is_single(self) -> bool:
+        """Every target face has exactly one source face."""
+        return bool((np.diff(self.matrix.indptr) == 1).all())
+
+    def nearest(self) -> np.ndarray:
+        """For each target face, its source face of largest weight: (m_target,)."""
+        M = self.matrix
+        rows = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
+        order = np.lexsort((-M.data, rows))
+        starts = M.indptr[:-1]
+        return M.indices[order][starts]
+
+
+def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: int = 2048) -> sp.csr_matrix:
+    """Rows of WQ (m_Q, k) matched to rows of WP (m_P, k) by Euclidean distance (Alg. 4 lines 4-6).
+
+    ``neighbours=1``: all nearest ties, equal weights (the thesis' C_i); K > 1: the K nearest with weights
+    exp(-(d / d_K)^2), normalised. Brute force in chunks (BLAS), exact.
+    """
+    WP = np.ascontiguousarray(WP, dtype=float)
+    WQ = np.ascontiguousarray(WQ, dtype=float)
+    if WP.ndim != 2 or WQ.ndim != 2 or WP.shape[1] != WQ.shape[1]:
+        raise LieshapeError(f"weights of both meshes need one column per marker: {WP.shape} vs {WQ.shape}")
+    K = int(neighbours)
+    if K < 1 or K > len(WP):
+        raise LieshapeError(f"neighbours must be in 1..{len(WP)}, got {neighbours}")
+    pp = np.einsum("ij,ij->i", WP, WP)
+    rows, cols, vals = [], [], []
+    for a in range(0, len(WQ), chunk):
+        Q = WQ[a : a + chunk]
+        d2 = np.maximum(pp[None, :] - 2.0 * (Q @ WP.T) + np.einsum("ij,ij->i", Q, Q)[:, None], 0.0)
+        r = np.arange(a, a + len(Q))
+        if K == 1:
+            best = d2.min(axis=1)
+            ii, jj = np.nonzero(d2 <= best[:, None] * (1.0 + _TIE) ** 2 + 1e-300)
+            counts = np.bincount(ii, minlength=len(Q))
+            rows.append(r[ii])
+            cols.append(jj)
+            vals.append(1.0 / counts[ii])
+        else:
+            idx = np.argpartition(d2, K - 1, axis=1)[:, :K]
+            dk = np.take_along_axis(d2, idx, axis=1)
+            scale = np.maximum(dk.max(axis=1, keepdims=True), 1e-300)
+            w = np.exp(-dk / scale)
+            w /= w.sum(axis=1, keepdims=True)
+            rows.append(np.repeat(r, K))
+            cols.append(idx.ravel())
+            vals.append(w.ravel())
+    M = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(len(WQ), len(WP)))
+    M.sum_duplicates()
+    M.sort_indices()
+    return M
+
+
+def marker_correspondence(
+    VP, FP, VQ, FQ, markers: Markers, *, weights: str = "bbw", neighbours: int = 1, cache_dir=None, name="markers"
+) -> Correspondence:
+    """Alg. 4: marker faces on both meshes, weights per marker on both dual graphs, matching in weight space.
+
+    ``weights``: ``"bbw"`` (bounded biharmonic, the thesis) or ``"biharmonic"`` (unconstrained, faster; its
+    weights overshoot [0, 1], which blurs the matching far from the markers).
+    """
+    from ..deform import weights as dual_weights
+
+    fs, ft = markers.faces(VP, FP, VQ, FQ, name)
+    if weights == "bbw":
+        solve = dual_weights.bbw_dual
+    elif weights == "biharmonic":
+        solve = dual_weights.biharmonic_dual
+    else:
+        raise LieshapeError(f"unknown weights {weights!r}; choose bbw or biharmonic")
+    WP = solve(VP, FP, [np.array([f]) for f in fs], cache_dir=cache_dir)
+    WQ = solve(VQ, FQ, [np.array([f]) for f in ft], cache_dir=cache_dir)
+    M = match_weights(WP, WQ, neighbours)
+    return Correspondence(M, fs, ft)

@@ -1,0 +1,205 @@
+"""Deformation transfer and pose transfer in M^n (thesis ch. 4, Alg. 3 and 4): setup once, then one call per pose.
+
+``DeformationTransfer(P0, F_P, Q0, F_Q, correspondence=None, method="lie")``; ``transfer(P1)`` -> target vertices.
+
+Registered meshes (one connectivity, no correspondence given): every element's deformation is carried in its own
+canonical frame (``frame_relative``: M_Q1 = exp(log(M_P1 M_P0^-1)) M_Q0, computed as the group product it equals).
+``method="rotation-only"`` keeps only the SE(3) part of that tangent (Shabayek et al. 2017: Q0's shear and scale
+stay). ``pose=True`` is pose transfer (sec. 4.3.1): the difference between the references moved onto each pose.
+
+Different meshes (a ``Correspondence`` from markers, Alg. 4): target face i takes the deformation of its source
+faces C_i. How a tangent moves from a source face's frame to a target face's frame, precisely: the source face j
+deforms by the linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is
+conjugated by Q_ij, the smallest rotation taking the source face's rest normal onto the target face's (identity for
+tets), G~ = Q_ij G_j Q_ij^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the
+right-trivialised d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is
+one face; several faces are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch
+nearest the heaviest one), M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered
+transfer. ``rotation-only`` uses the polar rotation of G~ instead of G~.
+
+Positions: every element's centroid moves by its source displacement carried the same way (frame-relative and
+scaled by the size ratio for registered meshes; rotated by Q_ij and scaled by sqrt(area_Q / area_P) otherwise); the
+Poisson reconstruction on Q0 (factored once) places the mesh by those centroids, area-weighted.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..elements import decode, encode, group_of
+from ..errors import LieshapeError
+from ..groups.se3 import nearest_rotation
+from ..meshes.dual_laplacian import element_measures
+from ..meshes.fast_frames import FastPoisson
+from ..meshes.reconstruct import PoissonReconstructor
+from ..meshes.unwrap import nearest_branch
+from .correspondence import Correspondence
+from .frame_relative import FrameRelative
+
+__all__ = ["METHODS", "DeformationTransfer", "edge_frames", "normal_alignment"]
+
+METHODS = ("lie", "rotation-only")
+
+
+def edge_frames(corners: np.ndarray) -> np.ndarray:
+    """Edge frames (m, 3, 3) of elements (m, k, 3): columns e1, e2 and the unit normal (triangles) or e3 (tets)."""
+    e1 = corners[:, 1] - corners[:, 0]
+    e2 = corners[:, 2] - corners[:, 0]
+    if corners.shape[1] == 4:
+        e3 = corners[:, 3] - corners[:, 0]
+    else:
+        n = np.cross(e1, e2)
+        e3 = n / np.linalg.norm(n, axis=1, keepdims=True)
+    return np.stack([e1, e2, e3], axis=2)
+
+
+def normal_alignment(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Smallest rotations (m, 3, 3) taking unit vectors a (m, 3) onto b (m, 3); pi about a perpendicular if opposite.
+
+    >>> R = normal_alignment(np.array([[1.0, 0, 0]]), np.array([[0.0, 1, 0]]))
+    >>> np.round(R[0] @ [1.0, 0, 0], 12).tolist()
+    [0.0, 1.0, 0.0]
+    """
+    v = np.cross(a, b)
+    c = np.einsum("ij,ij->i", a, b)
+    K = np.zeros((len(a), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
+    K -= np.swapaxes(K, 1, 2)
+    opposite = c < -1.0 + 1e-12
+    f = np.where(opposite, 0.0, 1.0 / np.where(opposite, 1.0, 1.0 + c))
+    R = np.eye(3) + K + (K @ K) * f[:, None, None]
+    if opposite.any():  # rotation by pi about an axis perpendicular to a
+        ao = a[opposite]
+        p = np.cross(ao, np.where(np.abs(ao[:, :1]) < 0.9, [[1.0, 0, 0]], [[0.0, 1, 0]]))
+        p /= np.linalg.norm(p, axis=1, keepdims=True)
+        R[opposite] = 2.0 * p[:, :, None] * p[:, None, :] - np.eye(3)
+    return R
+
+
+def _normals(corners: np.ndarray) -> np.ndarray:
+    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    return n / np.linalg.norm(n, axis=1, keepdims=True)
+
+
+class DeformationTransfer:
+    """Transfer source poses (deformations of P0) onto the target reference Q0; setup once, then per pose."""
+
+    def __init__(
+        self,
+        source_ref,
+        source_faces,
+        target_ref,
+        target_faces,
+        *,
+        correspondence: Correspondence | None = None,
+        method: str = "lie",
+        pose: bool = False,
+    ):
+        if method not in METHODS:
+            raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+        self.method = method
+        self.VP0 = np.asarray(source_ref, dtype=float)
+        self.FP = np.asarray(source_faces, dtype=np.int64)
+        self.VQ0 = np.asarray(target_ref, dtype=float)
+        self.FQ = np.asarray(target_faces, dtype=np.int64)
+        if self.FP.shape[1] != self.FQ.shape[1]:
+            raise LieshapeError("source and target must both be triangle meshes or both tetrahedral meshes")
+        same = self.FP.shape == self.FQ.shape and np.array_equal(self.FP, self.FQ)
+        if correspondence is None:
+            if not same:
+                raise LieshapeError(
+                    "the references differ in connectivity: give marker pairs (--markers) to find a correspondence"
+                )
+            correspondence = Correspondence.identity(len(self.FQ))
+        M = correspondence.matrix
+        if M.shape != (len(self.FQ), len(self.FP)):
+            raise LieshapeError(f"correspondence has shape {M.shape}, expected ({len(self.FQ)}, {len(self.FP)})")
+        self.correspondence = correspondence
+        self.pose = bool(pose)
+        self.registered = same and correspondence.is_identity
+        if self.pose and not self.registered:
+            raise LieshapeError("pose transfer needs registered meshes (one connectivity, no markers)")
+        self.group = group_of(self.FQ.shape[1])
+        self._rec = FastPoisson(PoissonReconstructor(self.VQ0, self.FQ), element_measures(self.VQ0, self.FQ))
+        P0, Q0 = self.VP0[self.FP], self.VQ0[self.FQ]
+        k = self.FQ.shape[1]
+        self._corners = np.empty((len(self.FQ), k, 3))
+        if self.registered:
+            mode = "pose" if self.pose else ("transfer" if method == "lie" else "rotation-only")
+            self._frame_relative = FrameRelative(P0, Q0, mode)
+            return
+        self._setup_general(P0, Q0, M.tocoo())
+
+    # ---------------------------------------------------------------------------------------------- markers
+
+    def _setup_general(self, P0: np.ndarray, Q0: np.ndarray, C: sp.coo_matrix) -> None:
+        order = np.lexsort((-C.data, C.row))  # per target face, heaviest match first
+        self._i, self._j, self._w = C.row[order], C.col[order], C.data[order]
+        self._single = bool((np.bincount(self._i, minlength=len(Q0)) == 1).all())
+        tri = Q0.shape[1] == 3
+        if tri:
+            Qij = normal_alignment(_normals(P0)[self._j], _normals(Q0)[self._i])
+        else:
+            Qij = np.broadcast_to(np.eye(3), (len(self._i), 3, 3)).copy()
+        self._Q = Qij
+        self._F0inv = np.linalg.inv(edge_frames(P0))
+        EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
+        self._QtE = np.swapaxes(Qij, 1, 2) @ EQ  # Q^T E_Q0
+        self._B = self._F0inv[self._j] @ self._QtE  # F_P0^-1 Q^T E_Q0
+        size_P = element_measures(self.VP0, self.FP).sum()
+        size_Q = element_measures(self.VQ0, self.FQ).sum()
+        self._sigma = (size_Q / size_P) ** (1.0 / (2 if tri else 3))
+        self._cP0 = P0.mean(axis=1)
+        self._cQ0 = Q0.mean(axis=1)
+        self._first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # first (heaviest) entry of each row
+        self._mQ0 = encode(Q0)
+
+    def _general_corners(self, V1: np.ndarray) -> np.ndarray:
+        P1 = V1[self.FP]
+        F1 = edge_frames(P1)  # (m_P, 3, 3)
+        if self.method == "lie":
+            edges = self._Q @ (F1[self._j] @ self._B)  # Q F_P1 F_P0^-1 Q^T E_Q0: (nnz, 3, d)
+        else:
+            Rj = nearest_rotation(F1 @ self._F0inv)  # polar rotation of G_j
+            edges = self._Q @ (Rj[self._j] @ self._QtE)
+        disp = self._sigma * np.einsum("nij,nj->ni", self._Q, P1.mean(axis=1)[self._j] - self._cP0[self._j])
+        m, k = len(self.FQ), self.FQ.shape[1]
+        if self._single:
+            e = np.swapaxes(edges, 1, 2)
+            c = self._cQ0 + disp
+        else:
+            e = self._averaged_edges(edges)
+            c = self._cQ0 + np.stack([np.bincount(self._i, self._w * disp[:, a], m) for a in range(3)], axis=1)
+        u0 = c - e.sum(axis=1) / k
+        return np.concatenate([u0[:, None], u0[:, None] + e], axis=1)
+
+    def _averaged_edges(self, edges: np.ndarray) -> np.ndarray:
+        """Average the moved tangents d_ij = log(M_Y M_Q0,i^-1) of each target face in the Lie algebra."""
+        G = self.group
+        i = self._i
+        Y = np.concatenate([np.zeros((len(i), 1, 3)), np.swapaxes(edges, 1, 2)], axis=1)
+        mQ = self._mQ0.take(i)
+        d = G.log(G.compose(encode(Y), G.inverse(mQ)))
+        d[:, :3] = nearest_branch(
+            d[:, :3], d[self._first, :3][np.repeat(np.arange(len(self._first)), np.diff(np.r_[self._first, len(i)]))]
+        )
+        m = len(self.FQ)
+        a = np.stack([np.bincount(i, self._w * d[:, c], m) for c in range(G.dim)], axis=1)
+        X = decode(G.compose(G.exp(a), self._mQ0))
+        return X[:, 1:] - X[:, :1]
+
+    # ---------------------------------------------------------------------------------------------- per pose
+
+    def corners(self, source_pose) -> np.ndarray:
+        """Corners (m_Q, k, 3) of the transferred target elements, each placed on its own."""
+        V1 = np.asarray(source_pose, dtype=float)
+        if V1.shape != self.VP0.shape:
+            raise LieshapeError(f"source pose has {V1.shape[0]} vertices, the source reference {len(self.VP0)}")
+        if self.registered:
+            return self._frame_relative.corners(V1, self.FP, out=self._corners)
+        return self._general_corners(V1)
+
+    def __call__(self, source_pose) -> np.ndarray:
+        """Target vertices (n_Q, 3) for one source pose (n_P, 3) (pose transfer: the posed source)."""
+        return self._rec(self.corners(source_pose))

@@ -1,0 +1,134 @@
+"""Marker pairs between a source and a target mesh (thesis Alg. 4 line 2; Sumner & Popovic 2004's markers).
+
+Two file forms:
+
+- ``.cons`` (Sumner's): first line the number of pairs, then ``source_vertex, target_vertex`` per line, 0-based;
+- ``.json``: ``{"pairs": [[s, t], ...], "kind": "vertex" | "face"}`` (``kind`` defaults to ``"vertex"``).
+
+Alg. 4 puts its markers on the dual graphs, i.e. on faces. A vertex marker becomes the incident face of largest
+area (:func:`vertex_faces`); face markers are used as given. Every marker must be a different face on each mesh.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LieshapeError
+from ..meshes.dual_laplacian import element_measures
+
+__all__ = ["Markers", "read_markers", "vertex_faces"]
+
+
+@dataclass(frozen=True)
+class Markers:
+    """Marker pairs (k, 2) int (source, target), of vertices or of faces."""
+
+    pairs: np.ndarray
+    kind: str = "vertex"
+
+    def __post_init__(self):
+        pairs = np.asarray(self.pairs)
+        if pairs.ndim != 2 or pairs.shape[1] != 2 or len(pairs) == 0:
+            raise LieshapeError(f"markers: expected a non-empty list of [source, target] pairs, got {pairs.shape}")
+        if self.kind not in ("vertex", "face"):
+            raise LieshapeError(f"markers: kind must be 'vertex' or 'face', got {self.kind!r}")
+        object.__setattr__(self, "pairs", pairs.astype(np.int64))
+
+    def faces(self, VP, FP, VQ, FQ, name: str = "markers") -> tuple[np.ndarray, np.ndarray]:
+        """Marker faces (k,) on the source and (k,) on the target; checks ranges and uniqueness."""
+        s, t = self.pairs[:, 0], self.pairs[:, 1]
+        if self.kind == "vertex":
+            _check_range(s, len(VP), f"{name}: source vertex")
+            _check_range(t, len(VQ), f"{name}: target vertex")
+            fs, ft = vertex_faces(VP, FP, s, f"{name}: source"), vertex_faces(VQ, FQ, t, f"{name}: target")
+        else:
+            _check_range(s, len(FP), f"{name}: source face")
+            _check_range(t, len(FQ), f"{name}: target face")
+            fs, ft = s, t
+        for side, f in (("source", fs), ("target", ft)):
+            u, c = np.unique(f, return_counts=True)
+            if (c > 1).any():
+                raise LieshapeError(f"{name}: two markers fall on the same {side} face {int(u[c > 1][0])}")
+        return fs, ft
+
+
+def _check_range(idx: np.ndarray, n: int, what: str) -> None:
+    bad = (idx < 0) | (idx >= n)
+    if bad.any():
+        raise LieshapeError(f"{what} {int(idx[bad][0])} out of range (0..{n - 1}); {int(bad.sum())} such marker(s)")
+
+
+def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
+    """For each vertex, its incident element of largest area / volume (the marker's face on the dual graph).
+
+    >>> from lieshape.shapes import bar
+    >>> V, F = bar(segments=(2, 1, 1))
+    >>> f = vertex_faces(V, F, [0, 5])
+    >>> bool((F[f] == np.array([[0], [5]])).any(axis=1).all())
+    True
+    """
+    V = np.asarray(V, dtype=float)
+    F = np.asarray(F, dtype=np.int64)
+    vertices = np.asarray(vertices, dtype=np.int64)
+    size = element_measures(V, F)
+    rows = np.repeat(np.arange(len(F)), F.shape[1])
+    corner_vertex = F.ravel()
+    # best incident element per vertex: sort corners by (vertex, -size), take the first of each vertex
+    order = np.lexsort((-size[rows], corner_vertex))
+    first = np.full(len(V), -1, dtype=np.int64)
+    v_sorted = corner_vertex[order]
+    starts = np.flatnonzero(np.r_[True, v_sorted[1:] != v_sorted[:-1]])
+    first[v_sorted[starts]] = rows[order][starts]
+    out = first[vertices]
+    if (out < 0).any():
+        raise LieshapeError(f"{name} vertex {int(vertices[out < 0][0])} is in no element")
+    return out
+
+
+def read_markers(path) -> Markers:
+    """Read a ``.cons`` or ``.json`` marker file (see the module docstring)."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise LieshapeError(f"{p}: cannot read markers ({exc.strerror or exc})") from None
+    if p.suffix.lower() == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        if not isinstance(data, dict) or "pairs" not in data:
+            raise LieshapeError(f'{p}: expected {{"pairs": [[s, t], ...], "kind": "vertex"|"face"}}')
+        pairs = data["pairs"]
+        if not isinstance(pairs, list) or not all(
+            isinstance(q, list) and len(q) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in q)
+            for q in pairs
+        ):
+            raise LieshapeError(f"{p}: 'pairs' must be a list of [source, target] integer pairs")
+        try:
+            return Markers(np.array(pairs, dtype=np.int64).reshape(-1, 2), data.get("kind", "vertex"))
+        except LieshapeError as exc:
+            raise LieshapeError(f"{p}: {exc}") from None
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise LieshapeError(f"{p}: empty marker file")
+    try:
+        count = int(lines[0])
+    except ValueError:
+        raise LieshapeError(f"{p}: line 1 must be the number of marker pairs, got {lines[0]!r}") from None
+    rows = []
+    for i, ln in enumerate(lines[1:], start=2):
+        parts = ln.replace(",", " ").split()
+        if len(parts) != 2 or not all(x.lstrip("-").isdigit() for x in parts):
+            raise LieshapeError(f"{p}: line {i}: expected 'source_vertex, target_vertex', got {ln!r}")
+        rows.append([int(parts[0]), int(parts[1])])
+    if len(rows) != count:
+        raise LieshapeError(f"{p}: line 1 announces {count} pairs, the file has {len(rows)}")
+    try:
+        return Markers(np.array(rows, dtype=np.int64).reshape(-1, 2), "vertex")
+    except LieshapeError as exc:
+        raise LieshapeError(f"{p}: {exc}") from None
