@@ -1,7 +1,75 @@
-"""``lieshape gui`` (placeholder: being written)."""
+"""``lieshape gui``: deform a mesh interactively in the browser (viser); interpolation and transfer tabs."""
 
 from __future__ import annotations
 
+import os
+import sys
+
+from ..errors import LieshapeError
+
+UP = ("+z", "+y", "+x", "-z", "-y", "-x")
+
 
 def register(sub) -> None:
-    """Add the ``gui`` subcommand (not yet available)."""
+    p = sub.add_parser(
+        "gui",
+        help="interactive deformation in the browser: click handles, drag gizmos, save mesh and --handles JSON",
+    )
+    p.add_argument("mesh", nargs="?", help="rest mesh (triangles or tetrahedra); default: a bundled bar")
+    p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
+    p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
+    p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
+    p.add_argument(
+        "--weights",
+        choices=("biharmonic", "bbw"),
+        default="biharmonic",
+        help="handle weights (default biharmonic: fast to set up; bbw as lieshape deform's default)",
+    )
+    p.add_argument("--up", choices=UP, default="+z", help="the viewer's up axis (default +z)")
+    p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
+    p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")
+    p.set_defaults(func=cmd_gui)
+
+
+def default_mesh():
+    """The bundled bar (2448 faces), with its name."""
+    from ..shapes import bar
+
+    V, F = bar(segments=(48, 6, 6))
+    return V, F, "bar (bundled)"
+
+
+def _has_display() -> bool:
+    return sys.platform in ("darwin", "win32") or bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def cmd_gui(args) -> int:
+    from pathlib import Path
+
+    from ..io.meshes import read_mesh
+
+    if not 0 <= args.port <= 65535:
+        raise LieshapeError(f"--port must be in [0, 65535], got {args.port}")
+    if args.mesh:
+        V, F = read_mesh(args.mesh, repair=args.repair)
+        name = Path(args.mesh).name
+    else:
+        V, F, name = default_mesh()
+    from ..gui.app import GuiApp
+
+    try:
+        app = GuiApp(V, F, name=name, host=args.host, port=args.port, weights=args.weights, up=args.up)
+    except OSError as exc:
+        raise LieshapeError(f"cannot serve on {args.host}:{args.port} ({exc.strerror or exc})") from None
+    try:
+        if args.handles:
+            app.load_handles_file(args.handles)
+        print(f"lieshape gui: {name} ({len(V)} vertices, {len(F)} elements) at {app.url}  (Ctrl+C to stop)", flush=True)
+        if not args.no_browser and _has_display():
+            import webbrowser
+
+            webbrowser.open(app.url)
+        app.serve_forever()
+    finally:
+        app.stop()
+    return 0

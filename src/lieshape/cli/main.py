@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from ..errors import LieshapeError
 from . import affine, bench, deform, gui, meshes, render, transfer
@@ -34,7 +35,21 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_DEFAULT_SHOWWARNING = warnings.showwarning
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"lieshape: warning: {message}", file=sys.stderr if file is None else file)
+
+
 def main(argv=None) -> int:
+    with warnings.catch_warnings():
+        if warnings.showwarning is _DEFAULT_SHOWWARNING:  # not when a caller (e.g. pytest) records warnings
+            warnings.showwarning = _one_line_warning  # repairs and other notices: one line, no source excerpt
+        return _main(argv)
+
+
+def _main(argv) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

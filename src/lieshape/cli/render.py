@@ -1,7 +1,154 @@
-"""``lieshape render`` (placeholder: being written)."""
+"""``lieshape render``: pictures of meshes, off-screen (no display): PNG side by side, GIF / MP4 sequences and
+turntables, per-element colours (``--scalars``, ``--area-distortion``) and handles (``--handles``)."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LieshapeError
+from ..io.arrays import load_array
+from ..io.meshes import read_mesh
+
+LAYOUTS = ("row", "grid")
+
 
 def register(sub) -> None:
-    """Add the ``render`` subcommand (not yet available)."""
+    p = sub.add_parser(
+        "render",
+        help="draw meshes off-screen to a PNG (side by side), GIF or MP4 (one frame per mesh, or --turntable)",
+    )
+    p.add_argument("meshes", nargs="+", metavar="MESH", help="meshes (triangles or tetrahedra, drawn by boundary)")
+    p.add_argument("-o", "--output", required=True, help="OUT.png, OUT.gif or OUT.mp4 (MP4 needs imageio-ffmpeg)")
+    p.add_argument("--layout", choices=LAYOUTS, default="row", help="panels in one row, or an about square grid")
+    colour = p.add_mutually_exclusive_group()
+    colour.add_argument(
+        "--scalars", nargs="+", metavar="FILE", help="per-element values (.npy / .json), one file per mesh or one for all"
+    )
+    colour.add_argument(
+        "--area-distortion",
+        metavar="REST",
+        help="colour each element by its area (tets: volume) ratio to REST, a mesh with the same elements",
+    )
+    p.add_argument(
+        "--handles", nargs="+", metavar="H.json", help='{"handles": [{"faces": [...]}, ...]}: one per mesh or one for all'
+    )
+    p.add_argument("--titles", nargs="*", metavar="T", help="one title per mesh (none given: the file names)")
+    p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
+    p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels")
+    p.add_argument("--view", type=float, nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees")
+    p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
+    p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
+    p.set_defaults(func=cmd_render)
+
+
+def _one_per_mesh(files: list[str], n: int, option: str) -> list[str]:
+    if len(files) == 1:
+        return files * n
+    if len(files) != n:
+        raise LieshapeError(f"{option}: give one file per mesh ({n}) or one for all, got {len(files)}")
+    return files
+
+
+def read_scalars(path, n_elements: int) -> np.ndarray:
+    """Per-element values from .npy / .json: ``n_elements`` finite-or-NaN numbers, one line naming the file else."""
+    s = load_array(path)
+    if s.ndim == 2 and 1 in s.shape:
+        s = s.ravel()
+    if s.ndim != 1 or len(s) != n_elements:
+        raise LieshapeError(f"{path}: expected {n_elements} values (one per element), got shape {s.shape}")
+    if np.isinf(s).any():
+        raise LieshapeError(f"{path}: values must be finite (or NaN for none)")
+    return s
+
+
+def read_handle_faces(path, n_elements: int) -> list[np.ndarray]:
+    """The element lists of a ``--handles`` file (motions are not needed here and not checked)."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except OSError:
+        raise LieshapeError(f"{p}: cannot read the handles file") from None
+    except json.JSONDecodeError as exc:
+        raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    if not isinstance(data, dict) or not isinstance(data.get("handles"), list) or not data["handles"]:
+        raise LieshapeError(f'{p}: expected {{"handles": [ ... ]}} with at least one handle')
+    out = []
+    for i, h in enumerate(data["handles"]):
+        key = "faces" if isinstance(h, dict) and "faces" in h else "elements"
+        if not isinstance(h, dict) or key not in h:
+            raise LieshapeError(f"{p}: handles[{i}]: expected an object with 'faces'")
+        try:
+            el = np.asarray(h[key], dtype=np.int64).ravel()
+        except (TypeError, ValueError):
+            raise LieshapeError(f"{p}: handles[{i}].{key}: expected a list of element indices") from None
+        if el.size and (el.min() < 0 or el.max() >= n_elements):
+            raise LieshapeError(f"{p}: handles[{i}].{key}: index out of range [0, {n_elements})")
+        out.append(el)
+    return out
+
+
+def area_distortion(rest_path, meshes, paths, repair: bool = False) -> np.ndarray:
+    """Per mesh, each element's size ratio to the rest mesh's (areas for triangles, signed volumes for tets)."""
+    from ..deform.metrics import element_size_ratios
+
+    Vr, Fr = read_mesh(rest_path, repair=repair)
+    out = []
+    for (V, F), path in zip(meshes, paths, strict=True):
+        if F.shape != Fr.shape or not np.array_equal(F, Fr) or len(V) != len(Vr):
+            raise LieshapeError(f"{path}: elements differ from {rest_path}'s (--area-distortion needs the same mesh)")
+        out.append(element_size_ratios(Vr, V, F))
+    return out
+
+
+def cmd_render(args) -> int:
+    from ..render import render_meshes
+    from ..render.writers import output_format
+
+    output_format(args.output)  # a bad suffix, or MP4 without imageio-ffmpeg: refuse before reading anything
+    if args.turntable < 0:
+        raise LieshapeError(f"--turntable: expected a number of views >= 0, got {args.turntable}")
+    if args.turntable and Path(args.output).suffix.lower() == ".png":
+        raise LieshapeError(f"{args.output}: --turntable makes an animation: write a .gif or .mp4")
+    n = len(args.meshes)
+    if args.titles is not None and args.titles and len(args.titles) != n:
+        raise LieshapeError(f"--titles: give one title per mesh ({n}), got {len(args.titles)}")
+    meshes = [read_mesh(path, repair=args.repair) for path in args.meshes]
+
+    kw = {}
+    if args.scalars:
+        files = _one_per_mesh(args.scalars, n, "--scalars")
+        kw["scalars"] = [read_scalars(f, len(F)) for f, (_, F) in zip(files, meshes, strict=True)]
+    elif args.area_distortion:
+        ratios = area_distortion(args.area_distortion, meshes, args.meshes, args.repair)
+        tets = meshes[0][1].shape[1] == 4
+        positive = all((r > 0).all() for r in ratios)
+        spread = max(float(np.max(np.abs(np.log(np.concatenate(ratios))))) if positive else 0.0, np.log(1.05))
+        kw.update(
+            scalars=ratios,
+            cmap="coolwarm",
+            scalar_title="volume ratio" if tets else "area ratio",
+            log_scale=positive,  # symmetric about 1 on a log scale: halving and doubling look alike
+            clim=(np.exp(-spread), np.exp(spread)) if positive else None,
+        )
+    if args.handles:
+        files = _one_per_mesh(args.handles, n, "--handles")
+        kw["handles"] = [read_handle_faces(f, len(F)) for f, (_, F) in zip(files, meshes, strict=True)]
+    if args.titles is not None:
+        kw["titles"] = args.titles or [Path(p).name for p in args.meshes]
+
+    out = render_meshes(
+        meshes,
+        args.output,
+        layout=args.layout,
+        turntable=args.turntable,
+        size=args.size,
+        view=args.view,
+        fps=args.fps,
+        **kw,
+    )
+    frames = args.turntable or (n if out.suffix.lower() != ".png" else 1)
+    print(f"wrote {out}" + (f" ({frames} frames)" if out.suffix.lower() != ".png" else ""))
+    return 0

@@ -1,7 +1,104 @@
-"""``lieshape transfer`` (placeholder: being written)."""
+"""``lieshape transfer``: carry a source's poses onto a target (thesis ch. 4, Alg. 3-4), or pose transfer."""
 
 from __future__ import annotations
 
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LieshapeError
+from ..io.frames import write_frames
+from ..io.meshes import read_mesh
+from ..io.sequences import read_sequence, sequence_paths
+from .meshes import _outputs, output_extension
+
+METHODS = ("lie", "sumner", "rotation-only")
+
 
 def register(sub) -> None:
-    """Add the ``transfer`` subcommand (not yet available)."""
+    p = sub.add_parser(
+        "transfer",
+        help="transfer source poses onto a target reference (registered, or different meshes via markers)",
+        description="Deformation transfer (thesis Alg. 3-4): every source pose P1 of the source reference P0 gives "
+        "the target reference Q0 the same deformation. Registered meshes (one connectivity) need nothing else; "
+        "different meshes need marker pairs. --pose-transfer moves the difference between the references onto "
+        "each pose instead (sec. 4.3.1, registered meshes).",
+    )
+    p.add_argument("--source-ref", required=True, metavar="P0", help="source reference mesh")
+    p.add_argument(
+        "--source", required=True, nargs="+", metavar="P1", help="source poses: files, folders or globs (in order)"
+    )
+    p.add_argument("--target-ref", required=True, metavar="Q0", help="target reference mesh")
+    p.add_argument("--markers", metavar="M.cons|M.json", help="marker pairs when the meshes differ (Alg. 4)")
+    p.add_argument("--method", choices=METHODS, default="lie")
+    p.add_argument("--pose-transfer", action="store_true", help="pose transfer (registered meshes)")
+    p.add_argument(
+        "--weights", choices=("bbw", "biharmonic"), default="bbw", help="marker weights for the correspondence"
+    )
+    p.add_argument(
+        "--neighbours",
+        type=int,
+        default=1,
+        help="source faces per target face in weight space (1: the thesis' nearest; K > 1: K nearest, averaged)",
+    )
+    p.add_argument("--weights-cache", help="folder to cache the marker weights per (mesh, markers)")
+    _outputs(p)
+    p.set_defaults(func=cmd_transfer)
+
+
+def _pose_paths(specs: list[str]) -> list[Path]:
+    paths: list[Path] = []
+    for spec in specs:
+        paths.extend(sequence_paths(spec))
+    return paths
+
+
+def cmd_transfer(args) -> int:
+    from ..transfer import make_transfer, marker_correspondence, read_markers
+
+    VP0, FP = read_mesh(args.source_ref, repair=args.repair)
+    VQ0, FQ = read_mesh(args.target_ref, repair=args.repair)
+    paths = _pose_paths(args.source)
+    _, poses, FS = read_sequence(paths)
+    if FS.shape != FP.shape or not np.array_equal(FS, FP):
+        raise LieshapeError(f"{paths[0]}: faces differ from the source reference {args.source_ref}'s")
+    if poses.shape[1] != len(VP0):
+        raise LieshapeError(f"{paths[0]}: {poses.shape[1]} vertices, the source reference has {len(VP0)}")
+    correspondence = None
+    if args.markers:
+        if args.pose_transfer:
+            raise LieshapeError("--pose-transfer needs registered meshes: leave out --markers")
+        markers = read_markers(args.markers)
+        correspondence = marker_correspondence(
+            VP0,
+            FP,
+            VQ0,
+            FQ,
+            markers,
+            weights=args.weights,
+            neighbours=args.neighbours,
+            cache_dir=args.weights_cache,
+            name=args.markers,
+        )
+    elif not (FP.shape == FQ.shape and np.array_equal(FP, FQ)):
+        raise LieshapeError(
+            f"{args.target_ref}: connectivity differs from {args.source_ref}'s: give marker pairs with --markers"
+        )
+    ext = output_extension(args, args.target_ref, FQ)
+    t0 = time.perf_counter()
+    tr = make_transfer(args.method, VP0, FP, VQ0, FQ, correspondence=correspondence, pose=args.pose_transfer)
+    setup = time.perf_counter() - t0
+    meta = {
+        "source_ref": args.source_ref,
+        "target_ref": args.target_ref,
+        "markers": args.markers,
+        "method": args.method,
+        "pose_transfer": args.pose_transfer,
+        "setup_seconds": round(setup, 4),
+    }
+    entries = [{"source": str(p), "index": i} for i, p in enumerate(paths)]
+    write_frames(args.output, entries, lambda e: tr(poses[e["index"]]), FQ, ext, meta=meta, desc="transfer",
+                 glb=args.glb)  # fmt: skip
+    print(f"wrote {len(paths)} transferred poses to {args.output}")
+    return 0

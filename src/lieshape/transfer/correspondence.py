@@ -60,7 +60,8 @@ def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: in
     """Rows of WQ (m_Q, k) matched to rows of WP (m_P, k) by Euclidean distance (Alg. 4 lines 4-6).
 
     ``neighbours=1``: all nearest ties, equal weights (the thesis' C_i); K > 1: the K nearest with weights
-    exp(-(d / d_K)^2), normalised. Brute force in chunks (BLAS), exact.
+    exp(-(d / d_K)^2), normalised. Brute force in chunks: a float32 BLAS pass picks K + 7 candidates per row,
+    whose distances are then computed exactly (ties and order decided in float64).
     """
     WP = np.ascontiguousarray(WP, dtype=float)
     WQ = np.ascontiguousarray(WQ, dtype=float)
@@ -70,26 +71,34 @@ def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: in
     if K < 1 or K > len(WP):
         raise LieshapeError(f"neighbours must be in 1..{len(WP)}, got {neighbours}")
     pp = np.einsum("ij,ij->i", WP, WP)
+    WP32 = WP.astype(np.float32)
+    pp32 = pp.astype(np.float32)
+    C = min(len(WP), K + 7)  # candidates from a float32 pass, then exact float64 distances for them
     rows, cols, vals = [], [], []
     for a in range(0, len(WQ), chunk):
         Q = WQ[a : a + chunk]
-        d2 = np.maximum(pp[None, :] - 2.0 * (Q @ WP.T) + np.einsum("ij,ij->i", Q, Q)[:, None], 0.0)
+        approx = pp32[None, :] - 2.0 * (Q.astype(np.float32) @ WP32.T)
+        cand = (
+            np.argpartition(approx, C - 1, axis=1)[:, :C] if C < len(WP) else np.tile(np.arange(len(WP)), (len(Q), 1))
+        )
+        diff = WP[cand] - Q[:, None, :]
+        d2 = np.einsum("ijk,ijk->ij", diff, diff)  # exact squared distances (len(Q), C)
         r = np.arange(a, a + len(Q))
         if K == 1:
             best = d2.min(axis=1)
             ii, jj = np.nonzero(d2 <= best[:, None] * (1.0 + _TIE) ** 2 + 1e-300)
             counts = np.bincount(ii, minlength=len(Q))
             rows.append(r[ii])
-            cols.append(jj)
+            cols.append(cand[ii, jj])
             vals.append(1.0 / counts[ii])
         else:
-            idx = np.argpartition(d2, K - 1, axis=1)[:, :K]
-            dk = np.take_along_axis(d2, idx, axis=1)
+            sel = np.argsort(d2, axis=1)[:, :K]
+            dk = np.take_along_axis(d2, sel, axis=1)
             scale = np.maximum(dk.max(axis=1, keepdims=True), 1e-300)
             w = np.exp(-dk / scale)
             w /= w.sum(axis=1, keepdims=True)
             rows.append(np.repeat(r, K))
-            cols.append(idx.ravel())
+            cols.append(np.take_along_axis(cand, sel, axis=1).ravel())
             vals.append(w.ravel())
     M = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(len(WQ), len(WP)))
     M.sum_duplicates()

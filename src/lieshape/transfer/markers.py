@@ -63,13 +63,14 @@ def _check_range(idx: np.ndarray, n: int, what: str) -> None:
 
 
 def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
-    """For each vertex, its incident element of largest area / volume (the marker's face on the dual graph).
+    """For each vertex, an incident element: the one of largest area / volume not taken by an earlier vertex of the
+    list (neighbouring markers get different faces). A LieshapeError if a vertex is in no free element.
 
     >>> from lieshape.shapes import bar
     >>> V, F = bar(segments=(2, 1, 1))
-    >>> f = vertex_faces(V, F, [0, 5])
-    >>> bool((F[f] == np.array([[0], [5]])).any(axis=1).all())
-    True
+    >>> f = vertex_faces(V, F, [0, 1])
+    >>> bool((F[f] == np.array([[0], [1]])).any(axis=1).all()), bool(f[0] != f[1])
+    True, True
     """
     V = np.asarray(V, dtype=float)
     F = np.asarray(F, dtype=np.int64)
@@ -77,15 +78,19 @@ def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
     size = element_measures(V, F)
     rows = np.repeat(np.arange(len(F)), F.shape[1])
     corner_vertex = F.ravel()
-    # best incident element per vertex: sort corners by (vertex, -size), take the first of each vertex
-    order = np.lexsort((-size[rows], corner_vertex))
-    first = np.full(len(V), -1, dtype=np.int64)
-    v_sorted = corner_vertex[order]
-    starts = np.flatnonzero(np.r_[True, v_sorted[1:] != v_sorted[:-1]])
-    first[v_sorted[starts]] = rows[order][starts]
-    out = first[vertices]
-    if (out < 0).any():
-        raise LieshapeError(f"{name} vertex {int(vertices[out < 0][0])} is in no element")
+    order = np.lexsort((-size[rows], corner_vertex))  # corners by vertex, largest element first
+    v_sorted, r_sorted = corner_vertex[order], rows[order]
+    start = np.searchsorted(v_sorted, vertices, side="left")
+    stop = np.searchsorted(v_sorted, vertices, side="right")
+    taken: set[int] = set()
+    out = np.empty(len(vertices), dtype=np.int64)
+    for q, (a, b) in enumerate(zip(start, stop, strict=True)):  # one short loop over the markers, not the mesh
+        free = [int(f) for f in r_sorted[a:b] if int(f) not in taken]
+        if not free:
+            what = "is in no element" if a == b else "has no incident element left (all taken by other markers)"
+            raise LieshapeError(f"{name} vertex {int(vertices[q])} {what}")
+        out[q] = free[0]
+        taken.add(free[0])
     return out
 
 
