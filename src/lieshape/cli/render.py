@@ -25,7 +25,7 @@ def register(sub) -> None:
     p.add_argument("--layout", choices=LAYOUTS, default="row", help="panels in one row, or an about square grid")
     colour = p.add_mutually_exclusive_group()
     colour.add_argument(
-        "--scalars", nargs="+", metavar="FILE", help="per-element values (.npy / .json), one file per mesh or one for all"
+        "--scalars", nargs="+", metavar="FILE", help="per-element values (.npy / .json), a file per mesh or one for all"
     )
     colour.add_argument(
         "--area-distortion",
@@ -33,7 +33,7 @@ def register(sub) -> None:
         help="colour each element by its area (tets: volume) ratio to REST, a mesh with the same elements",
     )
     p.add_argument(
-        "--handles", nargs="+", metavar="H.json", help='{"handles": [{"faces": [...]}, ...]}: one per mesh or one for all'
+        "--handles", nargs="+", metavar="H.json", help='{"handles": [{"faces": [...]}, ...]}, a file per mesh or one'
     )
     p.add_argument("--titles", nargs="*", metavar="T", help="one title per mesh (none given: the file names)")
     p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
