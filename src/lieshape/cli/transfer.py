@@ -42,6 +42,11 @@ def register(sub) -> None:
         default=1,
         help="source faces per target face in weight space (1: the thesis' nearest; K > 1: K nearest, averaged)",
     )
+    p.add_argument(
+        "--align",
+        action="store_true",
+        help="with markers: carry the deformation through the rotation that best maps source markers onto target's",
+    )
     p.add_argument("--weights-cache", help="folder to cache the marker weights per (mesh, markers)")
     _outputs(p)
     p.set_defaults(func=cmd_transfer)
@@ -87,7 +92,9 @@ def cmd_transfer(args) -> int:
         )
     ext = output_extension(args, args.target_ref, FQ)
     t0 = time.perf_counter()
-    tr = make_transfer(args.method, VP0, FP, VQ0, FQ, correspondence=correspondence, pose=args.pose_transfer)
+    tr = make_transfer(
+        args.method, VP0, FP, VQ0, FQ, correspondence=correspondence, pose=args.pose_transfer, align=args.align
+    )
     setup = time.perf_counter() - t0
     meta = {
         "source_ref": args.source_ref,
@@ -95,6 +102,7 @@ def cmd_transfer(args) -> int:
         "markers": args.markers,
         "method": args.method,
         "pose_transfer": args.pose_transfer,
+        "align": args.align,
         "setup_seconds": round(setup, 4),
     }
     entries = [{"source": str(p), "index": i} for i, p in enumerate(paths)]

@@ -32,11 +32,15 @@ __all__ = [
 METHODS = ("lie", "sumner", "rotation-only")
 
 
-def make_transfer(method, source_ref, source_faces, target_ref, target_faces, *, correspondence=None, pose=False):
+def make_transfer(
+    method, source_ref, source_faces, target_ref, target_faces, *, correspondence=None, pose=False, align=False
+):
     """A transfer object for ``method`` in METHODS: call it with a source pose (n_P, 3), get target vertices.
 
-    Pose transfer (``pose=True``) moves the difference between the references onto each source pose; with
-    ``sumner`` it is Sumner's transfer with the roles swapped (one factorisation per pose).
+    ``align`` (markers only, lie methods): carry the deformation through the rotation that best maps the source
+    markers onto the target's, for a target that stands turned. Pose transfer (``pose=True``) moves the difference
+    between the references onto each source pose; with ``sumner`` it is Sumner's transfer with the roles swapped
+    (one factorisation per pose).
 
     >>> import numpy as np
     >>> from lieshape import shapes
@@ -50,11 +54,20 @@ def make_transfer(method, source_ref, source_faces, target_ref, target_faces, *,
     if method not in METHODS:
         raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     if method == "sumner":
+        if align:
+            raise LieshapeError("align is for the lie methods; Sumner's transfer works in world coordinates")
         if pose:
             return _SumnerPose(source_ref, source_faces, target_ref, target_faces, correspondence)
         return SumnerTransfer(source_ref, source_faces, target_ref, target_faces, correspondence=correspondence)
     return DeformationTransfer(
-        source_ref, source_faces, target_ref, target_faces, correspondence=correspondence, method=method, pose=pose
+        source_ref,
+        source_faces,
+        target_ref,
+        target_faces,
+        correspondence=correspondence,
+        method=method,
+        pose=pose,
+        align=align,
     )
 
 

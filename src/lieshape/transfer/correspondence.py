@@ -30,8 +30,10 @@ class Correspondence:
     """``matrix`` (m_target, m_source) CSR, rows non-negative and summing to 1."""
 
     matrix: sp.csr_matrix
-    source_markers: np.ndarray | None = None
+    source_markers: np.ndarray | None = None  # marker faces (k,)
     target_markers: np.ndarray | None = None
+    source_points: np.ndarray | None = None  # marker positions (k, 3): the vertices, or the faces' centroids
+    target_points: np.ndarray | None = None
 
     @classmethod
     def identity(cls, m: int) -> Correspondence:
@@ -126,4 +128,5 @@ def marker_correspondence(
     WP = solve(VP, FP, [np.array([f]) for f in fs], cache_dir=cache_dir)
     WQ = solve(VQ, FQ, [np.array([f]) for f in ft], cache_dir=cache_dir)
     M = match_weights(WP, WQ, neighbours)
-    return Correspondence(M, fs, ft)
+    ps, pt = markers.points(VP, FP, VQ, FQ)
+    return Correspondence(M, fs, ft, ps, pt)

@@ -10,15 +10,22 @@ stay). ``pose=True`` is pose transfer (sec. 4.3.1): the difference between the r
 Different meshes (a ``Correspondence`` from markers, Alg. 4): target face i takes the deformation of its source
 faces C_i. How a tangent moves from a source face's frame to a target face's frame, precisely: the source face j
 deforms by the linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is
-conjugated by Q_ij, the smallest rotation taking the source face's rest normal onto the target face's (identity for
-tets), G~ = Q_ij G_j Q_ij^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the
+conjugated by the rotation R between the meshes (the identity: both stand the same way, as in Sumner's world-space
+transfer; with ``align=True`` the similarity that best maps the source markers onto the target's, Umeyama, for a
+target that stands turned), G~ = R G_j R^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the
 right-trivialised d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is
 one face; several faces are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch
 nearest the heaviest one), M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered
 transfer. ``rotation-only`` uses the polar rotation of G~ instead of G~.
 
+Why one R for the whole mesh and not a rotation per face pair (e.g. the smallest one aligning their normals): a
+bend or twist is a smooth field of world rotations, and conjugating it by the facet-scale tilt between a coarse
+and a fine face tilts each face's rotation axis. Measured (coarse cylinder 504 faces -> fine 1968, 11 markers, bent
+by 90 degrees): per-pair normal alignment 3.7 % max error of the bounding-box diagonal, R = identity 0.86 % (Sumner
+0.90 %); even R fitted to the marker faces' centroids, a few degrees off, gave 2.6 %.
+
 Positions: every element's centroid moves by its source displacement carried the same way (frame-relative and
-scaled by the size ratio for registered meshes; rotated by Q_ij and scaled by sqrt(area_Q / area_P) otherwise); the
+scaled by the size ratio for registered meshes; rotated by R and scaled by the similarity's scale otherwise); the
 Poisson reconstruction on Q0 (factored once) places the mesh by those centroids, area-weighted.
 """
 
@@ -37,7 +44,7 @@ from ..meshes.unwrap import nearest_branch
 from .correspondence import Correspondence
 from .frame_relative import FrameRelative
 
-__all__ = ["METHODS", "DeformationTransfer", "edge_frames", "normal_alignment"]
+__all__ = ["METHODS", "DeformationTransfer", "edge_frames"]
 
 METHODS = ("lie", "rotation-only")
 
@@ -54,34 +61,6 @@ def edge_frames(corners: np.ndarray) -> np.ndarray:
     return np.stack([e1, e2, e3], axis=2)
 
 
-def normal_alignment(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Smallest rotations (m, 3, 3) taking unit vectors a (m, 3) onto b (m, 3); pi about a perpendicular if opposite.
-
-    >>> R = normal_alignment(np.array([[1.0, 0, 0]]), np.array([[0.0, 1, 0]]))
-    >>> np.round(R[0] @ [1.0, 0, 0], 12).tolist()
-    [0.0, 1.0, 0.0]
-    """
-    v = np.cross(a, b)
-    c = np.einsum("ij,ij->i", a, b)
-    K = np.zeros((len(a), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -v[:, 2], v[:, 1], -v[:, 0]
-    K -= np.swapaxes(K, 1, 2)
-    opposite = c < -1.0 + 1e-12
-    f = np.where(opposite, 0.0, 1.0 / np.where(opposite, 1.0, 1.0 + c))
-    R = np.eye(3) + K + (K @ K) * f[:, None, None]
-    if opposite.any():  # rotation by pi about an axis perpendicular to a
-        ao = a[opposite]
-        p = np.cross(ao, np.where(np.abs(ao[:, :1]) < 0.9, [[1.0, 0, 0]], [[0.0, 1, 0]]))
-        p /= np.linalg.norm(p, axis=1, keepdims=True)
-        R[opposite] = 2.0 * p[:, :, None] * p[:, None, :] - np.eye(3)
-    return R
-
-
-def _normals(corners: np.ndarray) -> np.ndarray:
-    n = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    return n / np.linalg.norm(n, axis=1, keepdims=True)
-
-
 class DeformationTransfer:
     """Transfer source poses (deformations of P0) onto the target reference Q0; setup once, then per pose."""
 
@@ -95,10 +74,12 @@ class DeformationTransfer:
         correspondence: Correspondence | None = None,
         method: str = "lie",
         pose: bool = False,
+        align: bool = False,
     ):
         if method not in METHODS:
             raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
         self.method = method
+        self.align = bool(align)
         self.VP0 = np.asarray(source_ref, dtype=float)
         self.FP = np.asarray(source_faces, dtype=np.int64)
         self.VQ0 = np.asarray(target_ref, dtype=float)
@@ -137,33 +118,46 @@ class DeformationTransfer:
         order = np.lexsort((-C.data, C.row))  # per target face, heaviest match first
         self._i, self._j, self._w = C.row[order], C.col[order], C.data[order]
         self._single = bool((np.bincount(self._i, minlength=len(Q0)) == 1).all())
-        tri = Q0.shape[1] == 3
-        if tri:
-            Qij = normal_alignment(_normals(P0)[self._j], _normals(Q0)[self._i])
-        else:
-            Qij = np.broadcast_to(np.eye(3), (len(self._i), 3, 3)).copy()
-        self._Q = Qij
-        self._F0inv = np.linalg.inv(edge_frames(P0))
-        EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
-        self._QtE = np.swapaxes(Qij, 1, 2) @ EQ  # Q^T E_Q0
-        self._B = self._F0inv[self._j] @ self._QtE  # F_P0^-1 Q^T E_Q0
-        size_P = element_measures(self.VP0, self.FP).sum()
-        size_Q = element_measures(self.VQ0, self.FQ).sum()
-        self._sigma = (size_Q / size_P) ** (1.0 / (2 if tri else 3))
         self._cP0 = P0.mean(axis=1)
         self._cQ0 = Q0.mean(axis=1)
+        R, self._sigma = self._alignment()
+        self._Rg = R
+        self._F0inv = np.linalg.inv(edge_frames(P0))
+        EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
+        self._QtE = R.T @ EQ  # R^T E_Q0
+        self._B = self._F0inv[self._j] @ self._QtE  # F_P0^-1 R^T E_Q0
         self._first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # first (heaviest) entry of each row
         self._mQ0 = encode(Q0)
+
+    def _alignment(self) -> tuple[np.ndarray, float]:
+        """The rotation and scale between the meshes. ``align=False``: the identity (both stand the same way, as
+        Sumner's world-space gradients assume) and the square (cube) root of the area (volume) ratio; with
+        ``align=True``, the similarity fitted to the marker positions (Umeyama)."""
+        corr = self.correspondence
+        tri = self.FQ.shape[1] == 3
+        size_P = element_measures(self.VP0, self.FP).sum()
+        size_Q = element_measures(self.VQ0, self.FQ).sum()
+        sigma = float((size_Q / size_P) ** (1.0 / (2 if tri else 3)))
+        if not self.align:
+            return np.eye(3), sigma
+        if corr.source_points is None or len(corr.source_points) < 3:
+            raise LieshapeError("align=True needs at least 3 marker pairs in the correspondence")
+        a, b = corr.source_points, corr.target_points
+        a0, b0 = a - a.mean(axis=0), b - b.mean(axis=0)
+        U, S, Vt = np.linalg.svd(b0.T @ a0)
+        D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+        return U @ D @ Vt, float(np.trace(np.diag(S) @ D) / max(np.einsum("ij,ij->", a0, a0), 1e-300))
 
     def _general_corners(self, V1: np.ndarray) -> np.ndarray:
         P1 = V1[self.FP]
         F1 = edge_frames(P1)  # (m_P, 3, 3)
+        R = self._Rg
         if self.method == "lie":
-            edges = self._Q @ (F1[self._j] @ self._B)  # Q F_P1 F_P0^-1 Q^T E_Q0: (nnz, 3, d)
+            edges = R @ (F1[self._j] @ self._B)  # R F_P1 F_P0^-1 R^T E_Q0: (nnz, 3, d)
         else:
             Rj = nearest_rotation(F1 @ self._F0inv)  # polar rotation of G_j
-            edges = self._Q @ (Rj[self._j] @ self._QtE)
-        disp = self._sigma * np.einsum("nij,nj->ni", self._Q, P1.mean(axis=1)[self._j] - self._cP0[self._j])
+            edges = R @ (Rj[self._j] @ self._QtE)
+        disp = self._sigma * ((P1.mean(axis=1)[self._j] - self._cP0[self._j]) @ R.T)
         m, k = len(self.FQ), self.FQ.shape[1]
         if self._single:
             e = np.swapaxes(edges, 1, 2)

@@ -55,6 +55,14 @@ class Markers:
                 raise LieshapeError(f"{name}: two markers fall on the same {side} face {int(u[c > 1][0])}")
         return fs, ft
 
+    def points(self, VP, FP, VQ, FQ) -> tuple[np.ndarray, np.ndarray]:
+        """Marker positions (k, 3) on the source and the target: the vertices, or the faces' centroids."""
+        VP, VQ = np.asarray(VP, dtype=float), np.asarray(VQ, dtype=float)
+        s, t = self.pairs[:, 0], self.pairs[:, 1]
+        if self.kind == "vertex":
+            return VP[s], VQ[t]
+        return VP[np.asarray(FP)[s]].mean(axis=1), VQ[np.asarray(FQ)[t]].mean(axis=1)
+
 
 def _check_range(idx: np.ndarray, n: int, what: str) -> None:
     bad = (idx < 0) | (idx >= n)
@@ -70,7 +78,7 @@ def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
     >>> V, F = bar(segments=(2, 1, 1))
     >>> f = vertex_faces(V, F, [0, 1])
     >>> bool((F[f] == np.array([[0], [1]])).any(axis=1).all()), bool(f[0] != f[1])
-    True, True
+    (True, True)
     """
     V = np.asarray(V, dtype=float)
     F = np.asarray(F, dtype=np.int64)
