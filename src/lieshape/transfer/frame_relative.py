@@ -99,6 +99,9 @@ class FrameRelative:
         if not _HAVE_NUMBA:
             out[...] = self._numpy(V1[F])
             return out
+        if self.k == 3 and self._mode < 2:  # the hot case, written out in scalars
+            _tri_kernel(V1, F, self.K1, self.K2, self.rho, self.cP0, self.cQ0, self._mode, out)
+            return out
         _kernel(V1, F, self.K1, self.K2, self.rho, self.cP0, self.cQ0, self.offset, self._mode, out)
         return out
 
@@ -149,7 +152,7 @@ def reference_corners(P0, P1, Q0, mode: str = "transfer") -> np.ndarray:
 
 if _HAVE_NUMBA:
 
-    @njit(cache=True, fastmath=False)
+    @njit(cache=True, fastmath=True)
     def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover - compiled
         m, k = F.shape
         d = k - 1
@@ -264,3 +267,44 @@ if _HAVE_NUMBA:
                 out[i, 0, a] = u0
                 for c in range(d):
                     out[i, c + 1, a] = u0 + edges[a, c]
+
+    @njit(cache=True, fastmath=True)
+    def _tri_kernel(V, F, K1, K2, rho, cP0, cQ0, mode, out):  # pragma: no cover - compiled
+        """Triangles, modes 0 (transfer) and 1 (rotation only): ``_kernel`` with every intermediate a scalar."""
+        for i in range(F.shape[0]):
+            a, b, c = F[i, 0], F[i, 1], F[i, 2]
+            e1x, e1y, e1z = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2]
+            e2x, e2y, e2z = V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
+            l1 = np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+            xx, xy, xz = e1x / l1, e1y / l1, e1z / l1
+            dx = e2x * xx + e2y * xy + e2z * xz
+            gx, gy, gz = e2x - dx * xx, e2y - dx * xy, e2z - dx * xz
+            l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
+            yx, yy, yz = gx / l2, gy / l2, gz / l2
+            if mode == 0:  # W = K2 V_m, V_m = [[l1, dx], [0, l2]]
+                w00 = K2[i, 0, 0] * l1
+                w01 = K2[i, 0, 0] * dx + K2[i, 0, 1] * l2
+                w10 = K2[i, 1, 0] * l1
+                w11 = K2[i, 1, 0] * dx + K2[i, 1, 1] * l2
+            else:
+                w00, w01, w10, w11 = K2[i, 0, 0], K2[i, 0, 1], K2[i, 1, 0], K2[i, 1, 1]
+            # K1 x and K1 y: the pose's aligned axes in the target's frame
+            ax = K1[i, 0, 0] * xx + K1[i, 0, 1] * xy + K1[i, 0, 2] * xz
+            ay = K1[i, 1, 0] * xx + K1[i, 1, 1] * xy + K1[i, 1, 2] * xz
+            az = K1[i, 2, 0] * xx + K1[i, 2, 1] * xy + K1[i, 2, 2] * xz
+            bx = K1[i, 0, 0] * yx + K1[i, 0, 1] * yy + K1[i, 0, 2] * yz
+            by = K1[i, 1, 0] * yx + K1[i, 1, 1] * yy + K1[i, 1, 2] * yz
+            bz = K1[i, 2, 0] * yx + K1[i, 2, 1] * yy + K1[i, 2, 2] * yz
+            f1x, f1y, f1z = ax * w00 + bx * w10, ay * w00 + by * w10, az * w00 + bz * w10
+            f2x, f2y, f2z = ax * w01 + bx * w11, ay * w01 + by * w11, az * w01 + bz * w11
+            dcx = (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0 - cP0[i, 0]
+            dcy = (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0 - cP0[i, 1]
+            dcz = (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0 - cP0[i, 2]
+            r = rho[i]
+            cx = cQ0[i, 0] + r * (K1[i, 0, 0] * dcx + K1[i, 0, 1] * dcy + K1[i, 0, 2] * dcz)
+            cy = cQ0[i, 1] + r * (K1[i, 1, 0] * dcx + K1[i, 1, 1] * dcy + K1[i, 1, 2] * dcz)
+            cz = cQ0[i, 2] + r * (K1[i, 2, 0] * dcx + K1[i, 2, 1] * dcy + K1[i, 2, 2] * dcz)
+            ux, uy, uz = cx - (f1x + f2x) / 3.0, cy - (f1y + f2y) / 3.0, cz - (f1z + f2z) / 3.0
+            out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = ux, uy, uz
+            out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = ux + f1x, uy + f1y, uz + f1z
+            out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = ux + f2x, uy + f2y, uz + f2z
