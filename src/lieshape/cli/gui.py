@@ -25,7 +25,7 @@ def register(sub) -> None:
         default="biharmonic",
         help="handle weights (default biharmonic: fast to set up; bbw as lieshape deform's default)",
     )
-    p.add_argument("--up", choices=UP, default="+z", help="the viewer's up axis (default +z)")
+    p.add_argument("--up", choices=UP, default="+z", help="the up axis (default +z; write --up=-y for a minus)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
     p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")
     p.set_defaults(func=cmd_gui)
