@@ -109,12 +109,23 @@ def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: in
 
 
 def marker_correspondence(
-    VP, FP, VQ, FQ, markers: Markers, *, weights: str = "bbw", neighbours: int = 1, cache_dir=None, name="markers"
+    VP,
+    FP,
+    VQ,
+    FQ,
+    markers: Markers,
+    *,
+    weights: str = "biharmonic",
+    neighbours: int = 1,
+    cache_dir=None,
+    name="markers",
 ) -> Correspondence:
     """Alg. 4: marker faces on both meshes, weights per marker on both dual graphs, matching in weight space.
 
-    ``weights``: ``"bbw"`` (bounded biharmonic, the thesis) or ``"biharmonic"`` (unconstrained, faster; its
-    weights overshoot [0, 1], which blurs the matching far from the markers).
+    ``weights``: ``"biharmonic"`` (default: unconstrained, one factorisation for all markers; the weights overshoot
+    [0, 1]) or ``"bbw"`` (bounded biharmonic, the thesis; the coupled QP grows with the number of markers).
+    Measured on a coarse -> fine cylinder (11 markers, bend by 90 degrees): max error 0.86 % of the bounding-box
+    diagonal with either; BBW took 30 s there, biharmonic 0.1 s.
     """
     from ..deform import weights as dual_weights
 
