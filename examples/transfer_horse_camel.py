@@ -142,7 +142,7 @@ def main(argv=None) -> int:
     (args.out / "report.md").write_text("\n".join(lines) + "\n")
     print("pictures ...", flush=True)
     n_g, n_p = len(rows["gallop"]["poses"]), len(rows["poses"]["poses"])
-    picture(args.out / "gallop.png", rows["gallop"], sorted({0, n_g // 4, n_g // 2, (3 * n_g) // 4}), camel[1])
+    picture(args.out / "gallop.png", rows["gallop"], sorted({0, n_g // 8, n_g // 4, (3 * n_g) // 8}), camel[1])  # one cycle
     picture(args.out / "poses.png", rows["poses"], list(range(n_p)), camel[1])
     print(f"wrote {args.out}/report.md, gallop.png, poses.png")
     return 0
