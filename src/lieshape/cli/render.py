@@ -3,13 +3,13 @@ turntables, per-element colours (``--scalars``, ``--area-distortion``) and handl
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import load_array
+from ..io.json_files import read_json
 from ..io.meshes import read_mesh
 
 LAYOUTS = ("row", "grid")
@@ -67,12 +67,7 @@ def read_scalars(path, n_elements: int) -> np.ndarray:
 def read_handle_faces(path, n_elements: int) -> list[np.ndarray]:
     """The element lists of a ``--handles`` file (motions are not needed here and not checked)."""
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except OSError:
-        raise LieshapeError(f"{p}: cannot read the handles file") from None
-    except json.JSONDecodeError as exc:
-        raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    data = read_json(p, "handles file")
     if not isinstance(data, dict) or not isinstance(data.get("handles"), list) or not data["handles"]:
         raise LieshapeError(f'{p}: expected {{"handles": [ ... ]}} with at least one handle')
     out = []

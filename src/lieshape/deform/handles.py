@@ -14,7 +14,6 @@ File: ``{"handles": [{"faces": [...], <motion>}, ...]}``. A bad field gives a on
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,6 +21,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..groups.se3 import so3_exp
+from ..io.json_files import read_json
 
 
 @dataclass
@@ -139,10 +139,5 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
 def read_handles(path, n_elements: int, dim: int, centroid=None) -> list[Handle]:
     """Read and validate a handles JSON file (see the module docstring)."""
     p = Path(path)
-    try:
-        data = json.loads(p.read_text())
-    except OSError:
-        raise LieshapeError(f"{p}: cannot read the handles file") from None
-    except json.JSONDecodeError as exc:
-        raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+    data = read_json(p, "handles file")
     return parse_handles(data, n_elements, dim, centroid, source=str(p))

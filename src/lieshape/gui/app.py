@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.json_files import read_json
 from .extras import INTERPOLATION_METHODS, Interpolator, find_transfer, read_pair, run_transfer
 from .picking import pick_element, surface_of
 from .session import WEIGHTS, DeformEngine, HandleSession
@@ -595,12 +596,7 @@ class GuiApp:
 
     def _on_load_handles(self, event) -> None:
         path = self._path(self.handles_path.value)
-        try:
-            data = json.loads(path.read_text())
-        except OSError:
-            raise LieshapeError(f"{path}: cannot read the handles file") from None
-        except json.JSONDecodeError as exc:
-            raise LieshapeError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        data = read_json(path, "handles file")
         self.session.load_json(data, source=str(path))
         self._changed(gizmos=True)
         self._say("loaded handles", f"{path}: {len(self.session.handles)} handles", "green", event.client)
@@ -608,12 +604,7 @@ class GuiApp:
     def load_handles_file(self, path) -> None:
         """Replace the handle set by a ``--handles`` JSON file (LieshapeError when invalid)."""
         p = Path(path)
-        try:
-            data = json.loads(p.read_text())
-        except OSError:
-            raise LieshapeError(f"{p}: cannot read the handles file") from None
-        except json.JSONDecodeError as exc:
-            raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        data = read_json(p, "handles file")
         self.session.load_json(data, source=str(p))
         self._changed(gizmos=True)
 

@@ -11,13 +11,13 @@ area (:func:`vertex_faces`); face markers are used as given. Every marker must b
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.json_files import read_json
 from ..meshes.dual_laplacian import element_measures
 
 __all__ = ["Markers", "read_markers", "vertex_faces"]
@@ -105,15 +105,8 @@ def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
 def read_markers(path) -> Markers:
     """Read a ``.cons`` or ``.json`` marker file (see the module docstring)."""
     p = Path(path)
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise LieshapeError(f"{p}: cannot read markers ({exc.strerror or exc})") from None
     if p.suffix.lower() == ".json":
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise LieshapeError(f"{p}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
+        data = read_json(p, "marker file")
         if not isinstance(data, dict) or "pairs" not in data:
             raise LieshapeError(f'{p}: expected {{"pairs": [[s, t], ...], "kind": "vertex"|"face"}}')
         pairs = data["pairs"]
@@ -126,6 +119,10 @@ def read_markers(path) -> Markers:
             return Markers(np.array(pairs, dtype=np.int64).reshape(-1, 2), data.get("kind", "vertex"))
         except LieshapeError as exc:
             raise LieshapeError(f"{p}: {exc}") from None
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError):
+        raise LieshapeError(f"{p}: cannot read the marker file") from None
     lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
         raise LieshapeError(f"{p}: empty marker file")
