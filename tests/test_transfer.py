@@ -393,3 +393,12 @@ def test_cli_errors(tmp_path, capsys):
                       "--markers", str(tmp_path / "bad.cons")])  # fmt: skip
     assert rc == 2 and "bad.cons" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("module", ["lieshape.transfer", "lieshape.transfer.markers", "lieshape.io.json_files", "lieshape.elements.edge_frames"])
+def test_doctests(module):
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(module), raise_on_error=False)
+    assert result.attempted > 0 and result.failed == 0

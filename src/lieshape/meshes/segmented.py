@@ -62,6 +62,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
+from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..groups.se3 import SE3, nearest_rotation
 from .dual_graph import dual_graph
@@ -95,10 +96,7 @@ def _unit_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 def _frames(V: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Edge frames (m, 3, 3), columns e1, e2 and e3 (tets) or the unit normal (triangles)."""
-    E = np.swapaxes(V[F[:, 1:]] - V[F[:, :1]], 1, 2)  # (m, 3, k - 1)
-    if F.shape[1] == 3:
-        E = np.concatenate([E, _unit_normals(V, F)[:, :, None]], axis=2)
-    return E
+    return edge_frames(np.asarray(V, dtype=float)[F])
 
 
 def rotation_cosines(V0: np.ndarray, V1: np.ndarray, F: np.ndarray) -> np.ndarray:

@@ -35,6 +35,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..elements import decode, encode, group_of
+from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..groups.se3 import nearest_rotation
 from ..meshes.dual_laplacian import element_measures
@@ -44,21 +45,9 @@ from ..meshes.unwrap import nearest_branch
 from .correspondence import Correspondence
 from .frame_relative import FrameRelative
 
-__all__ = ["METHODS", "DeformationTransfer", "edge_frames"]
+__all__ = ["METHODS", "DeformationTransfer"]
 
 METHODS = ("lie", "rotation-only")
-
-
-def edge_frames(corners: np.ndarray) -> np.ndarray:
-    """Edge frames (m, 3, 3) of elements (m, k, 3): columns e1, e2 and the unit normal (triangles) or e3 (tets)."""
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
-    if corners.shape[1] == 4:
-        e3 = corners[:, 3] - corners[:, 0]
-    else:
-        n = np.cross(e1, e2)
-        e3 = n / np.linalg.norm(n, axis=1, keepdims=True)
-    return np.stack([e1, e2, e3], axis=2)
 
 
 class DeformationTransfer:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import element_measures
@@ -30,14 +31,7 @@ _D = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 
 
 def sumner_frames(corners: np.ndarray) -> np.ndarray:
     """V~ (m, 3, 3): columns v2 - v1, v3 - v1, v4 - v1 with Sumner's fourth vertex for triangles."""
-    e1 = corners[:, 1] - corners[:, 0]
-    e2 = corners[:, 2] - corners[:, 0]
-    if corners.shape[1] == 4:
-        e3 = corners[:, 3] - corners[:, 0]
-    else:
-        n = np.cross(e1, e2)
-        e3 = n / np.sqrt(np.linalg.norm(n, axis=1, keepdims=True))
-    return np.stack([e1, e2, e3], axis=2)
+    return edge_frames(corners, normal="sqrt")
 
 
 class SumnerTransfer:
