@@ -395,7 +395,10 @@ def test_cli_errors(tmp_path, capsys):
     assert not (tmp_path / "out").exists()
 
 
-@pytest.mark.parametrize("module", ["lieshape.transfer", "lieshape.transfer.markers", "lieshape.io.json_files", "lieshape.elements.edge_frames"])
+@pytest.mark.parametrize(
+    "module",
+    ["lieshape.transfer", "lieshape.transfer.markers", "lieshape.io.json_files", "lieshape.elements.edge_frames"],
+)
 def test_doctests(module):
     import doctest
     import importlib
