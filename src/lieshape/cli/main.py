@@ -7,7 +7,7 @@ import sys
 import warnings
 
 from ..errors import LieshapeError
-from . import affine, bench, deform, gui, meshes, render, transfer
+from . import affine, bench, compare, deform, gui, meshes, render, transfer
 
 
 class _Parser(argparse.ArgumentParser):
@@ -29,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     meshes.register(sub)
     deform.register(sub)
     transfer.register(sub)
+    compare.register(sub)
     render.register(sub)
     gui.register(sub)
     bench.register(sub)

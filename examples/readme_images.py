@@ -1,0 +1,250 @@
+"""Make the README's pictures again:
+
+- ``docs/images/gui.png``: ``lieshape gui`` in headless Chromium (Playwright + Debian's /usr/bin/chromium, software
+  WebGL; the launch flags of tests/test_gui_browser.py) on the default bar, a fixed handle at the bottom and the
+  top handle twisted 540 degrees;
+- ``docs/images/render.png``: ``lieshape render`` of the rest bar and the bar twisted 540 degrees by
+  ``lieshape deform``, coloured by area distortion, handles shown;
+- ``docs/images/demo_index.png``: the top of ``demo-output/index.html`` (``make demo``; the tour is run first when
+  the page is missing).
+
+Each picture is at most 300 KB (quantised to a palette when needed). Needs chromium (``apt-get install chromium``;
+never ``playwright install``) and off-screen OpenGL for the render (``apt-get install libegl1 libgl1-mesa-dri``).
+
+Run: .venv/bin/python examples/readme_images.py [--out docs/images] [--demo demo-output] [--only gui render demo]
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [  # as tests/test_gui_browser.py
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-quic",
+]
+MAX_BYTES = 300_000
+TIMEOUT = 120.0
+
+
+def say(message: str) -> None:
+    print(message, flush=True)
+
+
+def save_png(png: bytes, path: Path, max_bytes: int = MAX_BYTES) -> Path:
+    """Write PNG bytes to ``path``, re-encoded (optimised, then a 256-colour palette, then smaller) to fit."""
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    candidates = [lambda im: im, lambda im: im.quantize(colors=256, method=Image.Quantize.MEDIANCUT)]
+    data = png
+    for scale in (1.0, 0.85, 0.7, 0.55):
+        im = img if scale == 1.0 else img.resize((round(img.width * scale), round(img.height * scale)), Image.LANCZOS)
+        for make in candidates:
+            buf = io.BytesIO()
+            make(im).save(buf, format="PNG", optimize=True)
+            data = buf.getvalue()
+            if len(data) <= max_bytes:
+                break
+        if len(data) <= max_bytes:
+            break
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    tmp.replace(path)
+    say(f"wrote {path} ({len(data) // 1024} KB, {Image.open(path).size[0]}x{Image.open(path).size[1]})")
+    return path
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _wait(cond, what: str, timeout: float = TIMEOUT):
+    end = time.monotonic() + timeout
+    while True:
+        value = cond()
+        if value:
+            return value
+        if time.monotonic() > end:
+            raise SystemExit(f"readme_images: timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(0.2)
+
+
+def _browser(p, profile: Path, width: int, height: int):
+    if not Path(CHROMIUM).exists():
+        raise SystemExit(f"readme_images: {CHROMIUM} not found (apt-get install -y chromium)")
+    return p.chromium.launch_persistent_context(
+        str(profile),
+        executable_path=CHROMIUM,
+        headless=True,
+        args=CHROMIUM_ARGS,
+        viewport={"width": width, "height": height},
+    )
+
+
+def _settle(page, frames: int = 3, ms: int = 1000) -> None:
+    page.evaluate(
+        "n => new Promise(r => { const f = () => (--n > 0 ? requestAnimationFrame(f) : r()); "
+        "requestAnimationFrame(f); })",
+        frames,
+    )
+    page.wait_for_timeout(ms)
+
+
+def _close_notifications(page, texts=("Software WebGL rendering detected",)) -> None:
+    """Close the page's notices about this headless browser (software WebGL), not about lieshape."""
+    for text in texts:
+        note = page.get_by_text(text)
+        try:
+            note.first.wait_for(timeout=5000)
+        except Exception:  # noqa: BLE001 - no such notice: nothing to close
+            continue
+        close = page.locator(f"xpath=//*[contains(text(), '{text}')]/ancestor::div[.//button][1]//button")
+        if close.count():
+            close.first.click()
+            try:
+                note.first.wait_for(state="detached", timeout=5000)
+            except Exception:  # noqa: BLE001 - a notice that stays is still a fine picture
+                pass
+
+
+def bar_handles(V, F, angle_deg: float = 540.0) -> dict:
+    """A fixed band at the bottom of the bar, the top band turned ``angle_deg`` about the bar's axis."""
+    z = V[F].mean(axis=1)[:, 2]
+    L = float(V[:, 2].max())
+    band = 0.04 * L
+    return {
+        "handles": [
+            {"faces": np.flatnonzero(z < band).tolist(), "fixed": True},
+            {
+                "faces": np.flatnonzero(z > L - band).tolist(),
+                "rotate": {"axis": [0, 0, 1], "angle_deg": angle_deg, "center": [0.0, 0.0, L]},
+            },
+        ]
+    }
+
+
+def gui_image(out: Path, width: int = 1280, height: int = 800) -> Path:
+    from playwright.sync_api import sync_playwright
+
+    from lieshape.cli.gui import default_mesh
+    from lieshape.gui.app import GuiApp
+
+    V, F, name = default_mesh()
+    say(f"gui: {name}, {len(F)} faces, top handle twisted 540 degrees")
+    app = GuiApp(V, F, name=name, port=_free_port())
+    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
+        hpath = Path(tmp) / "handles.json"
+        hpath.write_text(json.dumps(bar_handles(V, F)))
+        try:
+            app.load_handles_file(hpath)
+            if not app.wait_idle(TIMEOUT):
+                raise SystemExit("readme_images: the gui's workers did not finish")
+            with sync_playwright() as p:
+                ctx = _browser(p, Path(tmp) / "profile", width, height)
+                try:
+                    page = ctx.pages[0] if ctx.pages else ctx.new_page()
+                    page.set_default_timeout(TIMEOUT * 1000)
+                    page.goto(app.url)
+                    clients = _wait(lambda: list(app.server.get_clients().values()), "the page to connect")
+                    camera = clients[0].camera
+                    _wait(lambda: (camera.image_width, camera.image_height) == (width, height), "the canvas")
+                    _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
+                    if not app.wait_idle(TIMEOUT):
+                        raise SystemExit("readme_images: the gui's workers did not finish")
+                    _close_notifications(page)
+                    _settle(page, ms=2500)
+                    png = page.screenshot()
+                finally:
+                    ctx.close()
+        finally:
+            app.stop()
+    return save_png(png, out / "gui.png")
+
+
+def render_image(out: Path) -> Path:
+    from lieshape import shapes
+    from lieshape.cli.main import main as lieshape
+    from lieshape.io.meshes import write_mesh
+
+    V, F = shapes.bar(segments=(40, 5, 5))
+    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
+        d = Path(tmp)
+        write_mesh(d / "bar.obj", V, F)
+        (d / "handles.json").write_text(json.dumps(bar_handles(V, F)))
+        say("render: lieshape deform bar.obj --handles handles.json -o twisted.obj")
+        if lieshape(["deform", str(d / "bar.obj"), "--handles", str(d / "handles.json"), "-o", str(d / "t.obj")]):
+            raise SystemExit("readme_images: lieshape deform failed")
+        say("render: lieshape render bar.obj twisted.obj --area-distortion bar.obj --handles handles.json")
+        argv = ["render", str(d / "bar.obj"), str(d / "t.obj"), "--area-distortion", str(d / "bar.obj")]
+        argv += ["--handles", str(d / "handles.json"), "--titles", "rest", "twisted 540 degrees (lie)"]
+        argv += ["--size", "900", "560", "-o", str(d / "render.png")]
+        if lieshape(argv):
+            raise SystemExit("readme_images: lieshape render failed")
+        png = (d / "render.png").read_bytes()
+    return save_png(png, out / "render.png")
+
+
+def demo_image(out: Path, demo: Path, width: int = 1280, height: int = 1400) -> Path:
+    from playwright.sync_api import sync_playwright
+
+    index = demo / "index.html"
+    if not index.is_file():
+        say(f"demo: {index} is missing: running examples/demo_tour.py {demo}")
+        subprocess.run([sys.executable, str(ROOT / "examples" / "demo_tour.py"), str(demo)], check=True)
+    say(f"demo: screenshot of {index}")
+    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp, sync_playwright() as p:
+        ctx = _browser(p, Path(tmp) / "profile", width, height)
+        try:
+            page = ctx.pages[0] if ctx.pages else ctx.new_page()
+            page.set_default_timeout(TIMEOUT * 1000)
+            page.goto(index.resolve().as_uri())
+            page.wait_for_load_state("load")
+            page.evaluate("() => Promise.all([...document.images].map(i => i.decode().catch(() => null)))")
+            page.wait_for_timeout(300)
+            png = page.screenshot()
+        finally:
+            ctx.close()
+    return save_png(png, out / "demo_index.png")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="make the README's pictures (gui.png, render.png, demo_index.png)")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "images"), help="folder (default docs/images)")
+    ap.add_argument("--demo", default=str(ROOT / "demo-output"), help="the tour's folder (default demo-output)")
+    ap.add_argument("--only", nargs="+", choices=("gui", "render", "demo"), default=("gui", "render", "demo"))
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    if "render" in args.only:
+        render_image(out)
+    if "demo" in args.only:
+        demo_image(out, Path(args.demo))
+    if "gui" in args.only:
+        gui_image(out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,29 @@
+"""``lieshape compare NAME -o DIR``: the benchmark comparisons as reports with renders next to metric plots."""
+
+from __future__ import annotations
+
+from ..compare import COMPARISONS
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "compare",
+        help="comparisons with pictures: " + ", ".join(COMPARISONS) + " (affine: `lieshape affine compare`)",
+        description="Run a comparison and write DIR/report.md, DIR/report.json and one PNG per case (renders of "
+        "each method's result above bar charts of its metrics). deform: the chapter 3 scenarios against libigl "
+        "ARAP; interpolate: analytic twists and bends against their true in-betweens; transfer: horse to camel, "
+        "lie vs Sumner.",
+    )
+    p.add_argument("name", choices=COMPARISONS)
+    p.add_argument("-o", "--output", required=True, help="output folder")
+    p.add_argument("--quick", action="store_true", help="small cases only (a smoke run)")
+    p.set_defaults(func=cmd_compare)
+
+
+def cmd_compare(args) -> int:
+    from importlib import import_module
+
+    run = getattr(import_module(f"lieshape.compare.{args.name}"), f"compare_{args.name}")
+    run(args.output, quick=args.quick)
+    print(f"wrote {args.output}/report.md")
+    return 0

@@ -1,0 +1,62 @@
+"""The deformation scenarios of the thesis' chapter 3 as (name, V, F, handles, motions) cases.
+
+Bundled: a bar twisted by 360 / 540 degrees with two end handles, a capsule folded by 180 degrees out of its plane.
+Data (../shared/data, skipped when missing): the survey cactus, bar and cylinder with their ``.sel`` / ``.def``
+handles, the 86k-face armadillo with both feet fixed and the head turned by 180 degrees.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import shapes
+from .handles import Motion
+
+
+def bar_twist(angle_deg: float, segments=(40, 5, 5)):
+    V, F = shapes.bar(segments=segments)
+    z = V[F].mean(axis=1)[:, 2]
+    motion = Motion(rotation=np.radians(angle_deg) * np.array([0, 0, 1.0]), center=np.array([0, 0, 4.0]))
+    handles = [np.flatnonzero(z < 0.05), np.flatnonzero(z > 3.95)]
+    return f"bar twist {angle_deg:g}", V, F, handles, [Motion(fixed=True), motion]
+
+
+def capsule_fold(rings: int = 48):
+    V, F = shapes.capsule(rings=rings)
+    z = V[F].mean(axis=1)[:, 2]
+    L = V[:, 2].max()
+    fold = Motion(rotation=np.array([np.pi, 0.0, 0.0]), center=np.array([0.0, 0.6, L / 2]))
+    return "capsule fold 180", V, F, [np.flatnonzero(z < 0.4), np.flatnonzero(z > L - 0.4)], [Motion(fixed=True), fold]
+
+
+def survey(name: str):
+    """A survey case, or None when ../shared/data/survey is missing."""
+    from .survey import load_survey
+
+    try:
+        s = load_survey(name)
+    except Exception:  # data missing
+        return None
+    V, F = s["V"], s["F"]
+    status = np.full(len(V), 1)
+    status[s["fixed"]] = 0
+    status[s["handle"]] = 2
+    fixed = np.flatnonzero((status[F] == 0).all(axis=1))
+    handle = np.flatnonzero((status[F] == 2).all(axis=1))
+    return f"survey {name}", V, F, [fixed, handle], [Motion(fixed=True), Motion(affine=s["transform"])]
+
+
+def armadillo():
+    from ..bench.deform import armadillo_case
+
+    case = armadillo_case()
+    return None if case is None else ("armadillo head 180",) + case[1:]
+
+
+def all_scenarios(quick: bool = False) -> list:
+    """Every available scenario (``quick``: the bundled ones at low resolution only)."""
+    if quick:
+        return [bar_twist(540, segments=(16, 3, 3)), capsule_fold(rings=16)]
+    cases = [bar_twist(360), bar_twist(540), capsule_fold(), survey("cactus"), survey("bar"), survey("cylinder")]
+    cases.append(armadillo())
+    return [c for c in cases if c is not None]
