@@ -19,9 +19,7 @@ $(NODE_STAMP): package.json package-lock.json
 	touch $(NODE_STAMP)
 
 demo: $(STAMP) $(NODE_STAMP)
-	$(BIN)/lieshape affine compare -o demo-output
-	$(BIN)/python examples/interpolate_twisted_bar.py demo-output/twisted_bar.png
-	$(BIN)/python examples/deform_scenarios.py demo-output/deform
+	$(BIN)/python examples/demo_tour.py demo-output
 
 test: $(STAMP) $(NODE_STAMP)
 	$(BIN)/python -m pytest

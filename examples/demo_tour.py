@@ -1,7 +1,7 @@
 """The lieshape tour on bundled meshes (what ``make demo`` runs), through the command line:
 
-1. a bar twisted 540 degrees by two handles (``lieshape deform --frames``), next to libigl's ARAP;
-2. a capsule folded 180 degrees (the "cigar" of the thesis' ch. 3), next to ARAP;
+1. a bar twisted 540 degrees by two handles (``lieshape deform --frames``), next to lie-refined and libigl's ARAP;
+2. a capsule folded 180 degrees (the "cigar" of the thesis' ch. 3), the same three methods;
 3. a bar twisted 270 degrees in-betweened and extrapolated (``lieshape interpolate``, three methods);
 4. the affine comparison of ch. 2 (``lieshape affine compare``).
 
@@ -114,8 +114,8 @@ def _metric_rows(rows: list[tuple[str, dict]]) -> tuple[list[str], list[list[str
 def deform_item(
     out: Path, slug: str, title: str, what: str, arap_note: str, V, F, fixed, moving, rotate, frames: int
 ) -> Item:
-    """Rest mesh + handles -> ``lieshape deform --frames`` (lie: frames, .glb, --preview) and ``--method arap``
-    (the end pose), their metrics and an area-distortion picture of rest / lie / ARAP."""
+    """Rest mesh + handles -> ``lieshape deform --frames`` (lie: frames, .glb, --preview), ``--method lie-refined``
+    and ``--method arap`` (the end pose), their metrics and an area-distortion picture of all three."""
     d = out / slug
     d.mkdir(parents=True, exist_ok=True)
     rest, hpath = d / "rest.obj", d / "handles.json"
@@ -126,21 +126,25 @@ def deform_item(
     t_lie = run("deform", rest, "--handles", hpath, "--frames", frames, "-o", d / "lie", "--glb", glb,
                 "--preview", preview)  # fmt: skip
     last = d / "lie" / f"frame_{frames - 1:04d}.obj"
-    say(f"{title}: lieshape deform --method arap")
-    arap = d / "arap.obj"
+    say(f"{title}: lieshape deform --method lie-refined, then --method arap")
+    refined, arap = d / "lie_refined.obj", d / "arap.obj"
+    t_ref = run("deform", rest, "--handles", hpath, "--method", "lie-refined", "-o", refined)
     t_arap = run("deform", rest, "--handles", hpath, "--method", "arap", "-o", arap)
-    X_lie, X_arap = read_mesh(last)[0], read_mesh(arap)[0]
+    X_lie, X_ref, X_arap = (read_mesh(f)[0] for f in (last, refined, arap))
     lie_m = _metrics(V, X_lie, F, hpath, t_lie)
+    ref_m = _metrics(V, X_ref, F, hpath, t_ref)
     arap_m = _metrics(V, X_arap, F, hpath, t_arap)
     say(f"{title}: lieshape render --area-distortion")
     area = d / "area_distortion.png"
-    run("render", rest, last, arap, "-o", area, "--area-distortion", rest, "--handles", hpath,
-        "--titles", "rest", "lie (Alg. 1)", "libigl ARAP (10 it.)", "--size", "1500", "520")  # fmt: skip
+    run("render", rest, last, refined, arap, "-o", area, "--area-distortion", rest, "--handles", hpath,
+        "--titles", "rest", "lie (Alg. 1)", "lie-refined", "libigl ARAP (10 it.)", "--size", "1800", "500")  # fmt: skip
     caption = (
         f"{what} <b>Lie (Alg. 1)</b>: handle error {_sci(lie_m['handle_error_rel_bbox'])} of the bounding-box "
         f"diagonal, {lie_m['flipped_count']} flipped faces, ARAP energy {lie_m['arap_energy_rel']:.4f}, areas "
-        f"{lie_m['area_ratio_min']:.2f}&ndash;{lie_m['area_ratio_max']:.2f} of rest. <b>libigl ARAP</b> (10 "
-        f"iterations, same handle vertices as hard constraints): {arap_m['flipped_count']} flipped faces, ARAP "
+        f"{lie_m['area_ratio_min']:.2f}&ndash;{lie_m['area_ratio_max']:.2f} of rest. <b>lie-refined</b> (3 "
+        f"rotation re-estimates): {ref_m['flipped_count']} flipped, ARAP energy {ref_m['arap_energy_rel']:.4f}, "
+        f"areas {ref_m['area_ratio_min']:.2f}&ndash;{ref_m['area_ratio_max']:.2f}. <b>libigl ARAP</b> (10 "
+        f"iterations, the same handle vertices as hard constraints): {arap_m['flipped_count']} flipped faces, ARAP "
         f"energy {arap_m['arap_energy_rel']:.4f}, areas {arap_m['area_ratio_min']:.2f}&ndash;"
         f"{arap_m['area_ratio_max']:.2f}. {arap_note} Times include the command's setup (weights, factorisation) "
         f"and all {frames} frames for lie."
@@ -158,10 +162,11 @@ def deform_item(
             (rel(hpath, out), "handles.json"),
             (rel(last, out), "lie result (last frame)"),
             (rel(d / "lie" / "frames.json", out), "lie frames (frames.json)"),
+            (rel(refined, out), "lie_refined.obj"),
             (rel(arap, out), "arap.obj"),
         ],
-        table=_metric_rows([("lie (Alg. 1)", lie_m), ("libigl ARAP, 10 it.", arap_m)]),
-        seconds=t_lie + t_arap,
+        table=_metric_rows([("lie (Alg. 1)", lie_m), ("lie-refined", ref_m), ("libigl ARAP, 10 it.", arap_m)]),
+        seconds=t_lie + t_ref + t_arap,
     )
 
 
@@ -176,8 +181,9 @@ def twist_540(out: Path, quick: bool) -> Item:
         "angle is kept whole: the deformer never reduces it to the short way round."
     )
     note = (
-        "ARAP is given only where the handle vertices go, and there 540 degrees look like 180: it makes a half turn, "
-        "squeezed under the top handle (it has the lower ARAP energy, the energy it minimises)."
+        "ARAP is given only where the handle vertices go, and there 540 degrees look like -180: it turns the bar "
+        "half a turn the other way and pinches it under the top handle (with a lower ARAP energy: the energy it "
+        "minimises)."
     )
     return deform_item(out, "twist540", "Bar twisted 540 degrees", what, note, V, F,
                        np.flatnonzero(z < band), np.flatnonzero(z > L - band), rotate, 9 if quick else 25)  # fmt: skip

@@ -9,6 +9,7 @@ import numpy as np
 from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import read_mesh, write_mesh
+from .meshes import FrameTap, add_preview, check_preview, write_preview
 
 METHODS = ("lie", "lie-refined", "arap")
 
@@ -37,6 +38,7 @@ def register(sub) -> None:
         metavar="FILE.glb",
         help="also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)",
     )
+    add_preview(p, "rest and result side by side (--frames: up to 5 evenly chosen, rest first), handles coloured")
     p.set_defaults(func=cmd_deform)
 
 
@@ -48,6 +50,7 @@ def cmd_deform(args) -> int:
         from ..io.gltf import check_glb_path
 
         check_glb_path(args.glb)
+    check_preview(args.preview)
     V, F = read_mesh(args.mesh, repair=args.repair)
     dim = 12 if F.shape[1] == 4 else 9
 
@@ -55,6 +58,7 @@ def cmd_deform(args) -> int:
         return V[np.unique(F[el])].mean(axis=0)
 
     handles = read_handles(args.handles, len(F), dim, centroid)
+    hel = [h.elements for h in handles]  # the handles, coloured in the preview
     if args.frames is not None and args.frames < 1:
         raise LieshapeError("--frames must be at least 1")
     times = [1.0] if args.frames is None else list(np.linspace(0.0, 1.0, args.frames)) if args.frames > 1 else [1.0]
@@ -103,10 +107,19 @@ def cmd_deform(args) -> int:
 
             write_glb(args.glb, [V, result], F, times=[0.0, 1.0])
             print(f"wrote {args.glb}")
+        if args.preview is not None:
+            write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]])
         return 0
     ext = Path(args.mesh).suffix.lower()
     meta = {"mesh": args.mesh, "handles": args.handles, "method": args.method}
-    write_frames(args.output, ({"t": float(t)} for t in times), lambda e: frame(e["t"]), F, ext, meta=meta,
+    # the preview: up to 5 evenly chosen frames (t = 0 is the rest pose; drawn first when it is no frame)
+    tap = FrameTap(lambda e: frame(e["t"]), len(times), args.preview is not None)
+    write_frames(args.output, ({"t": float(t)} for t in times), tap, F, ext, meta=meta,
                  desc="deform", glb=args.glb)  # fmt: skip
     print(f"wrote {len(times)} frames to {args.output}")
+    if args.preview is not None:
+        panels = [(X, F, "rest" if times[i] == 0 else f"{args.method} t = {times[i]:.2g}", hel) for i, X in tap.kept]
+        if times[0] != 0:
+            panels.insert(0, (V, F, "rest", hel))
+        write_preview(args.preview, [panels])
     return 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,113 @@ def _outputs(p) -> None:
         metavar="FILE.glb",
         help="also write all frames as one animated glTF binary (morph targets; tetrahedra: their boundary)",
     )
+    add_preview(p)
+
+
+PREVIEW_PANELS = 5  # frames shown side by side in a sequence's --preview
+PREVIEW_PANEL = (360, 420)  # pixels per panel
+
+
+def add_preview(p, what: str = "a row of up to 5 evenly chosen frames") -> None:
+    p.add_argument(
+        "--preview", metavar="FILE.png", help=f"also draw a picture of the result (off-screen, pyvista): {what}"
+    )
+
+
+def check_preview(path) -> Path | None:
+    """Refuse a bad ``--preview`` path (not .png, a folder, under a file, not writable) and check that off-screen
+    drawing works, before any long work; None when no preview was asked for."""
+    if path is None:
+        return None
+    p = Path(path)
+    if p.suffix.lower() != ".png":
+        raise LieshapeError(f"{p}: --preview writes a PNG: the file name must end in .png")
+    if p.is_dir():
+        raise LieshapeError(f"{p}: --preview needs a file name, this is a folder")
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise LieshapeError(f"{p}: cannot write the preview: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise LieshapeError(f"{p}: cannot write the preview: permission denied")
+    from ..render import ensure_offscreen
+
+    ensure_offscreen()  # no OpenGL: say what to install now, not after the meshes are made
+    return p
+
+
+def preview_indices(n: int, k: int = PREVIEW_PANELS) -> list[int]:
+    """Up to ``k`` evenly chosen indices of ``n`` frames, first and last included."""
+    if n <= k:
+        return list(range(n))
+    return sorted({int(round(x)) for x in np.linspace(0, n - 1, k)})
+
+
+class FrameTap:
+    """Wraps the ``frame`` callable given to ``write_frames``, keeping the vertices of the chosen calls (in call
+    order) for the preview: ``tap = FrameTap(frame, n)``; ``write_frames(..., tap, ...)``; ``tap.kept``."""
+
+    def __init__(self, frame, n: int, enabled: bool = True, k: int = PREVIEW_PANELS):
+        self.frame, self.calls = frame, 0
+        self.keep = set(preview_indices(n, k)) if enabled else set()
+        self.kept: list[tuple[int, np.ndarray]] = []
+
+    def __call__(self, entry):
+        V = self.frame(entry)
+        if self.calls in self.keep:
+            self.kept.append((self.calls, np.array(V, dtype=float)))
+        self.calls += 1
+        return V
+
+
+def write_preview(path, rows) -> Path:
+    """Draw ``rows`` (each a list of panels ``(V, F, title)`` or ``(V, F, title, handles)``, one row of meshes
+    under one camera) into the PNG ``path``, rows stacked top to bottom; atomic. Returns the path."""
+    from ..render import render_meshes
+
+    rows = [list(r) for r in rows if r]
+
+    def draw(row, out):
+        handles = [list(panel[3]) if len(panel) > 3 and panel[3] is not None else None for panel in row]
+        render_meshes(
+            [(panel[0], panel[1]) for panel in row],
+            out,
+            titles=[panel[2] for panel in row],
+            handles=handles if any(h is not None for h in handles) else None,
+            size=(PREVIEW_PANEL[0] * len(row), PREVIEW_PANEL[1]),
+        )
+
+    if len(rows) == 1:
+        draw(rows[0], path)
+    else:
+        import tempfile
+
+        from PIL import Image
+
+        from ..render.writers import write_png
+
+        with tempfile.TemporaryDirectory(prefix=".preview.") as tmp:
+            images = []
+            for i, row in enumerate(rows):
+                draw(row, Path(tmp) / f"row{i}.png")
+                images.append(np.asarray(Image.open(Path(tmp) / f"row{i}.png").convert("RGB")))
+        width = max(im.shape[1] for im in images)
+        canvas = np.full((sum(im.shape[0] for im in images), width, 3), 255, dtype=np.uint8)
+        y = 0
+        for im in images:
+            x = (width - im.shape[1]) // 2
+            canvas[y : y + im.shape[0], x : x + im.shape[1]] = im
+            y += im.shape[0]
+        write_png(path, canvas)
+    print(f"wrote {path}")
+    return Path(path)
+
+
+def sequence_preview(path, tap: FrameTap, F, label) -> None:
+    """The row of kept frames of a sequence, titled by ``label(index)``."""
+    if path is not None:
+        write_preview(path, [[(V, F, label(i)) for i, V in tap.kept]])
 
 
 def times_of(args) -> list[float]:
@@ -84,6 +192,7 @@ def cmd_interpolate(args) -> int:
     from ..meshes.interpolate import interpolation
 
     t = times_of(args)
+    check_preview(args.preview)
     V0, F = read_mesh(args.source, repair=args.repair)
     V1, F1 = read_mesh(args.target, repair=args.repair)
     _same_connectivity(args.source, F, args.target, F1)
@@ -92,9 +201,11 @@ def cmd_interpolate(args) -> int:
     ext = output_extension(args, args.source, F)
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
-    write_frames(args.output, ({"t": x} for x in t), lambda e: path(e["t"]), F, ext, meta=meta, desc="interpolate",
+    tap = FrameTap(lambda e: path(e["t"]), len(t), args.preview is not None)
+    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="interpolate",
                  glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}")
     return 0
 
 
@@ -104,6 +215,7 @@ def cmd_morph(args) -> int:
     if len(args.weights) != len(args.targets):
         raise LieshapeError(f"--weights: {len(args.weights)} weights for {len(args.targets)} targets")
     t = times_of(args)
+    check_preview(args.preview)
     V0, F = read_mesh(args.base, repair=args.repair)
     targets = []
     for path in args.targets:
@@ -113,7 +225,9 @@ def cmd_morph(args) -> int:
     ext = output_extension(args, args.base, F)
     morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
     meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
-    write_frames(args.output, ({"t": x} for x in t), lambda e: morph(e["t"]), F, ext, meta=meta, desc="morph",
+    tap = FrameTap(lambda e: morph(e["t"]), len(t), args.preview is not None)
+    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="morph",
                  glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}")
     return 0

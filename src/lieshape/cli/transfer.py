@@ -11,7 +11,7 @@ from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence, sequence_paths
-from .meshes import _outputs, output_extension
+from .meshes import FrameTap, _outputs, check_preview, output_extension, write_preview
 
 METHODS = ("lie", "sumner", "rotation-only")
 
@@ -34,7 +34,10 @@ def register(sub) -> None:
     p.add_argument("--method", choices=METHODS, default="lie")
     p.add_argument("--pose-transfer", action="store_true", help="pose transfer (registered meshes)")
     p.add_argument(
-        "--weights", choices=("bbw", "biharmonic"), default="bbw", help="marker weights for the correspondence"
+        "--weights",
+        choices=("bbw", "biharmonic"),
+        default="biharmonic",
+        help="marker weights on the dual graphs (biharmonic: fast; bbw: the bounded QP, slow with many markers)",
     )
     p.add_argument(
         "--neighbours",
@@ -62,6 +65,7 @@ def _pose_paths(specs: list[str]) -> list[Path]:
 def cmd_transfer(args) -> int:
     from ..transfer import make_transfer, marker_correspondence, read_markers
 
+    check_preview(args.preview)
     VP0, FP = read_mesh(args.source_ref, repair=args.repair)
     VQ0, FQ = read_mesh(args.target_ref, repair=args.repair)
     paths = _pose_paths(args.source)
@@ -106,7 +110,16 @@ def cmd_transfer(args) -> int:
         "setup_seconds": round(setup, 4),
     }
     entries = [{"source": str(p), "index": i} for i, p in enumerate(paths)]
-    write_frames(args.output, entries, lambda e: tr(poses[e["index"]]), FQ, ext, meta=meta, desc="transfer",
+    tap = FrameTap(lambda e: tr(poses[e["index"]]), len(entries), args.preview is not None, k=4)
+    write_frames(args.output, entries, tap, FQ, ext, meta=meta, desc="transfer",
                  glb=args.glb)  # fmt: skip
     print(f"wrote {len(paths)} transferred poses to {args.output}")
+    if args.preview is not None:  # source poses above, their transfers below
+        write_preview(
+            args.preview,
+            [
+                [(poses[i], FP, f"source {i}: {paths[i].name[-24:]}") for i, _ in tap.kept],
+                [(X, FQ, f"result {i}") for i, X in tap.kept],
+            ],
+        )
     return 0
