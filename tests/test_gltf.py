@@ -50,15 +50,6 @@ def _run_validator(node, paths):
     )
 
 
-@pytest.fixture(autouse=True)
-def every_glb_is_valid(tmp_path):
-    """After each test: validate every .glb it left under tmp_path (errors fail the test at teardown)."""
-    yield
-    written = sorted(tmp_path.rglob("*.glb"))
-    if written:
-        validate(*written)
-
-
 def clean(report):
     return report["numErrors"] == 0 and report["numWarnings"] == 0
 

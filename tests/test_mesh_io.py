@@ -554,6 +554,7 @@ def test_failed_write_leaves_no_temp_file(tmp_path, monkeypatch, suffix, target)
         write_mesh(path, V, F)
     assert os.listdir(tmp_path) == [path.name]
     assert path.read_bytes() == b"old"
+    path.unlink()  # a placeholder, not a glTF file: the suite validates every .glb left behind
 
 
 def test_failed_tetgen_write_leaves_no_temp_file(tmp_path, monkeypatch):
