@@ -168,3 +168,121 @@ def test_data_driven_projection_pulls_towards_the_examples():
     hv = np.unique(F[top])
     np.testing.assert_allclose(X_proj[hv], X_free[hv], atol=1e-9)  # handles stay hard constraints
     np.testing.assert_allclose(d.update(twist, space=space, blend=0.0), X_free, atol=1e-12)
+
+
+# ---- the fused real-time path (deform._fast_update) against Alg. 1 from the group operations ----------------------
+
+
+def group_reference(d: Deformer, motions, t: float = 1.0) -> np.ndarray:
+    """Alg. 1 built from the group operations: every element's tangent (a handle's elements their own, the others
+    D = W d with d_k the mean over handle k), exp from the base element, decode, Poisson with the handle vertices
+    at their targets (a tangent handle's vertices at the mean of its elements' corners)."""
+    from lieshape.elements import decode
+    from lieshape.meshes import MeshTangent, PoissonReconstructor
+
+    tangents = d.handle_tangents(motions, t)
+    D = d.W @ np.stack([x.mean(axis=0) for x in tangents])
+    for h, x in zip(d.handles, tangents, strict=True):
+        D[h] = x
+    corners = decode(MeshTangent(d.group, d.base, D).at(1.0))
+    target = np.zeros((len(d.V), 3))
+    for h, m in zip(d.handles, motions, strict=True):
+        hv = np.unique(d.F[h])
+        if m.tangent is not None:
+            acc = np.zeros((len(d.V), 3))
+            np.add.at(acc, d.F[h].ravel(), corners[h].reshape(-1, 3))
+            target[hv] = acc[hv] / np.bincount(d.F[h].ravel(), minlength=len(d.V))[hv, None]
+        else:
+            T = np.eye(4) if m.fixed else m.matrix(t)
+            target[hv] = d.V[hv] @ T[:3, :3].T + T[:3, 3]
+    constrained = np.unique(np.concatenate([np.unique(d.F[h]) for h in d.handles]))
+    return PoissonReconstructor(d.V, d.F, constrained)(corners, target[constrained])
+
+
+def _three_handle_bar(kind):
+    V, F = shapes.bar(segments=(30, 4, 4)) if kind == "tri" else shapes.tet_bar(segments=(16, 3, 3))
+    z = V[F].mean(axis=1)[:, 2]
+    handles = [np.flatnonzero(z < 0.15), np.flatnonzero(np.abs(z - 2.0) < 0.1), np.flatnonzero(z > 3.85)]
+    return V, F, Deformer(V, F, handles, weights="biharmonic")
+
+
+def _motion_sets(dim):
+    shear = np.zeros(dim)
+    shear[:3] = [0.4, -0.3, 4.0]  # past 180 degrees, with shear and scale parts: the general kernel
+    shear[6:] = np.linspace(-0.2, 0.25, dim - 6)
+    A = np.eye(4)
+    A[:3] = [[1.1, 0.2, 0.0, 0.1], [0.0, 0.9, 0.1, 0.0], [0.05, 0.0, 1.2, 0.3]]
+    return {
+        "rigid": [Motion(fixed=True), Motion(translation=np.array([0.3, 0.0, 0.1])), twist_motion(540)],
+        "tangent": [Motion(fixed=True), Motion(tangent=shear), twist_motion(-400)],
+        "matrix": [Motion(fixed=True), Motion(affine=A), twist_motion(200)],
+        "huge-angle": [Motion(fixed=True), twist_motion(90), Motion(rotation=np.array([0.0, 3e6, 0.0]))],
+    }
+
+
+@pytest.mark.parametrize("kind", ["tri", "tet"])
+@pytest.mark.parametrize("case", ["rigid", "tangent", "matrix", "huge-angle"])
+def test_fast_update_equals_the_group_reference(kind, case):
+    V, F, d = _three_handle_bar(kind)
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    motions = _motion_sets(d.group.dim)[case]
+    for t in (1.0, 0.4):
+        X = d.update(motions, t)
+        assert np.abs(X - group_reference(d, motions, t)).max() <= 1e-12 * diag
+        assert np.abs(X - d.update_reference(motions, t)).max() <= 1e-12 * diag
+        for h, m in zip(d.handles, motions, strict=True):  # rigidly moved handles land exactly
+            if m.tangent is None:
+                hv = np.unique(F[h])
+                T = np.eye(4) if m.fixed else m.matrix(t)
+                np.testing.assert_array_equal(X[hv], V[hv] @ T[:3, :3].T + T[:3, 3])
+
+
+@pytest.mark.parametrize("kind", ["tri", "tet"])
+def test_fast_rigid_and_general_kernels_agree(kind):
+    pytest.importorskip("numba")
+    V, F, d = _three_handle_bar(kind)
+    assert d._fast is not None
+    motions = _motion_sets(d.group.dim)["rigid"]
+    dk = d._fast_dk(motions, 1.0)
+    values = d._handle_values(motions, 1.0, None, dk)
+    rigid, general = d._fast.rhs(dk, values, "rigid"), d._fast.rhs(dk, values, "general")
+    assert np.abs(rigid - general).max() <= 1e-13 * np.abs(general).max()
+    with pytest.raises(ValueError):
+        d._fast.rhs(_motion_sets(d.group.dim)["tangent"][1].tangent[None].repeat(3, 0), values, "rigid")
+
+
+def test_fast_rotation_coefficients_match_libm():
+    pytest.importorskip("numba")
+    from lieshape.deform import _fast_update as fu
+
+    rng = np.random.default_rng(0)
+    n = fu._CHUNK
+    special = np.pi / 2 * np.arange(0, 40)  # the quadrant boundaries of the reduction, and the branch at 1
+    theta = np.concatenate([special, special + 1e-12, [0.0, 1e-9, 1.0 - 1e-15, 1.0, 1.0 + 1e-15, 9e4]])
+    theta = np.concatenate([theta, rng.uniform(0, 20, n - len(theta) - 100), rng.uniform(0, 2e5, 100)])
+    axis = rng.normal(size=(n, 3))
+    w = theta[:, None] * axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    fast, libm = np.zeros(6 * n), np.zeros(6 * n)
+    fast[: 3 * n] = libm[: 3 * n] = w.T.ravel()
+    fu._rot_coeffs(fast)
+    fu._rot_coeffs_libm(libm)
+    assert np.abs(fast[3 * n :] - libm[3 * n :]).max() <= 1e-15
+
+
+def test_fast_helpers_fingerprint_is_current():
+    """The kernels inline affine.fast's njit helpers into a cache keyed on _fast_update.py alone: when those change,
+    update HELPERS_FINGERPRINT in _fast_update.py (that also invalidates the cache)."""
+    pytest.importorskip("numba")
+    from lieshape.deform import _fast_update as fu
+
+    assert fu.helpers_fingerprint() == fu.HELPERS_FINGERPRINT
+
+
+def test_component_without_handle_takes_the_generic_path():
+    V, F, bottom, top, W = bar_with_end_handles()
+    V2, F2 = np.concatenate([V, V + [3.0, 0.0, 0.0]]), np.concatenate([F, F + len(V)])
+    d = Deformer(V2, F2, [bottom, top], weights=np.concatenate([W, W]))
+    assert d._fast is None  # the second bar's translation is placed by the reconstructor, not pinned
+    motions = [Motion(fixed=True), twist_motion(540)]
+    np.testing.assert_array_equal(d.update(motions), d.update_reference(motions))
+    np.testing.assert_allclose(d.update(motions)[: len(V)], Deformer(V, F, [bottom, top], W).update(motions), atol=1e-9)

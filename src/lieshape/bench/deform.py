@@ -2,7 +2,10 @@
 
 Cases: the 86k-face armadillo (../shared/data/meshes/armadillo-86k.obj) with 3 handles (both feet fixed, the head
 turned 180 degrees about the vertical axis), and a 100k-face bar (bundled) with two end handles, the top twisted by
-540 degrees. One core (threadpoolctl). Setup is listed in parts: weights, encoding + Poisson factorisation.
+540 degrees. One core (threadpoolctl). Setup is listed in parts: weights, encoding + Poisson factorisation and
+the fused kernel's tables. ``update_ms`` is the real-time path (``Deformer.update``), ``update_reference_ms``
+the generic one it replaces (``Deformer.update_reference``: per-element tangents, ``corners_at``,
+``PoissonReconstructor``).
 """
 
 from __future__ import annotations
@@ -77,6 +80,9 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             out[f"{name}_setup_deformer_s"] = time.perf_counter() - t0
             d.update(motions)  # warm (numba cache load)
             out[f"{name}_update_ms"] = 1e3 * _best_of(lambda d=d, m=motions: d.update(m), n)
+            d.update_reference(motions)
+            ref = 1e3 * _best_of(lambda d=d, m=motions: d.update_reference(m), 3)
+            out[f"{name}_update_reference_ms"] = ref  # the generic path (corners_at + PoissonReconstructor)
             out[f"{name}_update_refined3_ms"] = 1e3 * _best_of(lambda d=d, m=motions: d.update(m, refine=3), 3)
             hv = [np.unique(F[h]) for h in handles]
             pos = []

@@ -1,9 +1,12 @@
 """The real-time deformer of Algorithm 1 (thesis sec. 3.4): handle tangents blended with weights, exp, reconstruct.
 
 Everything that depends only on the rest mesh and the handle set is done once in ``Deformer(...)``: encoding into
-M^n, the dual-graph weights, and the Poisson factorisation with every handle vertex as a hard constraint. Each
-``update(motions)`` then costs: the handle tangents d_k (a few elements), the blend D = W d (m x k times k x dim),
-one fused exp + decode over all elements, one sparse product and one solve. Handles land exactly where asked.
+M^n, the dual-graph weights, the Poisson factorisation with every handle vertex as a hard constraint, and the
+tables of the fused kernel (``_fast_update``). Each ``update(motions)`` then costs: the handle tangents d_k (a
+few numbers per handle), one compiled pass over the elements with a free vertex (blend w_i = W_i d, exp, decode
+and the Poisson right-hand side fused, nothing stored per element) and one solve. Handles land exactly where
+asked. ``update_reference`` is the same computation by the generic path (D = W d for every element,
+``corners_at``, ``PoissonReconstructor``); refinement and the data-driven blend take that path.
 
 Tangent of a handle element: d = log(M_P,i^-1 M_P',i) (Alg. 1 line 6), except that a rotation given by axis and
 angle keeps its angle whole: the rotation part of every element of the handle is -angle * axis (the left-trivialised
@@ -23,6 +26,7 @@ from ..meshes.encoding import encode_mesh
 from ..meshes.fast_frames import corners_at
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch, translation_for_rotation
+from . import _fast_update as _fast
 from .handles import Handle, Motion
 
 
@@ -52,6 +56,11 @@ class Deformer:
         self._owner = owner[self.constrained]
         self.reconstructor = PoissonReconstructor(self.V, self.F, self.constrained)
         self._handle_base = [self.base.take(h) for h in self.handles]
+        self._handle_sel = [np.flatnonzero(self._owner == k) for k in range(len(self.handles))]
+        self._handle_rest = [self.V[self.constrained[sel]] for sel in self._handle_sel]
+        self._fast = None
+        if _fast.available() and not self.reconstructor._free_components:
+            self._fast = _fast.FastUpdate(self.base, self.V, self.F, self.reconstructor, self.W)
 
     def _weights(self, weights, cache_dir) -> np.ndarray:
         m, k = len(self.F), len(self.handles)
@@ -76,24 +85,43 @@ class Deformer:
         """Per handle, the tangents (len(handle), dim) of its elements for the fraction t of its motion."""
         if len(motions) != len(self.handles):
             raise LieshapeError(f"{len(motions)} motions for {len(self.handles)} handles")
-        out = []
-        for h, p, m in zip(self.handles, self._handle_base, motions, strict=True):
+        return [self._handle_tangent(k, m, t) for k, m in enumerate(motions)]
+
+    def _handle_tangent(self, k: int, m: Motion, t: float) -> np.ndarray:
+        h, p = self.handles[k], self._handle_base[k]
+        if m.fixed:
+            return np.zeros((len(h), self.group.dim))
+        if m.tangent is not None:
+            return np.broadcast_to(t * m.tangent, (len(h), self.group.dim)).copy()
+        T = m.matrix(t)
+        corners = self.V[self.F[h]] @ T[:3, :3].T + T[:3, 3]
+        D = self.group.between(p, encode(corners))
+        if m.rotation is not None:  # keep the whole angle: branch -t * angle * axis, translation to match
+            w = np.broadcast_to(-t * m.rotation, (len(h), 3))
+            rel = self.group.factors[0].exp(D[:, :6])
+            D[:, 3:6] = translation_for_rotation(w, rel[:, :3, 3])[0]
+            D[:, :3] = w
+        return D
+
+    def _fast_dk(self, motions: list[Motion], t: float) -> np.ndarray:
+        """The blended handle tangents d_k (k, dim) as far as the fast path reads them: rotation, shear, scale.
+
+        A rigid motion's handle elements all share the rotation part -t * angle * axis (or 0) and keep their
+        shape, so the shear and scale parts are 0 (the reference's are rounding noise about 0) and the translation
+        parts are not read. Only a motion given as a matrix takes the reference tangents and their mean."""
+        if len(motions) != len(self.handles):
+            raise LieshapeError(f"{len(motions)} motions for {len(self.handles)} handles")
+        dk = np.zeros((len(self.handles), self.group.dim))
+        for k, m in enumerate(motions):
             if m.fixed:
-                out.append(np.zeros((len(h), self.group.dim)))
                 continue
             if m.tangent is not None:
-                out.append(np.broadcast_to(t * m.tangent, (len(h), self.group.dim)).copy())
-                continue
-            T = m.matrix(t)
-            corners = self.V[self.F[h]] @ T[:3, :3].T + T[:3, 3]
-            D = self.group.between(p, encode(corners))
-            if m.rotation is not None:  # keep the whole angle: branch -t * angle * axis, translation to match
-                w = np.broadcast_to(-t * m.rotation, (len(h), 3))
-                rel = self.group.factors[0].exp(D[:, :6])
-                D[:, 3:6] = translation_for_rotation(w, rel[:, :3, 3])[0]
-                D[:, :3] = w
-            out.append(D)
-        return out
+                dk[k] = t * np.asarray(m.tangent, dtype=float)
+            elif m.affine is not None:
+                dk[k] = self._handle_tangent(k, m, t).mean(axis=0)
+            elif m.rotation is not None:
+                dk[k, :3] = -t * np.asarray(m.rotation, dtype=float)
+        return dk
 
     def update(self, motions: list[Motion], t: float = 1.0, refine: int = 0, space=None, blend: float = 1.0):
         """Vertices (n, 3) of the mesh deformed by the handles' motions (the fraction t of each).
@@ -105,7 +133,17 @@ class Deformer:
         in M^n, as ARAP alternates rotations and positions.
 
         ``space`` (a ``data_driven.DeformationSpace``) and ``blend`` b: Alg. 2, D -> (1 - b) D + b Pi(D).
+
+        Without refinement or a space (and with numba, and every connected component holding a handle vertex)
+        this is the fused path of ``_fast_update``; it equals ``update_reference`` to rounding.
         """
+        if self._fast is not None and not refine and space is None:
+            dk = self._fast_dk(motions, t)
+            return self._fast(dk, self._handle_values(motions, t, None, dk))
+        return self.update_reference(motions, t, refine, space, blend)
+
+    def update_reference(self, motions: list[Motion], t: float = 1.0, refine: int = 0, space=None, blend=1.0):
+        """``update`` by the generic path: every element's tangent, ``corners_at``, ``PoissonReconstructor``."""
         tangents = self.handle_tangents(motions, t)
         dk = np.stack([d.mean(axis=0) for d in tangents])  # (k, dim)
         D = self.W @ dk
@@ -155,23 +193,28 @@ class Deformer:
         corners = corners_at(self.base, np.ascontiguousarray(D), 1.0)
         return self.reconstructor(corners, values)
 
-    def _handle_values(self, motions, t, D) -> np.ndarray:
-        """Positions (len(constrained), 3) of the handle vertices."""
+    def _handle_values(self, motions, t, D, dk=None) -> np.ndarray:
+        """Positions (len(constrained), 3) of the handle vertices. A ``tangent`` handle's vertices go where its
+        own elements put them (the mean over their corners), from D or, when D is None, from its d_k."""
         values = np.empty((len(self.constrained), 3))
         for k, m in enumerate(motions):
-            sel = self._owner == k
-            idx = self.constrained[sel]
+            sel = self._handle_sel[k]
             if m.tangent is not None:  # the handle's own elements decide where its vertices go
                 h = self.handles[k]
-                corners = corners_at(self.base.take(h), np.ascontiguousarray(D[h]), 1.0)
-                acc = np.zeros((len(self.V), 3))
-                cnt = np.zeros(len(self.V))
-                np.add.at(acc, self.F[h].ravel(), corners.reshape(-1, 3))
-                np.add.at(cnt, self.F[self.handles[k]].ravel(), 1.0)
-                values[sel] = acc[idx] / cnt[idx, None]
+                Dh = np.ascontiguousarray(D[h]) if D is not None else np.broadcast_to(dk[k], (len(h), len(dk[k])))
+                corners = corners_at(self._handle_base[k], np.ascontiguousarray(Dh), 1.0)
+                # the handle's vertices are constrained[sel] (sorted, as np.unique(F[h])): accumulate locally
+                local = np.searchsorted(self.constrained[sel], self.F[h].ravel())
+                acc = np.zeros((len(sel), 3))
+                cnt = np.zeros(len(sel))
+                np.add.at(acc, local, corners.reshape(-1, 3))
+                np.add.at(cnt, local, 1.0)
+                values[sel] = acc / cnt[:, None]
+            elif m.fixed:
+                values[sel] = self._handle_rest[k]
             else:
-                T = np.eye(4) if m.fixed else m.matrix(t)
-                values[sel] = self.V[idx] @ T[:3, :3].T + T[:3, 3]
+                T = m.matrix(t)
+                values[sel] = self._handle_rest[k] @ T[:3, :3].T + T[:3, 3]
         return values
 
 
