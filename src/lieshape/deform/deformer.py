@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import encode, group_of
+from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..groups.se3 import nearest_rotation, polar_decomposition
 from ..meshes.encoding import encode_mesh
@@ -179,15 +180,8 @@ class Deformer:
 
     @staticmethod
     def _frames(corners: np.ndarray) -> np.ndarray:
-        """Edge frames (m, 3, 3): columns u1-u0, u2-u0 and u3-u0 (tets) or the unit-free normal (triangles)."""
-        e1 = corners[:, 1] - corners[:, 0]
-        e2 = corners[:, 2] - corners[:, 0]
-        if corners.shape[1] == 4:
-            e3 = corners[:, 3] - corners[:, 0]
-        else:
-            n = np.cross(e1, e2)
-            e3 = n / np.sqrt(np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300))
-        return np.stack([e1, e2, e3], axis=2)
+        """Edge frames (m, 3, 3): u1-u0, u2-u0 and u3-u0 (tets) or the normal scaled by 1/sqrt|n| (triangles)."""
+        return edge_frames(corners, normal="sqrt")
 
     def _solve(self, D: np.ndarray, values: np.ndarray) -> np.ndarray:
         corners = corners_at(self.base, np.ascontiguousarray(D), 1.0)
