@@ -19,29 +19,17 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import socket
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
+from lieshape.gui.headless import CHROMIUM, free_port, launch, wait_for
+
 ROOT = Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [  # as tests/test_gui_browser.py
-    "--headless=new",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--disable-quic",
-]
+
 MAX_BYTES = 300_000
 TIMEOUT = 120.0
 
@@ -75,33 +63,14 @@ def save_png(png: bytes, path: Path, max_bytes: int = MAX_BYTES) -> Path:
     return path
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _wait(cond, what: str, timeout: float = TIMEOUT):
-    end = time.monotonic() + timeout
-    while True:
-        value = cond()
-        if value:
-            return value
-        if time.monotonic() > end:
-            raise SystemExit(f"readme_images: timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(0.2)
+    return wait_for(cond, f"readme_images: {what}", timeout, error=SystemExit)
 
 
 def _browser(p, profile: Path, width: int, height: int):
     if not Path(CHROMIUM).exists():
         raise SystemExit(f"readme_images: {CHROMIUM} not found (apt-get install -y chromium)")
-    return p.chromium.launch_persistent_context(
-        str(profile),
-        executable_path=CHROMIUM,
-        headless=True,
-        args=CHROMIUM_ARGS,
-        viewport={"width": width, "height": height},
-    )
+    return launch(p, profile, width, height)
 
 
 def _settle(page, frames: int = 3, ms: int = 1000) -> None:
@@ -154,7 +123,7 @@ def gui_image(out: Path, width: int = 1280, height: int = 800) -> Path:
 
     V, F, name = default_mesh()
     say(f"gui: {name}, {len(F)} faces, top handle twisted 540 degrees")
-    app = GuiApp(V, F, name=name, port=_free_port())
+    app = GuiApp(V, F, name=name, port=free_port())
     with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
         hpath = Path(tmp) / "handles.json"
         hpath.write_text(json.dumps(bar_handles(V, F)))

@@ -99,20 +99,15 @@ def test_demo_tour_quick(tour):
 def test_demo_page_player_draws_every_animation(tour):
     import io
 
-    from test_gui_browser import CHROMIUM_ARGS, _need_browser
+    from lieshape.gui.headless import launch
+    from test_gui_browser import _need_browser
 
     sync_playwright = _need_browser()
     out, _ = tour
     players = _refs(out).players
     errors = []
     with sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(out.parent / "chromium-profile"),
-            executable_path="/usr/bin/chromium",
-            headless=True,
-            args=CHROMIUM_ARGS,
-            viewport={"width": 1000, "height": 800},
-        )
+        ctx = launch(p, out.parent / "chromium-profile", 1000, 800)
         try:
             page = ctx.pages[0] if ctx.pages else ctx.new_page()
             page.set_default_timeout(60_000)

@@ -14,25 +14,12 @@ LIESHAPE_SKIP_BROWSER=1. LIESHAPE_BROWSER_SHOTS=DIR keeps the screenshots.
 from __future__ import annotations
 
 import os
-import socket
-import time
 
 import numpy as np
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-CHROMIUM_ARGS = [
-    "--headless=new",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--disable-quic",
-]
+from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, wait_for  # noqa: F401 (shared)
+
 W, H = 1280, 800
 TIMEOUT = 90.0  # seconds for any one state to be reached (software WebGL is slow)
 
@@ -53,21 +40,8 @@ def _need_browser():
     return sync_playwright
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _wait(cond, what: str, timeout: float = TIMEOUT):
-    end = time.monotonic() + timeout
-    while True:
-        value = cond()
-        if value:
-            return value
-        if time.monotonic() > end:
-            raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
-        time.sleep(0.2)
+    return wait_for(cond, what, timeout)
 
 
 def _project(camera, points: np.ndarray) -> np.ndarray:
@@ -150,19 +124,13 @@ def test_gui_in_chromium(tmp_path):
 
     V, F = bar(length=2.0, width=0.6, depth=0.6, segments=(8, 2, 2))  # 144 faces
     A = dual_graph(F)
-    app = GuiApp(V, F, name="test bar", port=_free_port(), transfer=None, weights="biharmonic")
+    app = GuiApp(V, F, name="test bar", port=free_port(), transfer=None, weights="biharmonic")
     app.server.initial_camera.position = (2.3, -1.9, 2.9)
     app.server.initial_camera.look_at = (0.0, 0.0, 0.9)
     profile = tmp_path / "chromium-profile"
     try:
         with sync_playwright() as p:
-            ctx = p.chromium.launch_persistent_context(
-                str(profile),
-                executable_path=CHROMIUM,
-                headless=True,
-                args=CHROMIUM_ARGS,
-                viewport={"width": W, "height": H},
-            )
+            ctx = launch(p, profile, W, H)
             try:
                 page = ctx.pages[0] if ctx.pages else ctx.new_page()
                 page.set_default_timeout(TIMEOUT * 1000)

@@ -1,0 +1,54 @@
+"""Driving the app in Debian's headless chromium through Playwright (the browser test, the README screenshots).
+
+Never ``playwright install``: the browser is ``/usr/bin/chromium`` with flags that work without a GPU or network.
+"""
+
+from __future__ import annotations
+
+import socket
+import time
+from pathlib import Path
+
+CHROMIUM = "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless=new",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-quic",
+]
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that is free right now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def wait_for(cond, what: str, timeout: float, error=AssertionError):
+    """Poll ``cond()`` every 0.2 s until it is truthy (returned), or raise ``error`` naming ``what``."""
+    end = time.monotonic() + timeout
+    while True:
+        value = cond()
+        if value:
+            return value
+        if time.monotonic() > end:
+            raise error(f"timed out after {timeout:.0f} s waiting for {what}")
+        time.sleep(0.2)
+
+
+def launch(playwright, profile, width: int, height: int):
+    """A persistent chromium context with a fresh profile folder and the given viewport."""
+    return playwright.chromium.launch_persistent_context(
+        str(Path(profile)),
+        executable_path=CHROMIUM,
+        headless=True,
+        args=CHROMIUM_ARGS,
+        viewport={"width": width, "height": height},
+    )
