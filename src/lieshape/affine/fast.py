@@ -52,6 +52,23 @@ _NTERMS = int(_SERIES_TERMS)
 REFERENCE_FINGERPRINT = "044ddbc89e4b"
 
 
+def helpers_fingerprint(names) -> str:
+    """Short hash of the source of the njit helpers ``names`` of this module (and ``REFERENCE_FINGERPRINT``).
+
+    numba's on-disk cache is keyed on the calling file alone: a module whose kernels call these helpers keeps this
+    hash as a literal and a test compares the two, so a change here fails until the literal (and with it that
+    module's cache) is renewed.
+    """
+    import hashlib
+    import inspect
+
+    parts = [REFERENCE_FINGERPRINT]
+    for name in names:
+        fn = globals()[name]
+        parts.append(inspect.getsource(getattr(fn, "py_func", fn)))
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:12]
+
+
 def reference_fingerprint() -> str:
     """Short hash of every reference constant the kernels freeze (compare with ``REFERENCE_FINGERPRINT``)."""
     import hashlib

@@ -22,9 +22,6 @@ precomputed once instead of per frame (``np.isin`` and boolean gathers over all 
 
 from __future__ import annotations
 
-import hashlib
-import inspect
-
 import numpy as np
 
 from ..elements import decode, group_of
@@ -55,11 +52,7 @@ def helpers_fingerprint() -> str:
     """Short hash of the source of every ``affine.fast`` helper the kernels call (compare ``HELPERS_FINGERPRINT``)."""
     from ..affine import fast
 
-    parts = [fast.REFERENCE_FINGERPRINT]
-    for name in _HELPERS:
-        fn = getattr(fast, name)
-        parts.append(inspect.getsource(getattr(fn, "py_func", fn)))
-    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:12]
+    return fast.helpers_fingerprint(_HELPERS)
 
 
 def available() -> bool:
