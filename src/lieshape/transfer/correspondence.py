@@ -58,6 +58,27 @@ class Correspondence:
         return M.indices[order][starts]
 
 
+def references(source_ref, source_faces, target_ref, target_faces, correspondence=None):
+    """Checked (VP0, FP, VQ0, FQ, correspondence, registered) of a transfer: one element kind, and without a
+    correspondence one connectivity (then the identity correspondence). ``registered``: the same faces."""
+    VP0 = np.asarray(source_ref, dtype=float)
+    FP = np.asarray(source_faces, dtype=np.int64)
+    VQ0 = np.asarray(target_ref, dtype=float)
+    FQ = np.asarray(target_faces, dtype=np.int64)
+    if FP.shape[1] != FQ.shape[1]:
+        raise LieshapeError("source and target must both be triangle meshes or both tetrahedral meshes")
+    same = FP.shape == FQ.shape and np.array_equal(FP, FQ)
+    if correspondence is None:
+        if not same:
+            raise LieshapeError(
+                "the references differ in connectivity: give marker pairs (--markers) to find a correspondence"
+            )
+        correspondence = Correspondence.identity(len(FQ))
+    if correspondence.matrix.shape != (len(FQ), len(FP)):
+        raise LieshapeError(f"correspondence has shape {correspondence.matrix.shape}, expected ({len(FQ)}, {len(FP)})")
+    return VP0, FP, VQ0, FQ, correspondence, same
+
+
 def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: int = 2048) -> sp.csr_matrix:
     """Rows of WQ (m_Q, k) matched to rows of WP (m_P, k) by Euclidean distance (Alg. 4 lines 4-6).
 

@@ -42,7 +42,7 @@ from ..meshes.dual_laplacian import element_measures
 from ..meshes.fast_frames import FastPoisson
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch
-from .correspondence import Correspondence
+from .correspondence import Correspondence, references
 from .frame_relative import FrameRelative
 
 __all__ = ["METHODS", "DeformationTransfer"]
@@ -69,22 +69,10 @@ class DeformationTransfer:
             raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
         self.method = method
         self.align = bool(align)
-        self.VP0 = np.asarray(source_ref, dtype=float)
-        self.FP = np.asarray(source_faces, dtype=np.int64)
-        self.VQ0 = np.asarray(target_ref, dtype=float)
-        self.FQ = np.asarray(target_faces, dtype=np.int64)
-        if self.FP.shape[1] != self.FQ.shape[1]:
-            raise LieshapeError("source and target must both be triangle meshes or both tetrahedral meshes")
-        same = self.FP.shape == self.FQ.shape and np.array_equal(self.FP, self.FQ)
-        if correspondence is None:
-            if not same:
-                raise LieshapeError(
-                    "the references differ in connectivity: give marker pairs (--markers) to find a correspondence"
-                )
-            correspondence = Correspondence.identity(len(self.FQ))
+        self.VP0, self.FP, self.VQ0, self.FQ, correspondence, same = references(
+            source_ref, source_faces, target_ref, target_faces, correspondence
+        )
         M = correspondence.matrix
-        if M.shape != (len(self.FQ), len(self.FP)):
-            raise LieshapeError(f"correspondence has shape {M.shape}, expected ({len(self.FQ)}, {len(self.FP)})")
         self.correspondence = correspondence
         self.pose = bool(pose)
         self.registered = same and correspondence.is_identity

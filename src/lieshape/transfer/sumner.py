@@ -22,7 +22,7 @@ from ..errors import LieshapeError
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import element_measures
 from ..meshes.reconstruct import _components
-from .correspondence import Correspondence
+from .correspondence import references
 
 __all__ = ["SumnerTransfer", "sumner_frames"]
 
@@ -40,21 +40,10 @@ class SumnerTransfer:
     method = "sumner"
 
     def __init__(self, source_ref, source_faces, target_ref, target_faces, *, correspondence=None):
-        self.VP0 = np.asarray(source_ref, dtype=float)
-        self.FP = np.asarray(source_faces, dtype=np.int64)
-        self.VQ0 = np.asarray(target_ref, dtype=float)
-        self.FQ = np.asarray(target_faces, dtype=np.int64)
-        if self.FP.shape[1] != self.FQ.shape[1]:
-            raise LieshapeError("source and target must both be triangle meshes or both tetrahedral meshes")
-        if correspondence is None:
-            if self.FP.shape != self.FQ.shape or not np.array_equal(self.FP, self.FQ):
-                raise LieshapeError(
-                    "the references differ in connectivity: give marker pairs (--markers) to find a correspondence"
-                )
-            correspondence = Correspondence.identity(len(self.FQ))
+        self.VP0, self.FP, self.VQ0, self.FQ, correspondence, _ = references(
+            source_ref, source_faces, target_ref, target_faces, correspondence
+        )
         self.C = correspondence.matrix.tocsr()
-        if self.C.shape != (len(self.FQ), len(self.FP)):
-            raise LieshapeError(f"correspondence has shape {self.C.shape}, expected ({len(self.FQ)}, {len(self.FP)})")
         m, k = self.FQ.shape
         n = len(self.VQ0)
         tri = k == 3
