@@ -29,6 +29,8 @@ from lieshape.transfer import (
 from lieshape.transfer.frame_relative import MODES, FrameRelative, reference_corners
 
 ROT = so3_exp(np.array([0.3, -1.2, 0.7]))
+SUMNER = data_dir() / "sumner"
+needs_sumner = pytest.mark.skipif(not (SUMNER / "horse_camel.cons").is_file(), reason=f"no Sumner data in {SUMNER}")
 
 
 def similarity(X):
@@ -135,6 +137,7 @@ def test_pose_transfer_exactness(mesh):
     assert np.abs(make_transfer("lie", V, F, V, F, pose=True)(P1) - P1).max() < 1e-9 * diag(V)
 
 
+@needs_sumner
 def test_real_mesh_similarity_copy():
     """The horse gallop onto a turned, scaled, moved copy of the horse: the copy of every pose."""
     d = data_dir() / "sumner" / "horse-gallop"
@@ -213,6 +216,7 @@ def test_bad_marker_files(tmp_path, name, text, message):
         read_markers(p)
 
 
+@needs_sumner
 def test_real_cons_file():
     mk = read_markers(data_dir() / "sumner" / "horse_camel.cons")
     assert mk.pairs.shape == (107, 2)
