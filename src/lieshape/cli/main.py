@@ -18,7 +18,8 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="lieshape",
-        description="Deform, interpolate and morph triangle and tet meshes with a Lie-group representation of every "
+        description="Deform, interpolate, morph and transfer deformations between triangle and tet meshes with a "
+        "Lie-group representation of every "
         "element. Bad input: one line on stderr, exit code 2, nothing half-written.",
     )
     from .. import __version__
