@@ -204,18 +204,114 @@ def test_bbw_is_optimal(name):
 
 
 @pytest.mark.parametrize("solver", ["clarabel", "osqp"])
-def test_bbw_matches_generic_qp_solver(solver):
-    """The active-set solver and a generic QP solver on the whole coupled QP agree (to the latter's accuracy)."""
+@pytest.mark.parametrize("active", ["dual-active-set", "primal-active-set"])
+def test_bbw_matches_generic_qp_solver(solver, active):
+    """Both active-set solvers and a generic QP solver on the whole coupled QP agree (to the latter's accuracy)."""
     pytest.importorskip(solver)
     V, F = bar(segments=(24, 3, 3))  # 612 faces
     hs = three_patches(V, F)
-    W = bbw_dual(V, F, hs)
+    W = bbw_dual(V, F, hs, solver=active)
     assert biharmonic_dual(V, F, hs).min() < -0.01  # bounds active
     Wg = bbw_dual(V, F, hs, solver=solver)
     assert np.abs(W - Wg).max() < 1e-5
     E, Eg = biharmonic_energy(V, F, W).sum(), biharmonic_energy(V, F, Wg).sum()
     assert E <= Eg * (1 + 1e-9)  # the active-set optimum is no worse
     assert E == pytest.approx(Eg, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", list(MESHES))
+def test_primal_and_dual_active_set_agree(name):
+    V, F = MESHES[name]()
+    hs = three_patches(V, F)
+    Wd = bbw_dual(V, F, hs, solver="dual-active-set")
+    Wp = bbw_dual(V, F, hs, solver="primal-active-set")
+    assert np.abs(Wd - Wp).max() < 1e-8
+    assert np.array_equal(bbw_dual(V, F, hs), Wd)  # few handles: "active-set" is the dual solver
+    assert kkt_violation(V, F, hs, Wp) < 1e-6
+
+
+def single_face_markers(F, k, seed=0):
+    """k distinct single-face handles spread over the mesh (deformation transfer: one handle per marker)."""
+    return [np.array([f]) for f in np.random.default_rng(seed).choice(len(F), size=k, replace=False)]
+
+
+def test_many_single_face_handles_match_clarabel():
+    """Beyond _DUAL_MAX_HANDLES handles "active-set" runs the primal solver: still the coupled QP's optimum."""
+    pytest.importorskip("clarabel")
+    V, F = bar(segments=(12, 2, 2))  # 208 faces
+    hs = single_face_markers(F, 16)
+    assert len(hs) > wmod._DUAL_MAX_HANDLES
+    Wb = biharmonic_dual(V, F, hs)
+    assert Wb.min() < -0.05  # single-face handles overshoot a lot: the bounds matter
+    W = bbw_dual(V, F, hs)
+    Wg = bbw_dual(V, F, hs, solver="clarabel")
+    assert np.abs(W - Wg).max() < 1e-5
+    E, Eg = biharmonic_energy(V, F, W).sum(), biharmonic_energy(V, F, Wg).sum()
+    assert E <= Eg * (1 + 1e-9)
+    assert kkt_violation(V, F, hs, W) < 1e-6
+    assert np.abs(bbw_dual(V, F, hs, solver="dual-active-set") - W).max() < 1e-8
+    for j, h in enumerate(hs):
+        assert W[h[0], j] == 1.0 and (np.delete(W[h[0]], j) == 0.0).all()
+    assert W.min() >= 0.0 and np.abs(W.sum(axis=1) - 1.0).max() < 1e-12
+
+
+def test_many_handles_on_tets():
+    V, T = tet_bar(segments=(6, 2, 2))
+    hs = single_face_markers(T, 16, seed=1)
+    W = bbw_dual(V, T, hs, solver="primal-active-set")
+    assert kkt_violation(V, T, hs, W) < 1e-6
+    assert np.abs(bbw_dual(V, T, hs, solver="dual-active-set") - W).max() < 1e-8
+
+
+def test_dual_hands_over_to_primal_when_working_set_grows(monkeypatch):
+    V, F = MESHES["cylinder"]()
+    hs = three_patches(V, F)
+    W = bbw_dual(V, F, hs)
+    calls = []
+    real = wmod.solve_primal
+    monkeypatch.setattr(wmod, "solve_primal", lambda *a, **kw: calls.append(1) or real(*a, **kw))
+    monkeypatch.setattr(wmod, "_DUAL_MAX_ENTRIES", 3)
+    assert np.abs(bbw_dual(V, F, hs) - W).max() < 1e-8
+    assert calls  # the primal solver finished the job
+    calls.clear()
+    bbw_dual(V, F, hs, solver="dual-active-set")  # named explicitly: no cap, no hand-over
+    assert not calls
+
+
+def test_primal_result_is_kkt_checked(monkeypatch):
+    V, F = MESHES["bar"]()
+    hs = three_patches(V, F)
+    real = wmod.solve_primal
+
+    def perturbed(*a, **kw):
+        X, A = real(*a, **kw)
+        X = X.copy()
+        X[:, 0] += 1e-4
+        X[:, 1] -= 1e-4  # rows still sum to one, but no longer stationary
+        return X, A
+
+    monkeypatch.setattr(wmod, "solve_primal", perturbed)
+    with pytest.raises(LieshapeError, match="KKT"):
+        bbw_dual(V, F, hs, solver="primal-active-set")
+
+
+def test_primal_gives_up_after_max_iter(monkeypatch):
+    import lieshape.deform._bbw_primal as pmod
+
+    V, F = MESHES["bar"]()
+    monkeypatch.setattr(pmod, "MAX_ITER", 1)
+    with pytest.raises(LieshapeError, match="did not converge"):
+        bbw_dual(V, F, three_patches(V, F), solver="primal-active-set")
+
+
+def test_primal_start_support_is_bounded():
+    import lieshape.deform._bbw_primal as pmod
+
+    rng = np.random.default_rng(0)
+    X0 = rng.random((50, 40)) * 0.02  # every entry positive: the support must still be thinned
+    S = pmod.start_support(X0)
+    assert S.sum() <= pmod.START_MEAN_SUPPORT * 50
+    assert S[np.arange(50), X0.argmax(axis=1)].all()
 
 
 def test_bbw_versus_biharmonic():

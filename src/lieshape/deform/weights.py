@@ -13,22 +13,40 @@ The handle elements' variables are fixed, so they are eliminated first: with ``f
 (handles x k) 0/1 block, each free column ``x_j`` enters as ``1/2 x_j^T Q_ff x_j + x_j^T (Q_fH H)_j``. Given the
 partition of unity, ``w <= 1`` follows from ``w >= 0``.
 
-Solvers (``bbw_dual(..., solver=...)``), all of which return the optimum of that one QP (they differ in speed):
+Solvers (``bbw_dual(..., solver=...)``), all of which return the optimum of that one QP (they differ in speed).
+All start from the unconstrained optimum, the biharmonic solution ``X0 = -Q_ff^-1 Q_fH H`` (one sparse Cholesky
+of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is the answer.
 
 ``"active-set"`` (default)
-    Without bounds the optimum is the biharmonic solution ``X0 = -Q_ff^-1 Q_fH H``, and it already has rows summing
-    to one (``Q 1 = 0``); if it is >= 0 it is the answer. Otherwise the KKT conditions of the coupled QP,
+    Picks one of the two below: ``"dual-active-set"`` for at most ``_DUAL_MAX_HANDLES = 8`` handles (handing over
+    to ``"primal-active-set"`` if its dense working set outgrows ``_DUAL_MAX_ENTRIES = 16000`` entries), else
+    ``"primal-active-set"``. Crossover measured on a 2.5k-face bar with single-face handles: 8 handles 4.4 s dual
+    vs 5.6 s primal, 12 handles 56 s vs 12 s, 16 handles 265 s vs 14 s.
+``"dual-active-set"``
+    The KKT conditions of the coupled QP,
     ``Q_ff x_j + b_j + lambda - alpha_j = 0``, ``alpha >= 0``, ``x >= 0``, ``alpha * x = 0``, ``sum_j x_j = 1``,
     give (summing over j) ``lambda = mean_j alpha_j``, so ``X = X0 + Q_ff^-1 (alpha - mean_j alpha)``: a
     bound-constrained problem in the bound multipliers alone. They are non-zero only on a thin band of elements along
     the free boundaries (where a weight reaches 0): deep inside a zero region ``alpha = lambda = 0``. The solver
     keeps a working set of entries where ``x_ij = 0`` is enforced and solves the dense system for their multipliers
-    with Green's functions ``Q_ff^-1 e_i`` (one sparse Cholesky of ``Q_ff``, then one solve per element that ever
-    enters the working set). Each iteration adds the violated entries (``x_ij < -1e-10``) that are the lowest of
-    their neighbourhood in the stencil of Q (one per dip, not whole regions) and releases the entries whose
-    multiplier came out negative, until there are neither. That is a KKT point of the convex coupled QP, hence its
-    optimum; the stationarity, sign, complementarity and feasibility residuals are checked before returning.
-    Measured on one core (bar with 5 small face-patch handles): 20k faces ~6 s, where Clarabel needs > 1 min.
+    with Green's functions ``Q_ff^-1 e_i`` (one solve per element that ever enters the working set). Each iteration
+    adds the violated entries (``x_ij < -1e-10``) that are the lowest of their neighbourhood in the stencil of Q
+    (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
+    neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
+    handles, or handles whose weights are feasible almost everywhere); its cost is one ~10 ms solve per band
+    element at 100k faces plus a dense Cholesky of the working set per iteration, and with many handles the band
+    covers (elements x handles) and the dense system does not fit.
+    Measured on one core (bar with 5 patches of 20 faces): 8.4k faces 1.7 s, 20k ~6 s, 102.5k ~150 s
+    (5.5k Green's functions, final band 2.8k elements / ~8k entries, 31 iterations).
+``"primal-active-set"``
+    The sparse reduced space (:mod:`lieshape.deform._bbw_primal`): a support pattern fixes the zero entries, the
+    partition of unity eliminates one reference column per element, and the remaining entries solve one sparse
+    positive definite system (one Cholesky per iteration, no dense matrix anywhere). Each iteration drops the support
+    entries that came out negative and adds, per element, the most negative multiplier on the frontier of its
+    column's support. Its cost is ~30-35 iterations of a factorisation whose size is the number of positive
+    entries (~6.4 per row with 107 single-face handles on the 16.8k-face horse: 95k unknowns, ~5 s each).
+    Measured on one core (107 markers): horse 16.8k faces ~200 s, camel 43.8k faces ~800 s; the dual solver runs
+    out of memory on both.
 ``"clarabel"``
     The same coupled QP, all ``(m - |handles|) k`` variables at once, handed to the Clarabel interior-point solver
     (``pip install clarabel``). Slow beyond a few thousand elements (the partition-of-unity rows couple the k
@@ -60,11 +78,14 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
+from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
 
-SOLVERS = ("active-set", "clarabel", "osqp")
+SOLVERS = ("active-set", "dual-active-set", "primal-active-set", "clarabel", "osqp")
 CLEANUP_TOL = 1e-6
+_DUAL_MAX_HANDLES = 8  # "active-set": more handles than this go to the primal solver (crossover measured at ~8)
+_DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (dense 2 GB) hands over to the primal solver
 _FEAS_TOL = 1e-10  # active-set: an entry with x < -_FEAS_TOL is a violated bound
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
@@ -161,7 +182,8 @@ def bbw_dual(V, F, handles, *, solver: str = "active-set", cache_dir=None) -> np
     V : (n, 3) vertices
     F : (m, 3) triangles or (m, 4) tetrahedra
     handles : list of k arrays of element indices, pairwise disjoint, each non-empty
-    solver : ``"active-set"`` (default), ``"clarabel"`` or ``"osqp"`` (see the module docstring)
+    solver : ``"active-set"`` (default: picks ``"dual-active-set"`` or ``"primal-active-set"``), ``"clarabel"`` or
+        ``"osqp"`` (see the module docstring); all return the optimum of the same coupled QP
     cache_dir : folder for ``bbw_dual-<sha256>.npz`` files, or None
 
     Returns
@@ -208,10 +230,26 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     P = _Problem(V, F, handles)
     if P.k == 1 or len(P.free) == 0:
         return P.assemble(np.ones((len(P.free), P.k)))
+    if solver in ("clarabel", "osqp"):
+        return P.assemble(_clean(_solve_generic(P.Qff, P.B, solver)))
+    chol = SparseSolver(P.Qff)
+    X0 = chol.solve(-P.B)
+    if X0.min() >= -_FEAS_TOL:
+        return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
     if solver == "active-set":
-        X = _solve_active_set(P.Qff, P.B)
+        solver = "dual-active-set" if P.k <= _DUAL_MAX_HANDLES else "primal-active-set"
+        max_entries = _DUAL_MAX_ENTRIES
     else:
-        X = _solve_generic(P.Qff, P.B, solver)
+        max_entries = None
+    X = None
+    if solver == "dual-active-set":
+        try:
+            X, A = _solve_active_set(P.Qff, P.B, chol=chol, X0=X0, max_entries=max_entries)
+        except _WorkingSetTooLarge:
+            X = None
+    if X is None:
+        X, A = solve_primal(P.Qff, P.B, X0)
+    _check_kkt(P.Qff, P.B, X, A)
     return P.assemble(_clean(X))
 
 
@@ -224,13 +262,20 @@ def _clean(X: np.ndarray) -> np.ndarray:
     return X / X.sum(axis=1, keepdims=True)
 
 
-def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray) -> np.ndarray:
-    """Optimum of min sum_j 1/2 x_j^T Qff x_j + b_j^T x_j, x >= 0, rows summing to 1 (see the module docstring)."""
+class _WorkingSetTooLarge(Exception):
+    """The dual working set outgrew ``max_entries`` (its dense system would not fit)."""
+
+
+def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, chol=None, X0=None, max_entries=None):
+    """Dual active set: optimum X of min sum_j 1/2 x_j^T Qff x_j + b_j^T x_j, x >= 0, rows summing to 1, and its
+    bound multipliers A (see the module docstring)."""
     n, k = B.shape
-    chol = SparseSolver(Qff)
-    X0 = chol.solve(-B)
+    if chol is None:
+        chol = SparseSolver(Qff)
+    if X0 is None:
+        X0 = chol.solve(-B)
     if X0.min() >= -_FEAS_TOL:
-        return X0  # the unbounded optimum is feasible, hence optimal
+        return X0, np.zeros_like(X0)  # the unbounded optimum is feasible, hence optimal
     nbr = Qff.tocsr()  # neighbourhoods (the stencil of Q, diagonal included) for the local-minimum test
     nbr.sort_indices()
     green = _GreenRows(chol, n)
@@ -246,6 +291,8 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray) -> np.ndarray:
             keep = np.argpartition(X[ci, cj], _MAX_ADD)[:_MAX_ADD]
             ci, cj = ci[keep], cj[keep]
         Fi, Fj = np.concatenate([Fi, ci]), np.concatenate([Fj, cj])
+        if max_entries is not None and len(Fi) > max_entries:
+            raise _WorkingSetTooLarge(len(Fi))
         E, p = np.unique(Fi, return_inverse=True)
         G = green.rows(E)[np.ix_(p, p)]
         G *= (Fj[:, None] == Fj[None, :]) - 1.0 / k
@@ -255,8 +302,7 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray) -> np.ndarray:
         X = X0 + chol.solve(A - A.mean(axis=1, keepdims=True))
         neg = a < -1e-12 * max(float(np.abs(a).max()), 1e-300)
         if not neg.any() and X.min() >= -_FEAS_TOL:
-            _check_kkt(Qff, B, X, A)
-            return X
+            return X, A
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
     raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
 

@@ -1,0 +1,140 @@
+"""Primal active-set solver for the coupled BBW QP on the sparse structure (used by :mod:`lieshape.deform.weights`).
+
+The QP (handle elements already eliminated, ``Q = Qff`` scaled, ``B`` the handle coupling):
+
+    minimise  sum_j 1/2 x_j^T Q x_j + b_j^T x_j   subject to  X >= 0,  X 1 = 1  (rows of X sum to one).
+
+A *support* ``S`` (a boolean (n, k) pattern) fixes ``x_ij = 0`` off ``S``; the rest is an equality-constrained QP.
+Each element ``i`` keeps one reference column ``r(i)`` in ``S`` whose entry is eliminated by the partition of unity,
+``x_i r(i) = 1 - sum_{j != r(i)} x_ij``, so the free entries ``y`` enter through a sparse null-space basis ``N``
+(``x = c + N y``) and the reduced Hessian ``H = N^T blockdiag_j(Q_SjSj) N`` is sparse and positive definite (a
+2-ring stencil per column, coupled element-wise through the reference). One sparse Cholesky of ``H`` per
+iteration; elements whose support is a single column (``x_i = e_j``) and the zero entries cost nothing.
+
+Multipliers: with ``G = Q X + B``, ``lambda_i = -mean_{j in S_i} G_ij`` (stationarity on the support) and
+``alpha_ij = G_ij + lambda_i`` off the support. KKT: ``x >= 0`` on S, ``alpha >= 0`` off S.
+
+Iteration (a primal-dual active-set / semismooth Newton step with two safeguards learnt the hard way):
+  * drop every support entry that came out negative;
+  * add, per element, only the single most negative ``alpha`` among the entries on the *frontier* of their
+    column's support (off S, within Q's stencil of an entry in S). Far away from column j's support
+    ``alpha_ij = lambda_i`` for *every* such column, so adding all negative multipliers at once adds dozens of
+    columns per element and the reduced system explodes (107 handles: 6 -> 35 entries per row in one step).
+until no entry is negative and no multiplier is negative: a KKT point of the convex QP, hence its optimum. The
+caller runs the same KKT check as for the dual solver before returning.
+
+Start: the support of the unconstrained optimum ``X0`` (entries above a small threshold, chosen so that rows keep
+at most ~8 entries on average: with 107 single-face handles the biharmonic ``X0`` is positive in half of all
+entries) plus each row's largest entry.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import LieshapeError
+from ..meshes.cholesky import SparseSolver
+
+FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped
+MULT_TOL = 1e-9  # an off-support entry with alpha < -MULT_TOL * max|alpha| is a candidate to add
+MAX_ITER = 500
+START_THRESHOLDS = (0.0, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)
+START_MEAN_SUPPORT = 8.0
+
+
+def start_support(X0: np.ndarray) -> np.ndarray:
+    """Support of X0 above the smallest threshold that keeps <= START_MEAN_SUPPORT entries per row, plus argmax."""
+    n, k = X0.shape
+    for thr in START_THRESHOLDS:
+        S = X0 > thr
+        if S.sum() <= START_MEAN_SUPPORT * n:
+            break
+    S[np.arange(n), np.argmax(X0, axis=1)] = True
+    return S
+
+
+def reduced_system(Qff: sp.csr_matrix, B: np.ndarray, S: np.ndarray, ref: np.ndarray):
+    """Reduced Hessian H, right-hand side, and the map back: x_S = c_S + N y on the support entries (rows_e, cols_e)."""
+    n, k = B.shape
+    cols_e, rows_e = np.nonzero(S.T)  # support entries, column-major
+    ns = len(rows_e)
+    eidx = np.full((n, k), -1, dtype=np.int64)
+    eidx[rows_e, cols_e] = np.arange(ns)
+    isvar = cols_e != ref[rows_e]
+    ve = np.flatnonzero(isvar)
+    nv = len(ve)
+    refe = eidx[rows_e[ve], ref[rows_e[ve]]]
+    vids = np.arange(nv)
+    N = sp.csr_matrix(
+        (np.concatenate([np.ones(nv), -np.ones(nv)]), (np.concatenate([ve, refe]), np.concatenate([vids, vids]))),
+        shape=(ns, nv),
+    )
+    starts = np.searchsorted(cols_e, np.arange(k + 1))
+    blocks = []
+    for c in range(k):
+        idx = rows_e[starts[c] : starts[c + 1]]
+        blocks.append(Qff[idx][:, idx])
+    KS = sp.block_diag(blocks, format="csr")
+    cS = (~isvar).astype(float)
+    bS = B[rows_e, cols_e]
+    H = (N.T @ KS @ N).tocsr()
+    g = N.T @ (KS @ cS + bS)
+    return H, g, N, cS, rows_e, cols_e
+
+
+def face_optimum(Qff, B, S, ref) -> np.ndarray:
+    """The minimiser with x = 0 off S and rows summing to one."""
+    n, k = B.shape
+    H, g, N, cS, rows_e, cols_e = reduced_system(Qff, B, S, ref)
+    y = SparseSolver(H).solve(-g) if H.shape[0] else np.zeros(0)
+    X = np.zeros((n, k))
+    X[rows_e, cols_e] = cS + N @ y
+    return X
+
+
+def multipliers(Qff, B, S, X) -> np.ndarray:
+    """alpha (n, k): ``G + lambda`` off the support, 0 on it (so lambda = mean_j alpha_ij, as the check expects)."""
+    G = np.asarray(Qff @ X) + B
+    lam = -np.where(S, G, 0.0).sum(axis=1) / S.sum(axis=1)
+    return np.where(S, 0.0, G + lam[:, None])
+
+
+def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None) -> tuple[np.ndarray, np.ndarray]:
+    """Optimum X (n, k) of the coupled QP and its bound multipliers A (zero on the support); see the module doc."""
+    n, k = B.shape
+    pattern = Qff.copy().tocsr()
+    pattern.data = np.ones_like(pattern.data)
+    S = start_support(X0)
+    X = X0
+    ref = np.argmax(np.where(S, X, -np.inf), axis=1)
+    seen: set[bytes] = set()
+    rows = np.arange(n)
+    for it in range(MAX_ITER):
+        key = hashlib.sha1(np.packbits(S).tobytes()).digest()
+        if key in seen:
+            raise LieshapeError("bbw primal active-set solver cycled; try solver='dual-active-set' or 'clarabel'")
+        seen.add(key)
+        X = face_optimum(Qff, B, S, ref)
+        A = multipliers(Qff, B, S, X)
+        neg_x = S & (X < -FEAS_TOL)
+        scale = max(float(np.abs(A).max()), 1e-300)
+        neg_a = A < -MULT_TOL * scale
+        if log is not None:
+            log(f"primal it {it}: support {S.sum() / n:.2f}/row, drop {neg_x.sum()}, candidates {neg_a.sum()}")
+        if not neg_x.any() and not neg_a.any():
+            return X, A
+        # add: per element, the most negative multiplier on the frontier of its column's support
+        frontier = neg_a & (np.asarray(pattern @ S.astype(np.float64)) > 0)
+        lone = neg_a.any(axis=1) & ~frontier.any(axis=1)  # no frontier candidate: take the most negative anyway
+        frontier[lone] = neg_a[lone]
+        cand_rows = np.flatnonzero(frontier.any(axis=1))
+        best = np.argmin(np.where(frontier[cand_rows], A[cand_rows], np.inf), axis=1)
+        S = S & ~neg_x
+        S[cand_rows, best] = True
+        # keep each element's reference column while it stays in the support with x > 0
+        keep = S[rows, ref] & (X[rows, ref] > 0)
+        ref = np.where(keep, ref, np.argmax(np.where(S, X, -np.inf), axis=1))
+    raise LieshapeError(f"bbw primal active-set solver did not converge in {MAX_ITER} iterations")
