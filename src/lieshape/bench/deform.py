@@ -5,7 +5,7 @@ turned 180 degrees about the vertical axis), and a 100k-face bar (bundled) with 
 540 degrees. One core (threadpoolctl). Setup is listed in parts: weights, encoding + Poisson factorisation and
 the fused kernel's tables. ``update_ms`` is the real-time path (``Deformer.update``), ``update_reference_ms``
 the generic one it replaces (``Deformer.update_reference``: per-element tangents, ``corners_at``,
-``PoissonReconstructor``).
+``PoissonReconstructor``). Weights with 5 handles, on their own: ``five_handle_cases``.
 """
 
 from __future__ import annotations
@@ -52,6 +52,20 @@ def bar_case():
     return "bar100k", V, F, [bottom, top], motions
 
 
+def five_handle_cases():
+    """Weights-only cases with 5 handles: the 102.5k bar with 5 cross-section rings (ends, z = 1, 2, 3), and the 86k
+    armadillo with both feet, the head and both hands."""
+    V, F = shapes.bar(segments=(500, 25, 25))
+    z = V[F].mean(axis=1)[:, 2]
+    yield "bar100k_5rings", V, F, [np.flatnonzero(np.abs(z - c) < 0.004) for c in (0.002, 1.0, 2.0, 3.0, 3.998)]
+    case = armadillo_case()
+    if case is not None:
+        _, V, F, (left, right, head), _ = case
+        x = V[F].mean(axis=1)[:, 0]
+        hands = [np.flatnonzero(x < np.quantile(x, 0.003)), np.flatnonzero(x > np.quantile(x, 0.997))]
+        yield "armadillo_5handles", V, F, [left, right, head, *hands]
+
+
 def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
     from ..deform.arap import ArapDeformer
     from ..deform.deformer import Deformer
@@ -95,4 +109,10 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             P = np.concatenate(pos)
             out[f"{name}_arap_iteration_ms"] = 1e3 * _best_of(lambda a=arap, P=P: a.update(P), 3)
             out[f"{name}_update_vs_arap_iteration"] = out[f"{name}_arap_iteration_ms"] / out[f"{name}_update_ms"]
+        for name, V, F, handles in five_handle_cases():  # the weights on their own
+            from ..deform.weights import bbw_dual, biharmonic_dual
+
+            t0 = time.perf_counter()
+            (bbw_dual if weights == "bbw" else biharmonic_dual)(V, F, handles)
+            out[f"{name}_weights_s"] = time.perf_counter() - t0
     return out
