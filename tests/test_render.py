@@ -200,3 +200,28 @@ def test_api_rejects_bad_arguments(tmp_path):
     with pytest.raises(LieshapeError, match="out of range"):
         render_meshes([(V, F + len(V))], tmp_path / "x.png")
     assert not list(tmp_path.iterdir())
+
+
+def test_up_axis_turns_y_up_meshes_upright(tmp_path):
+    """A tall y-up bar drawn with up="y" stands: its picture is taller than wide (and wider than tall without)."""
+    from lieshape import shapes
+    from lieshape.render import render_meshes
+
+    V, F = shapes.bar(length=4.0, width=0.5, depth=0.5, segments=(8, 2, 2))
+    V = V[:, [0, 2, 1]] * np.array([1.0, 1.0, -1.0])  # the bar along +y (a proper rotation of the z-up bar)
+
+    def extent(path):
+        from PIL import Image
+
+        im = np.asarray(Image.open(path).convert("L"), dtype=float)
+        rows, cols = np.nonzero(im < 200)
+        return rows.max() - rows.min(), cols.max() - cols.min()
+
+    render_meshes([(V, F)], tmp_path / "up.png", up="y", view=(10.0, 0.0))
+    render_meshes([(V, F)], tmp_path / "z.png", view=(10.0, 0.0))
+    h, w = extent(tmp_path / "up.png")
+    assert h > 2 * w
+    h, w = extent(tmp_path / "z.png")
+    assert w > h
+    with pytest.raises(LieshapeError, match="up"):
+        render_meshes([(V, F)], tmp_path / "bad.png", up="w")

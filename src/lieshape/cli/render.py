@@ -39,6 +39,7 @@ def register(sub) -> None:
     p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
     p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels")
     p.add_argument("--view", type=float, nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees")
+    p.add_argument("--up", choices=("z", "y", "x"), default="z", help="the meshes' up axis (default z; y for most OBJ)")
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     p.set_defaults(func=cmd_render)
@@ -141,6 +142,7 @@ def cmd_render(args) -> int:
         turntable=args.turntable,
         size=args.size,
         view=args.view,
+        up=args.up,
         fps=args.fps,
         **kw,
     )

@@ -59,6 +59,7 @@ def render_meshes(
     scalar_title: str | None = None,
     edges: bool | None = None,
     fps: float = 10.0,
+    up: str = "z",
 ) -> Path:
     """Draw ``meshes`` [(V, F), ...] and write ``path`` (.png, .gif or .mp4) atomically; returns the path.
 
@@ -77,10 +78,15 @@ def render_meshes(
     - ``view``: camera (elevation, azimuth) in degrees, z up; ``edges``: draw element edges (default: on meshes
       with at most 3000 triangles).
 
+    - ``up``: the meshes' up axis, ``"z"`` (default), ``"y"`` (most OBJ / glTF data) or ``"x"``: the meshes are
+      turned (a cyclic permutation of the axes, a proper rotation) so that it points up in the picture.
+
     Bad arguments raise :class:`~lieshape.errors.LieshapeError`; nothing is written then.
     """
     suffix = output_format(path)
-    meshes = list(meshes)
+    if up not in UP_AXES:
+        raise LieshapeError(f"up: expected one of {', '.join(UP_AXES)}, got {up!r}")
+    meshes = [(np.asarray(V)[:, list(UP_AXES[up])], F) for V, F in meshes]
     n = len(meshes)
     if n == 0:
         raise LieshapeError("render_meshes: no meshes to draw")
@@ -141,6 +147,9 @@ def render_meshes(
         plotter.close()
     write_frames(path, frames, fps)
     return Path(path)
+
+
+UP_AXES = {"z": (0, 1, 2), "y": (2, 0, 1), "x": (1, 2, 0)}  # columns that become (x, y, z) of the picture
 
 
 def preview(path, V, F, *, scalars=None, handles=None, title=None, color=None, size=(800, 600), **kw) -> Path:
