@@ -168,3 +168,18 @@ def test_no_offscreen_opengl_is_refused_before_the_work(bars, capsys, monkeypatc
     assert main([*_commands(d)["deform"], "--preview", str(d / "p.png")]) == 2
     assert "cannot render off-screen" in capsys.readouterr().err
     assert not (d / "out.obj").exists() and not (d / "x.glb").exists() and not (d / "p.png").exists()
+
+
+def test_preview_up_axis(bars):
+    """--preview-up y turns a y-up mesh upright: the bar (along y) fills a tall, narrow region of its panel."""
+    d = bars
+    V, F = shapes.bar(segments=(12, 2, 2))
+    write_mesh(d / "y.obj", V[:, [0, 2, 1]] * np.array([1.0, 1.0, -1.0]), F)  # the bar along +y
+    heights = {}
+    for up in ("z", "y"):
+        png = d / f"up_{up}.png"
+        args = ["interpolate", str(d / "y.obj"), str(d / "y.obj"), "--t", "0", "-o", str(d / f"o{up}")]
+        assert main(args + ["--preview", str(png), "--preview-up", up]) == 0
+        rows, cols = np.nonzero(_ink(_img(png)))
+        heights[up] = (rows.max() - rows.min()) / max(cols.max() - cols.min(), 1)
+    assert heights["y"] > 3.0 > heights["z"], heights

@@ -108,7 +108,7 @@ def cmd_deform(args) -> int:
             write_glb(args.glb, [V, result], F, times=[0.0, 1.0])
             print(f"wrote {args.glb}")
         if args.preview is not None:
-            write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]])
+            write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]], up=args.preview_up)
         return 0
     ext = Path(args.mesh).suffix.lower()
     meta = {"mesh": args.mesh, "handles": args.handles, "method": args.method}
@@ -121,5 +121,5 @@ def cmd_deform(args) -> int:
         panels = [(X, F, "rest" if times[i] == 0 else f"{args.method} t = {times[i]:.2g}", hel) for i, X in tap.kept]
         if times[0] != 0:
             panels.insert(0, (V, F, "rest", hel))
-        write_preview(args.preview, [panels])
+        write_preview(args.preview, [panels], up=args.preview_up)
     return 0

@@ -63,6 +63,9 @@ def add_preview(p, what: str = "a row of up to 5 evenly chosen frames") -> None:
     p.add_argument(
         "--preview", metavar="FILE.png", help=f"also draw a picture of the result (off-screen, pyvista): {what}"
     )
+    p.add_argument(
+        "--preview-up", choices=("z", "y", "x"), default="z", help="the meshes' up axis in --preview (y: most OBJ)"
+    )
 
 
 def check_preview(path) -> Path | None:
@@ -112,7 +115,7 @@ class FrameTap:
         return V
 
 
-def write_preview(path, rows) -> Path:
+def write_preview(path, rows, up: str = "z") -> Path:
     """Draw ``rows`` (each a list of panels ``(V, F, title)`` or ``(V, F, title, handles)``, one row of meshes
     under one camera) into the PNG ``path``, rows stacked top to bottom; atomic. Returns the path."""
     from ..render import render_meshes
@@ -127,6 +130,7 @@ def write_preview(path, rows) -> Path:
             titles=[panel[2] for panel in row],
             handles=handles if any(h is not None for h in handles) else None,
             size=(PREVIEW_PANEL[0] * len(row), PREVIEW_PANEL[1]),
+            up=up,
         )
 
     if len(rows) == 1:
@@ -155,10 +159,10 @@ def write_preview(path, rows) -> Path:
     return Path(path)
 
 
-def sequence_preview(path, tap: FrameTap, F, label) -> None:
+def sequence_preview(path, tap: FrameTap, F, label, up: str = "z") -> None:
     """The row of kept frames of a sequence, titled by ``label(index)``."""
     if path is not None:
-        write_preview(path, [[(V, F, label(i)) for i, V in tap.kept]])
+        write_preview(path, [[(V, F, label(i)) for i, V in tap.kept]], up=up)
 
 
 def times_of(args) -> list[float]:
@@ -205,7 +209,7 @@ def cmd_interpolate(args) -> int:
     write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="interpolate",
                  glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
-    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}")
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
     return 0
 
 
@@ -229,5 +233,5 @@ def cmd_morph(args) -> int:
     write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="morph",
                  glb=args.glb)  # fmt: skip
     print(f"wrote {len(t)} frames to {args.output}")
-    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}")
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
     return 0

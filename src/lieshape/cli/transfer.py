@@ -121,5 +121,6 @@ def cmd_transfer(args) -> int:
                 [(poses[i], FP, f"source {i}: {paths[i].name[-24:]}") for i, _ in tap.kept],
                 [(X, FQ, f"result {i}") for i, X in tap.kept],
             ],
+            up=args.preview_up,
         )
     return 0
