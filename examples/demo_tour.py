@@ -29,7 +29,7 @@ import numpy as np
 
 from lieshape import __version__, shapes
 from lieshape.cli.main import main as lieshape
-from lieshape.deform.handles import read_handles
+from lieshape.deform.handles import handle_targets, read_handles
 from lieshape.deform.metrics import bbox_diagonal, report
 from lieshape.io.meshes import read_mesh, write_mesh
 
@@ -81,13 +81,8 @@ def _handles_json(path: Path, fixed, moving, rotate: dict) -> None:
 def _metrics(V, X, F, handles_path: Path, seconds: float) -> dict:
     """``deform.metrics.report`` for result X, the handle targets read back from the handles file."""
     handles = read_handles(handles_path, len(F), 9, lambda el: V[np.unique(F[el])].mean(axis=0))
-    verts, pos = [], []
-    for h in handles:
-        idx = np.unique(F[h.elements])
-        T = np.eye(4) if h.motion.fixed else h.motion.matrix(1.0)
-        verts.append(idx)
-        pos.append(V[idx] @ T[:3, :3].T + T[:3, 3])
-    return report(V, X, F, np.concatenate(verts), np.concatenate(pos), seconds)
+    verts, pos = handle_targets(V, F, [h.elements for h in handles], [h.motion for h in handles])
+    return report(V, X, F, verts, pos, seconds)
 
 
 def _sci(x: float) -> str:

@@ -286,3 +286,12 @@ def test_component_without_handle_takes_the_generic_path():
     motions = [Motion(fixed=True), twist_motion(540)]
     np.testing.assert_array_equal(d.update(motions), d.update_reference(motions))
     np.testing.assert_allclose(d.update(motions)[: len(V)], Deformer(V, F, [bottom, top], W).update(motions), atol=1e-9)
+
+
+def test_handles_doctests():
+    import doctest
+
+    from lieshape.deform import handles
+
+    result = doctest.testmod(handles, raise_on_error=False)
+    assert result.attempted > 0 and result.failed == 0

@@ -69,6 +69,7 @@ def five_handle_cases():
 def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
     from ..deform.arap import ArapDeformer
     from ..deform.deformer import Deformer
+    from ..deform.handles import handle_targets
 
     n = n or 10
     out: dict = {"updates_timed": n, "weights": weights}
@@ -98,15 +99,10 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             ref = 1e3 * _best_of(lambda d=d, m=motions: d.update_reference(m), 3)
             out[f"{name}_update_reference_ms"] = ref  # the generic path (corners_at + PoissonReconstructor)
             out[f"{name}_update_refined3_ms"] = 1e3 * _best_of(lambda d=d, m=motions: d.update(m, refine=3), 3)
-            hv = [np.unique(F[h]) for h in handles]
-            pos = []
-            for idx, m in zip(hv, motions, strict=True):
-                T = np.eye(4) if m.fixed else m.matrix()
-                pos.append(V[idx] @ T[:3, :3].T + T[:3, 3])
+            verts, P = handle_targets(V, F, handles, motions)
             t0 = time.perf_counter()
-            arap = ArapDeformer(V, F, np.concatenate(hv), iterations=1)
+            arap = ArapDeformer(V, F, verts, iterations=1)
             out[f"{name}_arap_precompute_s"] = time.perf_counter() - t0
-            P = np.concatenate(pos)
             out[f"{name}_arap_iteration_ms"] = 1e3 * _best_of(lambda a=arap, P=P: a.update(P), 3)
             out[f"{name}_update_vs_arap_iteration"] = out[f"{name}_arap_iteration_ms"] / out[f"{name}_update_ms"]
         for name, V, F, handles in five_handle_cases():  # the weights on their own

@@ -44,7 +44,7 @@ def register(sub) -> None:
 
 def cmd_deform(args) -> int:
     from ..deform.deformer import Deformer
-    from ..deform.handles import read_handles
+    from ..deform.handles import handle_targets, read_handles
 
     if args.glb is not None:
         from ..io.gltf import check_glb_path
@@ -67,16 +67,12 @@ def cmd_deform(args) -> int:
 
         if any(h.motion.tangent is not None for h in handles):
             raise LieshapeError(f"{args.handles}: ARAP needs positions: 'tangent' handles are for --method lie")
-        hv = [np.unique(F[h.elements]) for h in handles]
-        verts = np.concatenate(hv)
+        elements, motions = [h.elements for h in handles], [h.motion for h in handles]
+        verts, _ = handle_targets(V, F, elements, motions)
         arap = ArapDeformer(V, F, verts, iterations=args.iterations or 10)
 
         def frame(t):
-            pos = []
-            for h, idx in zip(handles, hv, strict=True):
-                T = np.eye(4) if h.motion.fixed else h.motion.matrix(t)
-                pos.append(V[idx] @ T[:3, :3].T + T[:3, 3])
-            return arap.update(np.concatenate(pos))
+            return arap.update(handle_targets(V, F, elements, motions, t)[1])
     else:
         deformer = Deformer(V, F, [h.elements for h in handles], args.weights, args.weights_cache)
         refine = 0 if args.method == "lie" else (3 if args.iterations is None else args.iterations)

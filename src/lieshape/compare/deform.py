@@ -10,8 +10,6 @@ import json
 import time
 from pathlib import Path
 
-import numpy as np
-
 from ..deform.metrics import report
 from ..io.progress import progress
 from .figures import markdown_table, renders_beside_plots
@@ -23,14 +21,10 @@ def run_scenario(case, arap_iterations: int = 10) -> dict:
     """Deform one (name, V, F, handles, motions) case with every method: {"results": {...}, "metrics": {...}}."""
     from ..deform.arap import ArapDeformer
     from ..deform.deformer import Deformer
+    from ..deform.handles import handle_targets
 
     name, V, F, handles, motions = case
-    hv = [np.unique(F[h]) for h in handles]
-    pos = []
-    for idx, m in zip(hv, motions, strict=True):
-        T = np.eye(4) if m.fixed else m.matrix()
-        pos.append(V[idx] @ T[:3, :3].T + T[:3, 3])
-    verts, pos = np.concatenate(hv), np.concatenate(pos)
+    verts, pos = handle_targets(V, F, handles, motions)
     t0 = time.perf_counter()
     d = Deformer(V, F, handles)
     setup = time.perf_counter() - t0

@@ -58,6 +58,27 @@ class Handle:
     motion: Motion
 
 
+def handle_targets(V, F, elements, motions, t: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Where the handles' vertices go: (vertices (h,), positions (h, 3)) for element sets ``elements`` moved by
+    ``motions`` (the fraction t of each), handle by handle; fixed handles stay. For position-based methods (ARAP)
+    and for measuring the handle error; ``tangent`` motions have no positions.
+
+    >>> V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    >>> idx, pos = handle_targets(V, np.array([[0, 1, 2]]), [[0]], [Motion(translation=np.array([0, 0, 2.0]))])
+    >>> idx.tolist(), pos[:, 2].tolist()
+    ([0, 1, 2], [2.0, 2.0, 2.0])
+    """
+    V = np.asarray(V, dtype=float)
+    F = np.asarray(F)
+    verts, pos = [], []
+    for el, m in zip(elements, motions, strict=True):
+        idx = np.unique(F[np.asarray(el)])
+        T = np.eye(4) if m.fixed else m.matrix(t)
+        verts.append(idx)
+        pos.append(V[idx] @ T[:3, :3].T + T[:3, 3])
+    return np.concatenate(verts), np.concatenate(pos)
+
+
 def _vector(value, name: str, n: int = 3) -> np.ndarray:
     try:
         v = np.asarray(value, dtype=float)
