@@ -15,41 +15,20 @@ import time
 import numpy as np
 
 from .. import shapes
-from ..io.data import data_dir
 from .affine import _best_of, _single_thread
 
 
 def armadillo_case():
-    from ..io.meshes import read_mesh
+    from ..deform.scenarios import armadillo
 
-    path = data_dir() / "meshes" / "armadillo-86k.obj"
-    if not path.is_file():
-        return None
-    V, F = read_mesh(path)
-    c = V[F].mean(axis=1)
-    y = c[:, 1]
-    feet = y < np.quantile(y, 0.01)
-    left, right = np.flatnonzero(feet & (c[:, 0] < 0)), np.flatnonzero(feet & (c[:, 0] >= 0))
-    head = np.flatnonzero(y > np.quantile(y, 0.995))
-    from ..deform.handles import Motion
-
-    centre = V[np.unique(F[head])].mean(axis=0)
-    motions = [Motion(fixed=True), Motion(fixed=True),
-               Motion(rotation=np.array([0.0, np.pi, 0.0]), center=centre)]  # fmt: skip
-    return "armadillo", V, F, [left, right, head], motions
+    case = armadillo()
+    return None if case is None else ("armadillo",) + case[1:]
 
 
 def bar_case():
-    from ..deform.handles import Motion
+    from ..deform.scenarios import bar_twist
 
-    V, F = shapes.bar(segments=(500, 25, 25))
-    z = V[F].mean(axis=1)[:, 2]
-    bottom, top = np.flatnonzero(z < 0.004), np.flatnonzero(z > 3.996)
-    motions = [
-        Motion(fixed=True),
-        Motion(rotation=np.radians(540) * np.array([0, 0, 1.0]), center=np.array([0, 0, 4.0])),
-    ]
-    return "bar100k", V, F, [bottom, top], motions
+    return ("bar100k",) + bar_twist(540, segments=(500, 25, 25), cap=0.004)[1:]
 
 
 def five_handle_cases():

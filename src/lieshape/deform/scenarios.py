@@ -13,11 +13,13 @@ from .. import shapes
 from .handles import Motion
 
 
-def bar_twist(angle_deg: float, segments=(40, 5, 5)):
+def bar_twist(angle_deg: float, segments=(40, 5, 5), cap: float = 0.05):
+    """The bar with its faces within ``cap`` of either end as handles: the bottom fixed, the top turned by
+    ``angle_deg`` about the bar's axis (any angle: 540 degrees is one and a half turns)."""
     V, F = shapes.bar(segments=segments)
     z = V[F].mean(axis=1)[:, 2]
     motion = Motion(rotation=np.radians(angle_deg) * np.array([0, 0, 1.0]), center=np.array([0, 0, 4.0]))
-    handles = [np.flatnonzero(z < 0.05), np.flatnonzero(z > 3.95)]
+    handles = [np.flatnonzero(z < cap), np.flatnonzero(z > 4.0 - cap)]
     return f"bar twist {angle_deg:g}", V, F, handles, [Motion(fixed=True), motion]
 
 
@@ -47,10 +49,24 @@ def survey(name: str):
 
 
 def armadillo():
-    from ..bench.deform import armadillo_case
+    """The 86k-face armadillo (../shared/data/meshes), both feet fixed, the head turned by 180 degrees about the
+    vertical axis; None when the file is missing."""
+    from ..io.data import data_dir
+    from ..io.meshes import read_mesh
 
-    case = armadillo_case()
-    return None if case is None else ("armadillo head 180",) + case[1:]
+    path = data_dir() / "meshes" / "armadillo-86k.obj"
+    if not path.is_file():
+        return None
+    V, F = read_mesh(path)
+    c = V[F].mean(axis=1)
+    y = c[:, 1]
+    feet = y < np.quantile(y, 0.01)
+    left, right = np.flatnonzero(feet & (c[:, 0] < 0)), np.flatnonzero(feet & (c[:, 0] >= 0))
+    head = np.flatnonzero(y > np.quantile(y, 0.995))
+    centre = V[np.unique(F[head])].mean(axis=0)
+    motions = [Motion(fixed=True), Motion(fixed=True),
+               Motion(rotation=np.array([0.0, np.pi, 0.0]), center=centre)]  # fmt: skip
+    return "armadillo head 180", V, F, [left, right, head], motions
 
 
 def all_scenarios(quick: bool = False) -> list:
