@@ -118,43 +118,19 @@ class FrameTap:
 def write_preview(path, rows, up: str = "z") -> Path:
     """Draw ``rows`` (each a list of panels ``(V, F, title)`` or ``(V, F, title, handles)``, one row of meshes
     under one camera) into the PNG ``path``, rows stacked top to bottom; atomic. Returns the path."""
-    from ..render import render_meshes
+    from ..render import render_rows
 
-    rows = [list(r) for r in rows if r]
-
-    def draw(row, out):
+    def row_args(row):
         handles = [list(panel[3]) if len(panel) > 3 and panel[3] is not None else None for panel in row]
-        render_meshes(
-            [(panel[0], panel[1]) for panel in row],
-            out,
+        return dict(
+            meshes=[(panel[0], panel[1]) for panel in row],
             titles=[panel[2] for panel in row],
             handles=handles if any(h is not None for h in handles) else None,
             size=(PREVIEW_PANEL[0] * len(row), PREVIEW_PANEL[1]),
             up=up,
         )
 
-    if len(rows) == 1:
-        draw(rows[0], path)
-    else:
-        import tempfile
-
-        from PIL import Image
-
-        from ..render.writers import write_png
-
-        with tempfile.TemporaryDirectory(prefix=".preview.") as tmp:
-            images = []
-            for i, row in enumerate(rows):
-                draw(row, Path(tmp) / f"row{i}.png")
-                images.append(np.asarray(Image.open(Path(tmp) / f"row{i}.png").convert("RGB")))
-        width = max(im.shape[1] for im in images)
-        canvas = np.full((sum(im.shape[0] for im in images), width, 3), 255, dtype=np.uint8)
-        y = 0
-        for im in images:
-            x = (width - im.shape[1]) // 2
-            canvas[y : y + im.shape[0], x : x + im.shape[1]] = im
-            y += im.shape[0]
-        write_png(path, canvas)
+    render_rows(path, [row_args(list(r)) for r in rows if r])
     print(f"wrote {path}")
     return Path(path)
 

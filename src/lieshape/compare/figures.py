@@ -83,19 +83,6 @@ def markdown_table(header: list[str], rows: list[list]) -> str:
 
 def render_sheet(path, rows, *, view=(20.0, -60.0), row_size=(1200, 330), colors=None) -> Path:
     """One PNG of several rendered rows stacked: ``rows`` is a list of (meshes, titles)."""
-    from PIL import Image
+    from ..render import render_rows
 
-    from ..render import render_meshes
-
-    tiles = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for k, (meshes, titles) in enumerate(rows):
-            shot = Path(tmp) / f"row{k}.png"
-            render_meshes(meshes, shot, titles=titles, view=view, size=row_size, colors=colors)
-            tiles.append(Image.open(shot).convert("RGB"))
-    W, H = tiles[0].size
-    sheet = Image.new("RGB", (W, H * len(tiles)), "white")
-    for i, t in enumerate(tiles):
-        sheet.paste(t, (0, i * H))
-    atomic_write(path, lambda tmp: sheet.save(tmp, format="PNG", optimize=True))
-    return Path(path)
+    return render_rows(path, [dict(meshes=m, titles=t, view=view, size=row_size, colors=colors) for m, t in rows])

@@ -7,7 +7,7 @@
 """
 
 from .offscreen import ensure_offscreen
-from .scene import preview, render_meshes
+from .scene import preview, render_meshes, render_rows
 from .writers import FORMATS
 
-__all__ = ["FORMATS", "ensure_offscreen", "preview", "render_meshes"]
+__all__ = ["FORMATS", "ensure_offscreen", "preview", "render_meshes", "render_rows"]

@@ -149,6 +149,34 @@ def render_meshes(
     return Path(path)
 
 
+def render_rows(path, rows: list[dict]) -> Path:
+    """Several pictures stacked top to bottom into one PNG ``path`` (atomic): each row is the keyword arguments of
+    one :func:`render_meshes` call (``meshes``, ``titles``, ``size``, ...); narrower rows are centred on white."""
+    if len(rows) == 1:
+        return render_meshes(path=path, **rows[0])
+    import tempfile
+
+    from PIL import Image
+
+    from .writers import write_png
+
+    with tempfile.TemporaryDirectory(prefix=".rows.") as tmp:
+        images = []
+        for i, row in enumerate(rows):
+            shot = Path(tmp) / f"row{i}.png"
+            render_meshes(path=shot, **row)
+            images.append(np.asarray(Image.open(shot).convert("RGB")))
+    width = max(im.shape[1] for im in images)
+    canvas = np.full((sum(im.shape[0] for im in images), width, 3), 255, dtype=np.uint8)
+    y = 0
+    for im in images:
+        x = (width - im.shape[1]) // 2
+        canvas[y : y + im.shape[0], x : x + im.shape[1]] = im
+        y += im.shape[0]
+    write_png(path, canvas)
+    return Path(path)
+
+
 UP_AXES = {"z": (0, 1, 2), "y": (2, 0, 1), "x": (1, 2, 0)}  # columns that become (x, y, z) of the picture
 
 
