@@ -168,6 +168,15 @@ def _same_connectivity(path0, F0, path1, F1) -> None:
         raise LieshapeError(f"{path1}: connectivity differs from {path0}'s (same elements in the same order needed)")
 
 
+def _write_times(args, t: list[float], at, F, ext: str, meta: dict, desc: str) -> int:
+    """Write the frames ``at(t)`` for every t (folder, frames.json, --glb, --preview) and say so."""
+    tap = FrameTap(lambda e: at(e["t"]), len(t), args.preview is not None)
+    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc=desc, glb=args.glb)
+    print(f"wrote {len(t)} frames to {args.output}")
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
+    return 0
+
+
 def cmd_interpolate(args) -> int:
     from ..meshes.interpolate import interpolation
 
@@ -181,12 +190,7 @@ def cmd_interpolate(args) -> int:
     ext = output_extension(args, args.source, F)
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
-    tap = FrameTap(lambda e: path(e["t"]), len(t), args.preview is not None)
-    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="interpolate",
-                 glb=args.glb)  # fmt: skip
-    print(f"wrote {len(t)} frames to {args.output}")
-    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
-    return 0
+    return _write_times(args, t, path, F, ext, meta, "interpolate")
 
 
 def cmd_morph(args) -> int:
@@ -205,9 +209,4 @@ def cmd_morph(args) -> int:
     ext = output_extension(args, args.base, F)
     morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
     meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
-    tap = FrameTap(lambda e: morph(e["t"]), len(t), args.preview is not None)
-    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc="morph",
-                 glb=args.glb)  # fmt: skip
-    print(f"wrote {len(t)} frames to {args.output}")
-    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
-    return 0
+    return _write_times(args, t, morph, F, ext, meta, "morph")
