@@ -79,6 +79,15 @@ def references(source_ref, source_faces, target_ref, target_faces, correspondenc
     return VP0, FP, VQ0, FQ, correspondence, same
 
 
+def size_ratio(VP0, FP, VQ0, FQ) -> float:
+    """How much larger the target is than the source: sqrt of the total area ratio (cube root of the volume ratio
+    for tets). Scales the carried displacements when the meshes differ."""
+    from ..meshes.dual_laplacian import element_measures
+
+    ratio = element_measures(VQ0, FQ).sum() / element_measures(VP0, FP).sum()
+    return float(ratio ** (1.0 / (2 if np.shape(FQ)[1] == 3 else 3)))
+
+
 def match_weights(WP: np.ndarray, WQ: np.ndarray, neighbours: int = 1, chunk: int = 2048) -> sp.csr_matrix:
     """Rows of WQ (m_Q, k) matched to rows of WP (m_P, k) by Euclidean distance (Alg. 4 lines 4-6).
 

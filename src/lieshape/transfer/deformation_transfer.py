@@ -42,7 +42,7 @@ from ..meshes.dual_laplacian import element_measures
 from ..meshes.fast_frames import FastPoisson
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch
-from .correspondence import Correspondence, references
+from .correspondence import Correspondence, references, size_ratio
 from .frame_relative import FrameRelative
 
 __all__ = ["METHODS", "DeformationTransfer"]
@@ -72,7 +72,6 @@ class DeformationTransfer:
         self.VP0, self.FP, self.VQ0, self.FQ, correspondence, same = references(
             source_ref, source_faces, target_ref, target_faces, correspondence
         )
-        M = correspondence.matrix
         self.correspondence = correspondence
         self.pose = bool(pose)
         self.registered = same and correspondence.is_identity
@@ -81,40 +80,38 @@ class DeformationTransfer:
         self.group = group_of(self.FQ.shape[1])
         self._rec = FastPoisson(PoissonReconstructor(self.VQ0, self.FQ), element_measures(self.VQ0, self.FQ))
         P0, Q0 = self.VP0[self.FP], self.VQ0[self.FQ]
-        k = self.FQ.shape[1]
-        self._corners = np.empty((len(self.FQ), k, 3))
         if self.registered:
             mode = "pose" if self.pose else ("transfer" if method == "lie" else "rotation-only")
             self._frame_relative = FrameRelative(P0, Q0, mode)
+            self._corners = np.empty(Q0.shape)  # the kernel's output, reused per pose
             return
-        self._setup_general(P0, Q0, M.tocoo())
+        self._setup_general(P0, Q0, correspondence.matrix.tocoo())
 
     # ---------------------------------------------------------------------------------------------- markers
 
     def _setup_general(self, P0: np.ndarray, Q0: np.ndarray, C: sp.coo_matrix) -> None:
         order = np.lexsort((-C.data, C.row))  # per target face, heaviest match first
         self._i, self._j, self._w = C.row[order], C.col[order], C.data[order]
-        self._single = bool((np.bincount(self._i, minlength=len(Q0)) == 1).all())
+        self._single = self.correspondence.is_single
         self._cP0 = P0.mean(axis=1)
         self._cQ0 = Q0.mean(axis=1)
         R, self._sigma = self._alignment()
         self._Rg = R
         self._F0inv = np.linalg.inv(edge_frames(P0))
         EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
-        self._QtE = R.T @ EQ  # R^T E_Q0
-        self._B = self._F0inv[self._j] @ self._QtE  # F_P0^-1 R^T E_Q0
-        self._first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # first (heaviest) entry of each row
-        self._mQ0 = encode(Q0)
+        self._RtE = R.T @ EQ  # R^T E_Q0
+        self._B = self._F0inv[self._j] @ self._RtE  # F_P0^-1 R^T E_Q0
+        if not self._single:  # for the averaging in the Lie algebra
+            first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # the heaviest entry of each row
+            self._head = np.repeat(first, np.diff(np.r_[first, len(self._i)]))  # ... for every entry
+            self._mQ0 = encode(Q0)
 
     def _alignment(self) -> tuple[np.ndarray, float]:
         """The rotation and scale between the meshes. ``align=False``: the identity (both stand the same way, as
         Sumner's world-space gradients assume) and the square (cube) root of the area (volume) ratio; with
         ``align=True``, the similarity fitted to the marker positions (Umeyama)."""
         corr = self.correspondence
-        tri = self.FQ.shape[1] == 3
-        size_P = element_measures(self.VP0, self.FP).sum()
-        size_Q = element_measures(self.VQ0, self.FQ).sum()
-        sigma = float((size_Q / size_P) ** (1.0 / (2 if tri else 3)))
+        sigma = size_ratio(self.VP0, self.FP, self.VQ0, self.FQ)
         if not self.align:
             return np.eye(3), sigma
         if corr.source_points is None or len(corr.source_points) < 3:
@@ -133,7 +130,7 @@ class DeformationTransfer:
             edges = R @ (F1[self._j] @ self._B)  # R F_P1 F_P0^-1 R^T E_Q0: (nnz, 3, d)
         else:
             Rj = nearest_rotation(F1 @ self._F0inv)  # polar rotation of G_j
-            edges = R @ (Rj[self._j] @ self._QtE)
+            edges = R @ (Rj[self._j] @ self._RtE)
         disp = self._sigma * ((P1.mean(axis=1)[self._j] - self._cP0[self._j]) @ R.T)
         m, k = len(self.FQ), self.FQ.shape[1]
         if self._single:
@@ -152,9 +149,7 @@ class DeformationTransfer:
         Y = np.concatenate([np.zeros((len(i), 1, 3)), np.swapaxes(edges, 1, 2)], axis=1)
         mQ = self._mQ0.take(i)
         d = G.log(G.compose(encode(Y), G.inverse(mQ)))
-        d[:, :3] = nearest_branch(
-            d[:, :3], d[self._first, :3][np.repeat(np.arange(len(self._first)), np.diff(np.r_[self._first, len(i)]))]
-        )
+        d[:, :3] = nearest_branch(d[:, :3], d[self._head, :3])
         m = len(self.FQ)
         a = np.stack([np.bincount(i, self._w * d[:, c], m) for c in range(G.dim)], axis=1)
         X = decode(G.compose(G.exp(a), self._mQ0))

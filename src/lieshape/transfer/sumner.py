@@ -22,7 +22,7 @@ from ..errors import LieshapeError
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import element_measures
 from ..meshes.reconstruct import _components
-from .correspondence import references
+from .correspondence import references, size_ratio
 
 __all__ = ["SumnerTransfer", "sumner_frames"]
 
@@ -78,8 +78,7 @@ class SumnerTransfer:
         self._area = element_measures(self.VQ0, self.FQ)
         self._cQ0 = self.VQ0[self.FQ].mean(axis=1)
         self._cP0 = self.VP0[self.FP].mean(axis=1)
-        sP, sQ = element_measures(self.VP0, self.FP).sum(), self._area.sum()
-        self._sigma = (sQ / sP) ** (1.0 / (2 if tri else 3))
+        self._sigma = size_ratio(self.VP0, self.FP, self.VQ0, self.FQ)
         self._x0 = np.zeros((N, 3))
         self._x0[:n] = self.VQ0
 
