@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.csgraph import connected_components, shortest_path
 
 from ..elements import encode, group_of
 from ..groups.se3 import SE3, so3_exp, so3_log
@@ -42,7 +41,7 @@ from .fast_frames import FastPoisson, corners_at
 from .interpolate import PLACEMENT_ANGLE, _check_pair
 from .ordering import least_stretch_ordering
 from .reconstruct import PoissonReconstructor
-from .unwrap import TWO_PI, nearest_branch, translation_for_rotation
+from .unwrap import TWO_PI, bfs_levels, nearest_branch, translation_for_rotation
 
 PATCH_RINGS = 2
 AXIS_MIN = 0.5  # radians: below this the neighbours' carrier direction is too vague to impose an axis
@@ -87,16 +86,7 @@ def carrier_rotations(W: np.ndarray, adjacency: sp.csr_matrix, anchor=None, patc
     w = so3_log(W)
     m = len(w)
     theta = np.linalg.norm(w, axis=1)
-    _, labels = connected_components(adjacency, directed=False)
-    if anchor is not None:
-        key = np.where(np.isin(np.arange(m), np.asarray(anchor, dtype=int)), 0.0, 1.0)
-    else:
-        key = np.round(theta / 1e-9)
-    by = np.lexsort((np.arange(m), key, labels))
-    seeds = by[np.r_[True, labels[by][1:] != labels[by][:-1]]]
-    link = sp.coo_matrix((np.ones(len(seeds)), (np.full(len(seeds), m), seeds)), shape=(m + 1, m + 1))
-    G = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]]).tocsr() + link.tocsr()
-    level = (shortest_path(G, directed=False, unweighted=True, indices=m)[:m] - 1).astype(int)
+    level = bfs_levels(theta, adjacency, anchor)
     A = adjacency.tocsr()
     if patch is not None:
         pn = np.linalg.norm(patch, axis=1)

@@ -35,16 +35,7 @@ def unwrap_rotations(w: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np
     done = np.zeros(m, dtype=bool)
     # BFS levels from the least-rotated element of each component: hop distances from a virtual source linked to
     # every seed (one C call, no per-element loop).
-    _, labels = connected_components(adjacency, directed=False)
-    if anchor is not None:
-        key = np.where(np.isin(np.arange(m), np.asarray(anchor, dtype=int)), 0.0, 1.0)  # anchors first
-    else:
-        key = np.round(theta / 1e-9)  # equal up to 1e-9 rad counts as equally still: first index wins
-    by = np.lexsort((np.arange(m), key, labels))
-    seeds = by[np.r_[True, labels[by][1:] != labels[by][:-1]]]
-    link = sp.coo_matrix((np.ones(len(seeds)), (np.full(len(seeds), m), seeds)), shape=(m + 1, m + 1))
-    G = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]]).tocsr() + link.tocsr()
-    level = (shortest_path(G, directed=False, unweighted=True, indices=m)[:m] - 1).astype(int)
+    level = bfs_levels(theta, adjacency, anchor)
     A = adjacency.tocsr()
     done[level == 0] = True
     for d in range(1, level.max() + 1 if m else 0):
@@ -55,6 +46,23 @@ def unwrap_rotations(w: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np
         out[front] = nearest_branch(w[front], ref)
         done[front] = True
     return out
+
+
+def bfs_levels(theta: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np.ndarray:
+    """Hop distance (m,) of every element from its connected component's reference element over ``adjacency``:
+    the ``anchor`` elements when given, else the least-rotated (``theta`` (m,), ties to the first in element
+    order). One C call through a virtual source linked to every reference, no per-element loop."""
+    m = len(theta)
+    _, labels = connected_components(adjacency, directed=False)
+    if anchor is not None:
+        key = np.where(np.isin(np.arange(m), np.asarray(anchor, dtype=int)), 0.0, 1.0)  # anchors first
+    else:
+        key = np.round(theta / 1e-9)  # equal up to 1e-9 rad counts as equally still: first index wins
+    by = np.lexsort((np.arange(m), key, labels))
+    seeds = by[np.r_[True, labels[by][1:] != labels[by][:-1]]]
+    link = sp.coo_matrix((np.ones(len(seeds)), (np.full(len(seeds), m), seeds)), shape=(m + 1, m + 1))
+    G = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]]).tocsr() + link.tocsr()
+    return (shortest_path(G, directed=False, unweighted=True, indices=m)[:m] - 1).astype(int)
 
 
 def nearest_branch(w: np.ndarray, ref: np.ndarray) -> np.ndarray:

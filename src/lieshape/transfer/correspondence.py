@@ -18,6 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
+from ..meshes.dual_laplacian import element_measures
 from .markers import Markers
 
 __all__ = ["Correspondence", "match_weights", "marker_correspondence"]
@@ -82,8 +83,6 @@ def references(source_ref, source_faces, target_ref, target_faces, correspondenc
 def size_ratio(VP0, FP, VQ0, FQ) -> float:
     """How much larger the target is than the source: sqrt of the total area ratio (cube root of the volume ratio
     for tets). Scales the carried displacements when the meshes differ."""
-    from ..meshes.dual_laplacian import element_measures
-
     ratio = element_measures(VQ0, FQ).sum() / element_measures(VP0, FP).sum()
     return float(ratio ** (1.0 / (2 if np.shape(FQ)[1] == 3 else 3)))
 
