@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lieshape.gui.headless import CHROMIUM, free_port, launch, wait_for
+from lieshape.gui.headless import CHROMIUM, free_port, launch, open_app, wait_for
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -134,12 +134,7 @@ def gui_image(out: Path, width: int = 1280, height: int = 800) -> Path:
             with sync_playwright() as p:
                 ctx = _browser(p, Path(tmp) / "profile", width, height)
                 try:
-                    page = ctx.pages[0] if ctx.pages else ctx.new_page()
-                    page.set_default_timeout(TIMEOUT * 1000)
-                    page.goto(app.url)
-                    clients = _wait(lambda: list(app.server.get_clients().values()), "the page to connect")
-                    camera = clients[0].camera
-                    _wait(lambda: (camera.image_width, camera.image_height) == (width, height), "the canvas")
+                    page, _ = open_app(ctx, app, width, height, TIMEOUT, error=SystemExit)
                     _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
                     if not app.wait_idle(TIMEOUT):
                         raise SystemExit("readme_images: the gui's workers did not finish")

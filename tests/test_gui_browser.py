@@ -18,7 +18,7 @@ import os
 import numpy as np
 import pytest
 
-from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, wait_for  # noqa: F401 (shared)
+from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, open_app, wait_for  # noqa: F401 (shared)
 
 W, H = 1280, 800
 TIMEOUT = 90.0  # seconds for any one state to be reached (software WebGL is slow)
@@ -132,12 +132,8 @@ def test_gui_in_chromium(tmp_path):
         with sync_playwright() as p:
             ctx = launch(p, profile, W, H)
             try:
-                page = ctx.pages[0] if ctx.pages else ctx.new_page()
-                page.set_default_timeout(TIMEOUT * 1000)
-                page.goto(app.url)
-                clients = _wait(lambda: list(app.server.get_clients().values()), "the page to connect")
-                camera = clients[0].camera
-                _wait(lambda: (camera.image_width, camera.image_height) == (W, H), f"a {W}x{H} canvas")
+                page, client = open_app(ctx, app, W, H, TIMEOUT)
+                camera = client.camera
 
                 # --- the mesh is rendered: compare with the empty scene of the interpolation view
                 _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")

@@ -52,3 +52,16 @@ def launch(playwright, profile, width: int, height: int):
         args=CHROMIUM_ARGS,
         viewport={"width": width, "height": height},
     )
+
+
+def open_app(ctx, app, width: int, height: int, timeout: float, error=AssertionError):
+    """Open the app's page in the browser context and wait until it is connected with a ``width`` x ``height``
+    canvas: (page, the server's client)."""
+    page = ctx.pages[0] if ctx.pages else ctx.new_page()
+    page.set_default_timeout(timeout * 1000)
+    page.goto(app.url)
+    clients = wait_for(lambda: list(app.server.get_clients().values()), "the page to connect", timeout, error)
+    camera = clients[0].camera
+    wait_for(lambda: (camera.image_width, camera.image_height) == (width, height), f"a {width}x{height} canvas",
+             timeout, error)  # fmt: skip
+    return page, clients[0]
