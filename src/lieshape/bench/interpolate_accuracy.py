@@ -25,7 +25,13 @@ ANALYTIC = [
     ("cylinder", "bend", [np.pi / 2, np.pi, 1.5 * np.pi]),
     ("tet_bar", "bend", [np.pi / 2, np.pi, 1.5 * np.pi]),
 ]
-METHODS = (("linear", "poisson"), ("lie", "poisson"), ("lie-unwrap", "poisson"), ("lie-unwrap", "ls"))
+METHODS = (
+    ("linear", "poisson"),
+    ("lie", "poisson"),
+    ("lie-unwrap", "poisson"),
+    ("lie-unwrap", "ls"),
+    ("lie-winding", "poisson"),
+)
 
 
 def analytic_errors(methods=METHODS) -> dict:

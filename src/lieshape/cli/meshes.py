@@ -11,7 +11,7 @@ from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 
-METHODS = ("lie", "lie-segmented", "lie-unwrap", "linear")
+METHODS = ("lie-winding", "lie", "lie-segmented", "lie-unwrap", "linear")
 RECONSTRUCTIONS = ("poisson", "ls")
 
 
@@ -20,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("source", help="source mesh (triangles or tetrahedra)")
     p.add_argument("target", help="target mesh, same connectivity")
     _times(p)
-    p.add_argument("--method", choices=METHODS, default="lie-unwrap")
+    p.add_argument("--method", choices=METHODS, default="lie-winding")
     p.add_argument("--reconstruct", choices=RECONSTRUCTIONS, default="poisson")
     _outputs(p)
     p.set_defaults(func=cmd_interpolate)

@@ -17,7 +17,7 @@ from ..meshes.interpolate import interpolation
 from .figures import line_plot, markdown_table, renders_beside_plots
 
 TIMES = (0.25, 0.5, 0.75, -0.25, 1.25)
-METHODS = ("linear", "lie", "lie-unwrap", "lie-segmented")
+METHODS = ("linear", "lie", "lie-unwrap", "lie-segmented", "lie-winding")
 CASES = [
     ("cylinder", "twist", [0.5, 1.0, 1.5, 2.0, 3.0]),
     ("bar", "twist", [0.5, 1.0, 1.5, 2.0, 3.0]),

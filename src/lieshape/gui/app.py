@@ -225,7 +225,7 @@ class GuiApp:
         gui.add_markdown("Two meshes of one connectivity; empty fields: the rest mesh and the current pose.")
         self.interp_a = gui.add_text("Mesh A", "")
         self.interp_b = gui.add_text("Mesh B", "")
-        self.interp_method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value="lie-unwrap")
+        self.interp_method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value="lie-winding")
         self._button(gui, "Prepare", self._on_interp_prepare)
         self.interp_t = gui.add_slider("t", -0.5, 1.5, 0.01, 0.5)
         self.interp_t.on_update(self._guard("t")(lambda e: self._request_interp()))

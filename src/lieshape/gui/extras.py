@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 
-INTERPOLATION_METHODS = ("lie-unwrap", "lie", "lie-segmented", "linear", "lie-bodies")
+INTERPOLATION_METHODS = ("lie-winding", "lie-unwrap", "lie", "lie-segmented", "linear", "lie-bodies")
 TRANSFER_NAMES = ("transfer", "deformation_transfer", "transfer_deformation")
 
 
@@ -104,7 +104,7 @@ def read_pair(path, F, name: str):
 class Interpolator:
     """A path t -> vertices between two meshes of one connectivity (``meshes.interpolate.interpolation``)."""
 
-    def __init__(self, V0, V1, F, method: str = "lie-unwrap"):
+    def __init__(self, V0, V1, F, method: str = "lie-winding"):
         from ..meshes.interpolate import interpolation
 
         if method not in INTERPOLATION_METHODS:

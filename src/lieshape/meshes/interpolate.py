@@ -113,9 +113,10 @@ class MeshMorph:
         return self.frames(t)
 
 
-def interpolation(V0, V1, F, method: str = "lie-unwrap", reconstruct: str = "poisson"):
+def interpolation(V0, V1, F, method: str = "lie-winding", reconstruct: str = "poisson"):
     """The path object for any method name: ``MeshInterpolation`` methods, ``lie-segmented`` (Alg. 6 with the
-    rotation test, lie-unwrap pieces, chained stitching) and ``lie-segmented-thesis`` (Alg. 6 as published)."""
+    rotation test, lie-unwrap pieces, chained stitching), ``lie-segmented-thesis`` (Alg. 6 as published) and
+    ``lie-winding`` (multi-turn twists and large bends, ``meshes.winding``)."""
     if method == "lie-segmented":
         from .segmented import recommended
 
@@ -124,4 +125,8 @@ def interpolation(V0, V1, F, method: str = "lie-unwrap", reconstruct: str = "poi
         from .segmented import SegmentedInterpolation
 
         return SegmentedInterpolation(V0, V1, F, reconstruct=reconstruct)
+    if method == "lie-winding":
+        from .winding import WindingInterpolation
+
+        return WindingInterpolation(V0, V1, F, reconstruct=reconstruct)
     return MeshInterpolation(V0, V1, F, method=method, reconstruct=reconstruct)

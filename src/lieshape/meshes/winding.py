@@ -1,0 +1,301 @@
+"""``lie-winding``: interpolation through multi-turn twists and large bends (beyond the thesis, cf. sec. 5.3.2).
+
+The thesis' path (Alg. 5) moves each element along a one-parameter subgroup of SE(3) x G_A x G_S, with the rotation
+fixed by the element's first edge and face (sec. 2.5.2). On a twisted bar the faces tilt (the twist shears them),
+so each face's rotation is the turn of the cross-section times a tilt; past pi no log branch of that product
+matches its neighbours, and the tilt scales wrongly along the path. Per element i, with J_i the linear map from
+rest to target (edge frames, triangles with the unit normal), this method instead uses:
+
+1. Rotation. Q_i takes a rest direction b onto the direction of J_i b and, among the rotations that do, turns
+   most purely about its component's dominant axis a: the swing of its swing-twist decomposition about a is
+   smallest (a great circle of unit quaternions, so a 2x2 eigenproblem). b is, for triangles, the in-plane direction
+   a x n (on a twist it keeps its length, so the rotation is the cross-section's turn; the least-stretched edge
+   where the face is nearly perpendicular to a); for tetrahedra the edge with the least |log stretch| +
+   0.5 (b . a)^2. As b turns parallel to a the swing stops deciding and Horn's trace form of J_i (the rotation
+   closest to J_i) takes over, weighted by 1 - |b x a|^2. a is the principal direction of the quaternions' vector
+   parts (weights sin^2(angle / 2)), starting from the polar rotations and refined ``AXIS_REFINEMENTS`` times with
+   the Q_i (over-relaxed: the plain fixed point converges slowly, and on a 3 pi twist an axis off by 3e-3 rad
+   doubles the error).
+2. Windings. Q_i = R_a(phi_i) S_i. The twist angles phi_i are unwrapped over the dual graph (``unwrap``, a scalar
+   phase unwrapping along a) from the stillest element (the first in element order among those turning within
+   ``STILL_TOLERANCE`` of the least, or ``anchor``): Phi_i = phi_i + 2 pi k_i, and the path is
+   R_a(t Phi_i) exp(t log S_i). A component whose unwrapped field jumps by more than pi / 2 between neighbours has
+   no consistent twist (a galloping horse, where a few elements turn by ~pi about other axes): it keeps the principal
+   twist angles (``wound`` False) and no second-order term.
+3. The angle is referred to the element's centroid: from an edge it is exact at the edge's midpoint (when the edge
+   is perpendicular to a), and the least-squares gradient kappa of the angle field over the 2-ring moves it there.
+4. Stretch. U_i = Q_i^T J_i (triangles: normal column Q_i n, the out-of-plane part becomes a shear) follows the
+   straight line (1 - t) I + t U_i, like the stretch of Alexa et al. (2000): fibres of a bend stretch, and the shear
+   of a twist grows, linearly with the angle, which exp(t log U) does not reproduce.
+5. Second order along a: where the angle varies along a (kappa . a != 0, a twist) corner v turns by
+   delta_v = (kappa . a) (e_v . a) about the twist axis relative to the centroid; the straight stretch path gets
+   chord(t delta_v) - t chord(delta_v), chord(d) = sin(d) a x r_v + (cos(d) - 1) r_v, with r_v the corner's offset
+   from the axis (read off the element's own shear), a correction that vanishes at t = 0 and 1.
+6. Corners R_i(t) (U_i(t) (x - c_i) + chord terms) + c_i(t), c_i(t) the centroid's screw path (principal SE(3) log
+   of (Q_i, c_i' - Q_i c_i)); Poisson reconstruction placed by the least-turning elements (``PLACEMENT_ANGLE``).
+
+Exact for rigid motions; measured against analytic twists (any number of turns) and bends in ``lieshape bench
+interpolate-accuracy`` (README table). Triangle and tet meshes; Poisson reconstruction only.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+
+from ..elements.edge_frames import edge_frames
+from ..errors import LieshapeError
+from ..groups import SE3
+from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
+from ..groups.se3 import polar_decomposition, so3_exp, so3_log
+from ..groups.vectors import cross
+from ._winding_kernel import HAVE_NUMBA
+from .dual_graph import dual_graph
+from .fast_frames import FastPoisson
+from .reconstruct import PoissonReconstructor
+from .unwrap import unwrap_rotations
+
+if HAVE_NUMBA:
+    from ._winding_kernel import winding_corners
+
+AXIS_REFINEMENTS = 8  # dominant axis re-estimated from the least-swing rotations this many times
+TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the swing criterion
+STILL_TOLERANCE = 1e-3  # radians: elements turning within this of the least are equally still (first one anchors)
+SMOOTH_JUMP = 0.5 * np.pi  # an unwrapped twist field jumping more than this between neighbours has no windings
+PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
+CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
+PLACED = 1e-2  # elements with a smaller share of the largest placement weight are left out of the placement
+OVERRELAX = 2.0  # each refinement moves the axis twice as far as the fixed-point step (which converges slowly)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.where(n > 0, n, 1.0)
+
+
+def dominant_axes(w: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    """Per component, the principal direction (n, 3) of the rotation vectors w (m, 3) (sign-free: of sum w w^T)."""
+    M = np.zeros((n, 3, 3))
+    np.add.at(M, labels, w[:, :, None] * w[:, None, :])
+    axes = np.linalg.eigh(M)[1][:, :, -1]
+    return np.where(axes[:, 2:3] < 0, -axes, axes)  # a sign convention only
+
+
+def least_swing_rotations(basis: np.ndarray, tie: np.ndarray, axis: np.ndarray, weight=1.0) -> np.ndarray:
+    """Unit quaternions (m, 4) on the great circles q = basis (m, 4, 2) @ x, |x| = 1, with the smallest swing about
+    ``axis`` (m, 3): maximise ``weight`` (q_w^2 + (q_v . a)^2) = weight cos^2(swing / 2), plus ``tie`` (m, 2, 2), a
+    quadratic form in x."""
+    a = basis[:, 3, :]  # q_w as a linear form in x
+    b = np.einsum("mij,mi->mj", basis[:, :3, :], axis)  # q_v . a
+    K = np.asarray(weight)[..., None, None] * (a[:, :, None] * a[:, None, :] + b[:, :, None] * b[:, None, :]) + tie
+    x = np.linalg.eigh(K)[1][:, :, -1]
+    q = _unit(np.einsum("mij,mj->mi", basis, x))
+    return np.where(q[:, 3:4] < 0, -q, q)
+
+
+def _edge_candidates(F: np.ndarray) -> np.ndarray:
+    """All edges (m, e, 2) of each element as vertex-id pairs (3 for triangles, 6 for tets)."""
+    k = F.shape[1]
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    return np.stack([F[:, [i, j]] for i, j in pairs], axis=1)
+
+
+def _first_direction(V0, X0, E0, J, edges, a):
+    """Per element the rest direction b (m, 3) whose image direction fixes the rotation, and the point (m, 3) at
+    which the rotation it gives is exact. Triangles: the in-plane direction perpendicular to the axis, a x n (on a
+    twist it keeps its length, so the rotation is the cross-section's turn), measured over the whole triangle (the
+    centroid); where the face is nearly perpendicular to a, the least-stretched edge. Tetrahedra: the edge with the
+    least |log stretch| + 0.5 (b . a)^2 (on a twisted bar, a cross-section edge), exact at its midpoint."""
+    c0 = X0.mean(axis=1)
+    P, Q = V0[edges[:, :, 0]], V0[edges[:, :, 1]]
+    rest = Q - P
+    l0 = np.linalg.norm(rest, axis=-1)
+    l1 = np.linalg.norm(np.einsum("mij,mej->mei", J, rest), axis=-1)
+    d = rest / np.maximum(l0, 1e-300)[..., None]
+    score = np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300)))
+    if X0.shape[1] == 4:
+        score = score + 0.5 * np.einsum("mei,mi->me", d, a) ** 2
+        # ties (a cross-section has several unstretched edges): the one nearest the centroid
+        off = 0.5 * (P + Q) - c0[:, None]
+        score = score + 1e-6 * np.sum(off * off, axis=-1) / np.mean(l0 * l0, axis=1, keepdims=True)
+    best = np.argmin(score, axis=1)
+    rows = np.arange(len(X0))
+    b, mid = d[rows, best], 0.5 * (P[rows, best] + Q[rows, best])
+    if X0.shape[1] == 3:
+        side = cross(a, E0[:, :, 2])
+        ok = np.linalg.norm(side, axis=1) > 0.3
+        b = np.where(ok[:, None], _unit(side), b)
+        mid = np.where(ok[:, None], c0, mid)
+    return b, mid
+
+
+def _least_swing(V0, X0, E0, J, edges, a):
+    """Rotations (unit quaternions (m, 4)) taking b onto the direction of J b with the least swing about a, blended
+    towards the closest to J (Horn's trace form) as b turns parallel to a, where the swing no longer decides."""
+    m = len(X0)
+    b, mid = _first_direction(V0, X0, E0, J, edges, a)
+    c = _unit(np.einsum("mij,mj->mi", J, b))
+    q0 = shortest_arc(b, c)
+    basis = np.stack([q0, quaternion_multiply(np.concatenate([c, np.zeros((m, 1))], axis=1), q0)], axis=-1)
+    horn = np.einsum("mki,mkl,mlj->mij", basis, trace_form(J), basis)
+    perp = np.sum(cross(b, a) ** 2, axis=1)
+    tie = (TIE_WEIGHT + (1.0 - perp) / 3.0)[:, None, None] * horn
+    return least_swing_rotations(basis, tie, a, weight=perp), b, mid
+
+
+def angle_gradient(values: np.ndarray, points: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
+    """Least-squares gradients (m, 3) of per-element values sampled at ``points`` (m, 3), over each element's 2-ring
+    in ``adjacency``, with a tiny Tikhonov term for directions the ring does not span (a surface's normal)."""
+    m = len(values)
+    ring = adjacency + sp.eye(m, format="csr")
+    ring = (ring @ ring).tocoo()
+    i, j = ring.row, ring.col
+    dp = points[j] - points[i]
+    dv = values[j] - values[i]
+    G = np.zeros((m, 3, 3))
+    np.add.at(G, i, dp[:, :, None] * dp[:, None, :])
+    g = np.zeros((m, 3))
+    np.add.at(g, i, dp * dv[:, None])
+    scale = np.mean(np.sum(dp * dp, axis=1)) if len(dp) else 1.0
+    return np.linalg.solve(G + 1e-6 * scale * np.eye(3), g[..., None])[..., 0]
+
+
+def _chord(delta: np.ndarray, a_cross_r: np.ndarray, r: np.ndarray) -> np.ndarray:
+    return np.sin(delta)[..., None] * a_cross_r + (np.cos(delta) - 1.0)[..., None] * r
+
+
+class WindingInterpolation:
+    """Vertices at any t along the ``lie-winding`` path from (V0, F) to (V1, F); see the module docstring.
+
+    ``anchor``: element ids whose twist keeps its principal branch (default: the stillest element of each component).
+    """
+
+    method = "lie-winding"
+
+    def __init__(self, V0, V1, F, reconstruct="poisson", anchor=None):
+        if reconstruct != "poisson":
+            raise LieshapeError("lie-winding reconstructs with poisson only")
+        V0 = np.asarray(V0, dtype=float)
+        V1 = np.asarray(V1, dtype=float)
+        F = np.asarray(F, dtype=np.int64)
+        if V0.shape != V1.shape:
+            raise LieshapeError(f"the two meshes differ in vertex count: {V0.shape[0]} vs {V1.shape[0]}")
+        self.V0, self.V1, self.F = V0, V1, F
+        m = len(F)
+        X0, X1 = V0[F], V1[F]
+        E0 = edge_frames(X0)
+        J = edge_frames(X1) @ np.linalg.inv(E0)
+        c0, c1 = X0.mean(axis=1), X1.mean(axis=1)
+        adjacency = dual_graph(F)
+        n_comp, labels = connected_components(adjacency, directed=False)
+        edges = _edge_candidates(F)
+
+        # 1. rotations: of those taking b to the direction of J b, the least swing about the dominant axis
+        axes = dominant_axes(so3_log(polar_decomposition(J)[0]), labels, n_comp)
+        for _ in range(AXIS_REFINEMENTS):
+            q, *_ = _least_swing(V0, X0, E0, J, edges, axes[labels])
+            new = dominant_axes(q[:, :3], labels, n_comp)
+            new = np.where(np.sum(new * axes, axis=1, keepdims=True) < 0, -new, new)
+            axes = _unit(axes + OVERRELAX * (new - axes))
+        a = axes[labels]
+        q, b, mid = _least_swing(V0, X0, E0, J, edges, a)
+        Q = quaternion_matrix(q)
+
+        # 2. windings: twist angles about a, unwrapped over the dual graph
+        phi = 2.0 * np.arctan2(np.sum(q[:, :3] * a, axis=1), q[:, 3])
+        phi = np.where(phi > np.pi, phi - 2.0 * np.pi, phi)
+        turning = np.linalg.norm(so3_log(Q), axis=1)
+        if anchor is None:
+            anchor = self._stillest(turning, labels, n_comp)
+        Phi = np.sum(unwrap_rotations(phi[:, None] * a, adjacency, anchor) * a, axis=1)
+        rows, cols = adjacency.nonzero()
+        jumps = np.zeros(n_comp)
+        np.maximum.at(jumps, labels[rows], np.abs(Phi[rows] - Phi[cols]))
+        self.wound = jumps[labels] <= SMOOTH_JUMP  # elements following their windings (else the principal twist)
+        Phi = np.where(self.wound, Phi, phi)
+
+        # 3. refer the angle to the centroid
+        perp = np.sum(cross(b, a) ** 2, axis=1)  # the angle is exact at mid only when b is perpendicular to a
+        kappa = angle_gradient(Phi, c0 + perp[:, None] * (mid - c0), adjacency)
+        shift = np.sum(kappa * (c0 - mid) * perp[:, None], axis=1)
+        Q = so3_exp(shift[:, None] * a) @ Q
+        phi, Phi = phi + shift, Phi + shift
+        self.axis, self.Phi = a, Phi
+        self.w_swing = so3_log(so3_exp(-phi[:, None] * a) @ Q)
+        self.w_rotation = so3_log(Q)
+
+        # 4. stretch, straight
+        if F.shape[1] == 3:
+            n0 = E0[:, :, 2]
+            J = J + np.einsum("mi,mj->mij", np.einsum("mij,mj->mi", Q, n0) - np.einsum("mij,mj->mi", J, n0), n0)
+        self.U = np.swapaxes(Q, 1, 2) @ J
+
+        # 5. second order along the axis (twists)
+        rate = np.where(self.wound, np.sum(kappa * a, axis=1), 0.0)
+        self.rate = rate
+        shear = np.einsum("mij,mj->mi", self.U, a) - a
+        shear -= np.sum(shear * a, axis=1, keepdims=True) * a
+        eps = 1e-12 * max(float(np.max(rate**2)) if m else 0.0, 1e-300)
+        r_centre = cross(shear, a) * (rate / (rate**2 + eps))[:, None]  # centroid's offset from the twist axis
+        self.offsets = X0 - c0[:, None]
+        along = np.einsum("mkj,mj->mk", self.offsets, a)
+        r = r_centre[:, None] + self.offsets - along[..., None] * a[:, None]
+        self.r, self.a_cross_r = r, cross(np.broadcast_to(a[:, None], r.shape), r)
+        # the correction is at most |r| delta^2 / 8 over t in [0, 1]: dropped where that is below CHORD_MIN of the
+        # bounding-box diagonal (fine meshes, slow twists), which saves the kernel a third of its time
+        diag = float(np.linalg.norm(np.ptp(V0, axis=0))) if len(V0) else 1.0
+        tiny = np.linalg.norm(r, axis=2).max(axis=1) * (rate * np.abs(along).max(axis=1)) ** 2 / 8 < CHORD_MIN * diag
+        rate = np.where(tiny, 0.0, rate)
+        self.delta = rate[:, None] * along
+
+        # 6. placement: centroid screw paths, least-turning elements
+        g = np.zeros((m, 4, 4))
+        g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = Q, c1 - np.einsum("mij,mj->mi", Q, c0), 1.0
+        self.xi, self.c0 = SE3.log(g), c0
+        turn = np.abs(Phi) + np.linalg.norm(self.w_swing, axis=1)
+        weights = np.exp(-((turn / PLACEMENT_ANGLE) ** 2))
+        self.placed = weights >= PLACED * weights.max(initial=0.0)
+        self.translation_weights = np.where(self.placed, weights, 0.0)
+        self.reconstructor = PoissonReconstructor(V0, F)
+        self._solve = FastPoisson(self.reconstructor, self.translation_weights)
+        self._kernel_args = tuple(
+            np.ascontiguousarray(x, dtype=float)
+            for x in (self.Phi, self.axis, self.w_swing, self.U, self.offsets, rate, r_centre, self.xi, c0)
+        ) + (self.placed,)
+        self._out = np.empty(X0.shape)
+
+    @staticmethod
+    def _stillest(turning: np.ndarray, labels: np.ndarray, n: int) -> list[int]:
+        least = np.full(n, np.inf)
+        np.minimum.at(least, labels, turning)
+        still = turning <= least[labels] + STILL_TOLERANCE
+        first = np.full(n, len(turning))
+        np.minimum.at(first, labels[still], np.flatnonzero(still))
+        return first.tolist()
+
+    def rotations(self, t: float) -> np.ndarray:
+        """Rotation part (m, 3, 3) of every element at t."""
+        return so3_exp((t * self.Phi)[:, None] * self.axis) @ so3_exp(t * self.w_swing)
+
+    def corners(self, t: float) -> np.ndarray:
+        """Element corners (m, k, 3) at t, each element placed on its own (the fused kernel when numba is there)."""
+        if HAVE_NUMBA:
+            return winding_corners(float(t), *self._kernel_args, np.empty(self._out.shape))
+        return self.corners_reference(t)
+
+    def corners_reference(self, t: float) -> np.ndarray:
+        """``corners`` in numpy, operation by operation as the module docstring states."""
+        t = float(t)
+        U = (1.0 - t) * np.eye(3) + t * self.U
+        off = np.einsum("mij,mkj->mki", U, self.offsets)
+        off += _chord(t * self.delta, self.a_cross_r, self.r) - t * _chord(self.delta, self.a_cross_r, self.r)
+        g = SE3.exp(t * self.xi)
+        centre = np.where(self.placed[:, None], np.einsum("mij,mj->mi", g[:, :3, :3], self.c0) + g[:, :3, 3], self.c0)
+        return np.einsum("mij,mkj->mki", self.rotations(t), off) + centre[:, None]
+
+    def __call__(self, t: float) -> np.ndarray:
+        """Vertices (n, 3) at t."""
+        if HAVE_NUMBA:
+            return self._solve(winding_corners(float(t), *self._kernel_args, self._out))
+        return self._solve(self.corners_reference(t))

@@ -1,0 +1,153 @@
+"""lie-winding (meshes.winding) and the quaternion helpers it uses, against scipy and analytic shapes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from lieshape import shapes
+from lieshape.groups import SE3
+from lieshape.groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
+from lieshape.meshes.interpolate import interpolation
+from lieshape.meshes.winding import WindingInterpolation, least_swing_rotations
+
+RNG = np.random.default_rng(7)
+TIMES = (0.25, 0.5, 0.75, -0.25, 1.25)
+
+
+def _random_quaternions(n):
+    q = RNG.normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def test_quaternion_matrix_and_product_match_scipy():
+    a, b = _random_quaternions(50), _random_quaternions(50)
+    np.testing.assert_allclose(quaternion_matrix(a), Rotation.from_quat(a).as_matrix(), atol=1e-13)
+    expected = (Rotation.from_quat(a) * Rotation.from_quat(b)).as_matrix()
+    np.testing.assert_allclose(quaternion_matrix(quaternion_multiply(a, b)), expected, atol=1e-13)
+
+
+def test_shortest_arc_maps_a_onto_b_by_the_angle_between_them():
+    a = RNG.normal(size=(40, 3))
+    b = RNG.normal(size=(40, 3))
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    b[0] = -a[0]  # opposite: a half turn
+    b[1] = a[1]  # equal: the identity
+    q = shortest_arc(a, b)
+    np.testing.assert_allclose(np.einsum("mij,mj->mi", quaternion_matrix(q), a), b, atol=1e-12)
+    angle = Rotation.from_quat(q).magnitude()
+    np.testing.assert_allclose(angle, np.arccos(np.clip(np.sum(a * b, axis=1), -1, 1)), atol=1e-7)
+
+
+def test_trace_form_is_horns_quadratic_form():
+    q = _random_quaternions(30)
+    M = RNG.normal(size=(30, 3, 3))
+    lhs = np.einsum("mi,mij,mj->m", q, trace_form(M), q)
+    rhs = np.einsum("mij,mij->m", Rotation.from_quat(q).as_matrix(), M)
+    np.testing.assert_allclose(lhs, rhs, atol=1e-12)
+
+
+def test_least_swing_picks_the_pure_turn_about_the_axis():
+    # rotations taking b = x onto c = R_z(angle) x: the pure turn about z is one of them, with zero swing
+    angle = np.linspace(0.1, 3.0, 12)
+    b = np.tile([1.0, 0.0, 0.0], (12, 1))
+    c = np.stack([np.cos(angle), np.sin(angle), 0 * angle], axis=1)
+    q0 = shortest_arc(b, c)
+    tilt = Rotation.from_rotvec(0.7 * c).as_quat()  # another member of the family: q0 turned about c
+    q0 = quaternion_multiply(tilt, q0)
+    basis = np.stack([q0, quaternion_multiply(np.concatenate([c, np.zeros((12, 1))], 1), q0)], axis=-1)
+    q = least_swing_rotations(basis, np.zeros((12, 2, 2)), np.tile([0.0, 0.0, 1.0], (12, 1)))
+    np.testing.assert_allclose(Rotation.from_quat(q).as_rotvec(), angle[:, None] * [0, 0, 1], atol=1e-12)
+
+
+@pytest.mark.parametrize("maker", [shapes.bar, shapes.tet_bar])
+def test_ends_and_rigid_motions_are_exact(maker):
+    V, F = maker()
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    twisted = shapes.twist(V, 3 * np.pi)
+    path = WindingInterpolation(V, twisted, F)
+    assert np.abs(path(0.0) - V).max() < 1e-10 * diag
+    assert np.abs(path(1.0) - twisted).max() < 1e-10 * diag
+    # a rigid motion turning by 2.5 rad: every in-between is the screw motion's
+    g = np.eye(4)
+    g[:3, :3] = Rotation.from_rotvec(2.5 * np.array([0.3, -0.5, 0.81]) / np.linalg.norm([0.3, -0.5, 0.81])).as_matrix()
+    g[:3, 3] = [0.4, -1.0, 2.0]
+    V1 = V @ g[:3, :3].T + g[:3, 3]
+    path = WindingInterpolation(V, V1, F)
+    xi = SE3.log(g[None])[0]
+    for t in TIMES:
+        gt = SE3.exp(t * xi[None])[0]
+        assert np.abs(path(t) - (V @ gt[:3, :3].T + gt[:3, 3])).max() < 1e-9 * diag
+
+
+@pytest.mark.parametrize(
+    "maker, kind, angle, bound_pct",
+    [
+        (shapes.bar, "twist", 3 * np.pi, 0.15),  # measured 0.072
+        (shapes.cylinder, "twist", 3 * np.pi, 0.05),  # 0.012
+        (shapes.tet_bar, "twist", 3 * np.pi, 0.5),  # 0.447
+        (shapes.cylinder, "bend", 1.5 * np.pi, 0.1),  # 0.039
+        (shapes.tet_bar, "bend", 1.5 * np.pi, 0.4),  # 0.246
+    ],
+)
+def test_analytic_in_betweens(maker, kind, angle, bound_pct):
+    V, F = maker()
+    deform = getattr(shapes, kind)
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    path = interpolation(V, deform(V, angle), F, "lie-winding")
+    err = max(np.linalg.norm(path(t) - deform(V, t * angle), axis=1).max() for t in TIMES) / diag
+    assert 100 * err < bound_pct
+    if kind == "twist":
+        assert path.wound.all()
+
+
+def test_lie_unwrap_fails_where_winding_holds():
+    # the reason for the method: a 3 pi twist of the bar, the previous best method is off by ~2 %
+    V, F = shapes.bar()
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    twisted = shapes.twist(V, 3 * np.pi)
+    truth = shapes.twist(V, 1.5 * np.pi)
+    assert np.linalg.norm(interpolation(V, twisted, F, "lie-unwrap")(0.5) - truth, axis=1).max() > 0.01 * diag
+    assert np.linalg.norm(interpolation(V, twisted, F, "lie-winding")(0.5) - truth, axis=1).max() < 0.002 * diag
+
+
+def test_anchor_chooses_the_end_that_stays():
+    # twisted by 2 pi both ends are unchanged; anchored at the far end, the far end stays and the near end turns
+    V, F = shapes.bar()
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    far = np.flatnonzero(V[F].mean(axis=1)[:, 2] > 3.99)
+    path = WindingInterpolation(V, shapes.twist(V, 2 * np.pi), F, anchor=far[:1])
+    for t in (0.25, 0.5):
+        spun = shapes.twist(V, 2 * np.pi * t) @ Rotation.from_rotvec([0, 0, -2 * np.pi * t]).as_matrix().T
+        assert np.linalg.norm(path(t) - spun, axis=1).max() < 0.005 * diag
+
+
+def test_no_windings_without_a_consistent_twist():
+    # a crumpled target (random vertex noise as large as the elements): no smooth twist field, so no windings,
+    # and every element follows its geodesic; ends still exact
+    V, F = shapes.bar(segments=(12, 3, 3))
+    V1 = V + 0.08 * RNG.normal(size=V.shape)
+    path = WindingInterpolation(V, V1, F)
+    assert not path.wound.any()
+    assert np.abs(path(1.0) - V1).max() < 1e-9
+    assert np.isfinite(path(0.5)).all()
+
+
+@pytest.mark.parametrize("maker", [shapes.bar, shapes.tet_bar])
+def test_fused_kernel_matches_the_numpy_reference(maker):
+    from lieshape.meshes._winding_kernel import HAVE_NUMBA
+
+    if not HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    V, F = maker()
+    path = WindingInterpolation(V, shapes.bend(shapes.twist(V, 3 * np.pi), 0.5 * np.pi), F)
+    assert path.placed.any() and not path.placed.all() and (path.delta != 0).any()  # every branch of the kernel
+    for t in (0.3, -0.25, 1.25):
+        np.testing.assert_allclose(path.corners(t), path.corners_reference(t), atol=1e-12)
+        np.testing.assert_allclose(
+            path(t),
+            path.reconstructor(path.corners_reference(t), translation_weights=path.translation_weights),
+            atol=1e-11,
+        )
