@@ -2,7 +2,7 @@
 
 1. a bar twisted 540 degrees by two handles (``lieshape deform --frames``), next to lie-refined and libigl's ARAP;
 2. a capsule folded 180 degrees (the "cigar" of the thesis' ch. 3), the same three methods;
-3. a bar twisted 270 degrees in-betweened and extrapolated (``lieshape interpolate``, three methods);
+3. a bar twisted 540 degrees in-betweened and extrapolated (``lieshape interpolate``, four methods);
 4. the affine comparison of ch. 2 (``lieshape affine compare``).
 
 Everything goes to OUT (default ``demo-output``): meshes, animated ``.glb`` files, pictures (``--preview`` and
@@ -205,15 +205,16 @@ def interpolation(out: Path, quick: bool) -> Item:
     d = out / "interpolate"
     d.mkdir(parents=True, exist_ok=True)
     V, F = shapes.bar(segments=(16, 3, 3) if quick else (40, 5, 5))
-    theta = 1.5 * np.pi
-    a, b = d / "bar.obj", d / "bar_twisted_270.obj"
+    theta = 3.0 * np.pi
+    a, b = d / "bar.obj", d / "bar_twisted_540.obj"
     write_mesh(a, V, F)
     write_mesh(b, shapes.twist(V, theta), F)
     frames = 9 if quick else 31
     diag = bbox_diagonal(V)
     rows, pictures, links, seconds = [], [], [(rel(a, out), a.name), (rel(b, out), b.name)], 0.0
     errors = {}
-    for method, label in (("lie-unwrap", "Lie, unwrapped"), ("lie", "Lie, principal"), ("linear", "linear")):
+    methods = (("lie-winding", "Lie, winding (default)"), ("lie-unwrap", "Lie, unwrapped"), ("lie", "Lie, principal"))
+    for method, label in methods + (("linear", "linear"),):
         say(f"in-betweening: lieshape interpolate --method {method} --frames {frames} --range -0.25 1.25")
         folder, glb, preview = d / method, d / f"{method}.glb", d / f"{method}.png"
         seconds += run("interpolate", a, b, "--method", method, "--frames", frames, "--range", "-0.25", "1.25",
@@ -234,11 +235,13 @@ def interpolation(out: Path, quick: bool) -> Item:
         links.append((rel(glb, out), f"{glb.name} (animation)"))
         links.append((rel(folder / "frames.json", out), f"{method} frames"))
     caption = (
-        "A bar and the same bar twisted 270 degrees, same connectivity; t from -0.25 to 1.25 (below 0 and above 1 "
-        f"is extrapolation). Error: the largest vertex distance to the exact twist by t &times; 270 degrees, in % of "
-        f"the bounding-box diagonal. The unwrapped Lie path follows the twist "
-        f"({100 * max(errors['lie-unwrap'].values()):.2f} % at worst); the principal Lie path takes each rotation the "
-        f"short way round (-90 instead of 270 degrees at the top), and linear blending shrinks the bar in between."
+        "A bar and the same bar twisted 540 degrees (one and a half turns), same connectivity; t from -0.25 to 1.25 "
+        "(below 0 and above 1 is extrapolation). Error: the largest vertex distance to the exact twist by t &times; "
+        "540 degrees, in % of the bounding-box diagonal. lie-winding follows all one and a half turns "
+        f"({100 * max(errors['lie-winding'].values()):.2f} % at worst); the unwrapped Lie path loses the branch where "
+        f"the turn passes 360 degrees ({100 * max(errors['lie-unwrap'].values()):.1f} %), the principal Lie path takes "
+        "each rotation the short way round (180 instead of 540 degrees at the top), and linear blending shrinks the "
+        "bar in between."
     )
     head = ["method", "error at t = 0.5", "error at t = 1.25", "worst over all t"]
     return Item("Twisted bar in-betweened and extrapolated", caption, pictures, links, (head, rows), seconds)

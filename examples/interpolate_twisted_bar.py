@@ -1,5 +1,5 @@
-"""In-between and extrapolate a bar twisted by 270 degrees (like thesis Fig. 5.1): linear blending, the principal
-Lie geodesic (short way round) and the unwrapped Lie path.
+"""In-between and extrapolate a bar twisted by 540 degrees (like thesis Fig. 5.1): linear blending, the principal
+Lie geodesic (short way round), the unwrapped Lie path and lie-winding (the default of ``lieshape interpolate``).
 
 Run: .venv/bin/python examples/interpolate_twisted_bar.py [OUT.png]
 """
@@ -10,16 +10,16 @@ import numpy as np
 
 from lieshape import shapes
 from lieshape.io.pictures import render_meshes
-from lieshape.meshes.interpolate import MeshInterpolation
+from lieshape.meshes.interpolate import interpolation
 
 V, F = shapes.bar(segments=(40, 5, 5))
-theta = 1.5 * np.pi
+theta = 3.0 * np.pi
 V1 = shapes.twist(V, theta)
 times = [-0.25, 0.0, 0.5, 1.0, 1.25]
 diag = np.linalg.norm(V.max(0) - V.min(0))
 rows = []
-for method in ("linear", "lie", "lie-unwrap"):
-    path = MeshInterpolation(V, V1, F, method=method)
+for method in ("linear", "lie", "lie-unwrap", "lie-winding"):
+    path = interpolation(V, V1, F, method=method)
     frames = [path(t) for t in times]
     err = (
         max(np.linalg.norm(X - shapes.twist(V, t * theta), axis=1).max() for X, t in zip(frames, times, strict=True))

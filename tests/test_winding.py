@@ -144,6 +144,7 @@ def test_fused_kernel_matches_the_numpy_reference(maker):
     V, F = maker()
     path = WindingInterpolation(V, shapes.bend(shapes.twist(V, 3 * np.pi), 0.5 * np.pi), F)
     assert path.placed.any() and not path.placed.all() and (path.delta != 0).any()  # every branch of the kernel
+    assert path._fused
     for t in (0.3, -0.25, 1.25):
         np.testing.assert_allclose(path.corners(t), path.corners_reference(t), atol=1e-12)
         np.testing.assert_allclose(

@@ -9,7 +9,8 @@ Two cases, each skipped (and said so in the figures) when its data is missing:
 
 Data directory: ``LIESHAPE_DATA`` if set, else ``shared/data`` beside the project root, else /work/shared/data.
 
-Figures per case (prefix ``armadillo_`` / ``horse_``): the setup of ``MeshInterpolation`` (total, and its parts:
+Figures per case (prefix ``armadillo_`` / ``horse_``; ``*_winding_*`` for ``lie-winding``, the CLI's default:
+its setup, frame, kernel and error): the setup of ``MeshInterpolation`` (total, and its parts:
 ordering, encoding both meshes + log, the Poisson operators + factorisation) and the extra setup of ``FastFrames``;
 the per-frame time of the numpy path (``MeshInterpolation.__call__``: ``tangent.at``, ``decode``, the
 reconstructor) and of the fused path (``FastFrames``: kernel corners, ``R @ P``, the factored solve, placement),
@@ -143,7 +144,25 @@ def bench_interpolate(n: int | None = None) -> dict:
             for key, value in frame.items():
                 figures[f"{name}_{key}"] = value
             figures[f"{name}_error_vs_truth"] = float(np.abs(reference - truth).max() / size)
+            for key, value in _time_winding(V0, V1, F, truth, n).items():
+                figures[f"{name}_winding_{key}"] = value
     return figures
+
+
+def _time_winding(V0, V1, F, truth, n: int) -> dict:
+    """``lie-winding`` (the CLI's default): setup, per-frame time (fused kernel + FastPoisson), the kernel alone,
+    and the error against the truth at t = 0.5."""
+    from ..meshes.winding import WindingInterpolation
+
+    t0 = time.perf_counter()
+    path = WindingInterpolation(V0, V1, F)
+    out = {"setup_s": time.perf_counter() - t0}
+    path(0.5)  # numba cache load
+    out["frame_ms"] = 1e3 * _best_of(lambda: path(0.5), n)
+    out["corners_ms"] = 1e3 * _best_of(lambda: path.corners(0.5), n)
+    X = path(0.5)
+    out["error_vs_truth"] = float(np.abs(X - truth).max() / _diag(X))
+    return out
 
 
 def _tiny_case():

@@ -73,18 +73,17 @@ if HAVE_NUMBA:
         R[2, 2] = b * w2 * w2 + diag
 
     @njit(cache=True)
-    def winding_corners(t, Phi, axis, w_swing, U, offsets, rate, r_centre, xi, c0, placed, out):
-        """Corners (m, k, 3) of every element at t into ``out``; see ``WindingInterpolation.corners``. The chord
-        terms are rebuilt per corner from ``rate`` and ``r_centre`` (cheaper than reading them: the loop is
-        memory-bound); elements not ``placed`` keep their rest centroid, which the Poisson right-hand side does
-        not see."""
+    def winding_corners(t, Phi, axis, w_swing, U, offsets, rate, r_centre, xi, c0, placed, out, weights, labels,
+                        placement):  # fmt: skip
+        """Corners (m, k, 3) of every element at t into ``out`` (see ``WindingInterpolation.corners``), and per
+        component the placement's weighted corner sum ``sum_i weights_i sum_v corner_iv`` into ``placement``
+        (n_components, 3; element i's component ``labels[i]``). The chord terms are rebuilt per corner from
+        ``rate`` and ``r_centre`` (cheaper than reading them: the loop is memory-bound); elements not ``placed``
+        keep their rest centroid, which the Poisson right-hand side does not see."""
         m, k = offsets.shape[0], offsets.shape[1]
-        Ra = np.empty((3, 3))
-        Rs = np.empty((3, 3))
-        Rc = np.empty((3, 3))
-        R = np.empty((3, 3))
-        Ut = np.empty((3, 3))
-        o = np.empty(3)
+        placement[:] = 0.0
+        Ra, Rs, Rc, R, Ut = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
+        o, y = np.empty(3), np.empty((k, 3))
         s = 1.0 - t
         for i in range(m):
             a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
@@ -95,7 +94,7 @@ if HAVE_NUMBA:
                 for q in range(3):
                     R[p, q] = Ra[p, 0] * Rs[0, q] + Ra[p, 1] * Rs[1, q] + Ra[p, 2] * Rs[2, q]
                     Ut[p, q] = t * U[i, p, q] + (s if p == q else 0.0)
-            centre0, centre1, centre2 = c0[i, 0], c0[i, 1], c0[i, 2]
+            g0, g1, g2 = c0[i, 0], c0[i, 1], c0[i, 2]
             if placed[i]:  # centroid: exp(t xi) applied to c0, xi = (omega, v): R_c c0 + V v
                 w0, w1, w2 = t * xi[i, 0], t * xi[i, 1], t * xi[i, 2]
                 v0, v1, v2 = t * xi[i, 3], t * xi[i, 4], t * xi[i, 5]
@@ -104,9 +103,9 @@ if HAVE_NUMBA:
                 _rotation(w0, w1, w2, Rc)
                 x0, x1, x2 = w1 * v2 - w2 * v1, w2 * v0 - w0 * v2, w0 * v1 - w1 * v0
                 y0, y1, y2 = w1 * x2 - w2 * x1, w2 * x0 - w0 * x2, w0 * x1 - w1 * x0
-                centre0 = Rc[0, 0] * c0[i, 0] + Rc[0, 1] * c0[i, 1] + Rc[0, 2] * c0[i, 2] + v0 + b * x0 + c * y0
-                centre1 = Rc[1, 0] * c0[i, 0] + Rc[1, 1] * c0[i, 1] + Rc[1, 2] * c0[i, 2] + v1 + b * x1 + c * y1
-                centre2 = Rc[2, 0] * c0[i, 0] + Rc[2, 1] * c0[i, 1] + Rc[2, 2] * c0[i, 2] + v2 + b * x2 + c * y2
+                g0 = Rc[0, 0] * c0[i, 0] + Rc[0, 1] * c0[i, 1] + Rc[0, 2] * c0[i, 2] + v0 + b * x0 + c * y0
+                g1 = Rc[1, 0] * c0[i, 0] + Rc[1, 1] * c0[i, 1] + Rc[1, 2] * c0[i, 2] + v1 + b * x1 + c * y1
+                g2 = Rc[2, 0] * c0[i, 0] + Rc[2, 1] * c0[i, 1] + Rc[2, 2] * c0[i, 2] + v2 + b * x2 + c * y2
             kr = rate[i]
             for v in range(k):
                 e0, e1, e2 = offsets[i, v, 0], offsets[i, v, 1], offsets[i, v, 2]
@@ -125,7 +124,21 @@ if HAVE_NUMBA:
                     o[0] += f1 * (a1 * r2 - a2 * r1) + f2 * r0
                     o[1] += f1 * (a2 * r0 - a0 * r2) + f2 * r1
                     o[2] += f1 * (a0 * r1 - a1 * r0) + f2 * r2
-                out[i, v, 0] = R[0, 0] * o[0] + R[0, 1] * o[1] + R[0, 2] * o[2] + centre0
-                out[i, v, 1] = R[1, 0] * o[0] + R[1, 1] * o[1] + R[1, 2] * o[2] + centre1
-                out[i, v, 2] = R[2, 0] * o[0] + R[2, 1] * o[1] + R[2, 2] * o[2] + centre2
+                for p in range(3):
+                    y[v, p] = R[p, 0] * o[0] + R[p, 1] * o[1] + R[p, 2] * o[2]
+            for v in range(k):
+                out[i, v, 0] = y[v, 0] + g0
+                out[i, v, 1] = y[v, 1] + g1
+                out[i, v, 2] = y[v, 2] + g2
+            w = weights[i]
+            if w != 0.0:
+                j = labels[i]
+                s0, s1, s2 = k * g0, k * g1, k * g2
+                for v in range(k):
+                    s0 += y[v, 0]
+                    s1 += y[v, 1]
+                    s2 += y[v, 2]
+                placement[j, 0] += w * s0
+                placement[j, 1] += w * s1
+                placement[j, 2] += w * s2
         return out

@@ -58,6 +58,7 @@ from .unwrap import unwrap_rotations
 
 if HAVE_NUMBA:
     from ._winding_kernel import winding_corners
+    from .fast_frames import _put_rows, _shift_rows, _take_rows
 
 AXIS_REFINEMENTS = 8  # dominant axis re-estimated from the least-swing rotations this many times
 TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the swing criterion
@@ -255,7 +256,9 @@ class WindingInterpolation:
         self.xi, self.c0 = SE3.log(g), c0
         turn = np.abs(Phi) + np.linalg.norm(self.w_swing, axis=1)
         weights = np.exp(-((turn / PLACEMENT_ANGLE) ** 2))
-        self.placed = weights >= PLACED * weights.max(initial=0.0)
+        largest = np.zeros(n_comp)
+        np.maximum.at(largest, labels, weights)
+        self.placed = weights >= PLACED * largest[labels]
         self.translation_weights = np.where(self.placed, weights, 0.0)
         self.reconstructor = PoissonReconstructor(V0, F)
         self._solve = FastPoisson(self.reconstructor, self.translation_weights)
@@ -264,6 +267,38 @@ class WindingInterpolation:
             for x in (self.Phi, self.axis, self.w_swing, self.U, self.offsets, rate, r_centre, self.xi, c0)
         ) + (self.placed,)
         self._out = np.empty(X0.shape)
+        self._fused = HAVE_NUMBA and self._fused_tables()
+
+    def _fused_tables(self) -> bool:
+        """Tables of the fused placement (``_winding_kernel.winding_corners`` sums the weighted corners per
+        component); False where the placement plan is not the weighted one it sums (a component without a
+        positive weight)."""
+        rec, F = self.reconstructor, self.F
+        self._plan = rec.placement(self.translation_weights)
+        vertex_plan = np.full(rec.n, -1)
+        for j, (members, cw, _, _) in enumerate(self._plan):
+            vertex_plan[members] = j
+            inside = np.isin(F, members)
+            if not np.allclose(cw.reshape(F.shape), np.where(inside, self.translation_weights[:, None], 0.0)):
+                return False
+        self._labels = np.ascontiguousarray(np.maximum(vertex_plan[F[:, 0]], 0), dtype=np.int64)
+        self._sums = np.empty((max(len(self._plan), 1), 3))
+        self._free_rhs = np.empty((len(rec.free), 3))
+        return True
+
+    def _kernel(self, t: float, out: np.ndarray) -> np.ndarray:
+        return winding_corners(float(t), *self._kernel_args, out, self.translation_weights, self._labels, self._sums)
+
+    def _fused_frame(self, t: float) -> np.ndarray:
+        rec = self.reconstructor
+        P = self._kernel(t, self._out).reshape(-1, 3)
+        _take_rows(rec.R @ P, rec.free, self._free_rhs)
+        x = np.zeros((rec.n, 3))
+        _put_rows(rec._solver.solve(self._free_rhs), rec.free, x)
+        for j, (members, _, vw, total) in enumerate(self._plan):
+            shift = (self._sums[j] - vw @ x) / total
+            _shift_rows(x, members, shift[0], shift[1], shift[2])
+        return x
 
     @staticmethod
     def _stillest(turning: np.ndarray, labels: np.ndarray, n: int) -> list[int]:
@@ -280,8 +315,8 @@ class WindingInterpolation:
 
     def corners(self, t: float) -> np.ndarray:
         """Element corners (m, k, 3) at t, each element placed on its own (the fused kernel when numba is there)."""
-        if HAVE_NUMBA:
-            return winding_corners(float(t), *self._kernel_args, np.empty(self._out.shape))
+        if self._fused:
+            return self._kernel(t, np.empty(self._out.shape))
         return self.corners_reference(t)
 
     def corners_reference(self, t: float) -> np.ndarray:
@@ -296,6 +331,6 @@ class WindingInterpolation:
 
     def __call__(self, t: float) -> np.ndarray:
         """Vertices (n, 3) at t."""
-        if HAVE_NUMBA:
-            return self._solve(winding_corners(float(t), *self._kernel_args, self._out))
+        if self._fused:
+            return self._fused_frame(t)
         return self._solve(self.corners_reference(t))
