@@ -73,27 +73,43 @@ if HAVE_NUMBA:
         R[2, 2] = b * w2 * w2 + diag
 
     @njit(cache=True)
-    def winding_corners(t, Phi, axis, w_swing, U, offsets, rate, r_centre, xi, c0, placed, out, weights, labels,
-                        placement):  # fmt: skip
+    def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, xi, c0, placed, out, weights,
+                        labels, placement):  # fmt: skip
         """Corners (m, k, 3) of every element at t into ``out`` (see ``WindingInterpolation.corners``), and per
         component the placement's weighted corner sum ``sum_i weights_i sum_v corner_iv`` into ``placement``
         (n_components, 3; element i's component ``labels[i]``). The chord terms are rebuilt per corner from
         ``rate`` and ``r_centre`` (cheaper than reading them: the loop is memory-bound); elements not ``placed``
-        keep their rest centroid, which the Poisson right-hand side does not see."""
-        m, k = offsets.shape[0], offsets.shape[1]
+        keep their rest centroid, which the Poisson right-hand side does not see. ``offsets`` (m, k - 1, 3) are the
+        first corners' offsets e_v from the centroid and ``stretched`` their images U e_v (the last corner's are
+        minus their sums): (1 - t) e_v + t U e_v is the straight stretch, with less to read than U and e."""
+        m, k = offsets.shape[0], offsets.shape[1] + 1
         placement[:] = 0.0
-        Ra, Rs, Rc, R, Ut = np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3))
-        o, y = np.empty(3), np.empty((k, 3))
+        Rc, R = np.empty((3, 3)), np.empty((3, 3))
+        o, y, se, su = np.empty(3), np.empty((k, 3)), np.empty(3), np.empty(3)
         s = 1.0 - t
         for i in range(m):
             a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
-            ang = t * Phi[i]
-            _rotation(ang * a0, ang * a1, ang * a2, Ra)
-            _rotation(t * w_swing[i, 0], t * w_swing[i, 1], t * w_swing[i, 2], Rs)
-            for p in range(3):
-                for q in range(3):
-                    R[p, q] = Ra[p, 0] * Rs[0, q] + Ra[p, 1] * Rs[1, q] + Ra[p, 2] * Rs[2, q]
-                    Ut[p, q] = t * U[i, p, q] + (s if p == q else 0.0)
+            # R = R_a(t Phi) exp(t w): the product of two unit quaternions, then its matrix
+            sh, ch1 = _sin_cos1(0.5 * t * Phi[i])
+            ax, ay, az, aw = sh * a0, sh * a1, sh * a2, 1.0 + ch1
+            w0, w1, w2 = t * w_swing[i, 0], t * w_swing[i, 1], t * w_swing[i, 2]
+            th = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+            hs, hc1 = _sin_cos1(0.5 * th)
+            f = 0.5 * (1.0 - th * th / 24.0) if th < 1e-4 else hs / th  # sin(th / 2) / th
+            bx, by, bz, bw = f * w0, f * w1, f * w2, 1.0 + hc1
+            qx = aw * bx + bw * ax + ay * bz - az * by
+            qy = aw * by + bw * ay + az * bx - ax * bz
+            qz = aw * bz + bw * az + ax * by - ay * bx
+            qw = aw * bw - ax * bx - ay * by - az * bz
+            R[0, 0] = 1.0 - 2.0 * (qy * qy + qz * qz)
+            R[0, 1] = 2.0 * (qx * qy - qz * qw)
+            R[0, 2] = 2.0 * (qx * qz + qy * qw)
+            R[1, 0] = 2.0 * (qx * qy + qz * qw)
+            R[1, 1] = 1.0 - 2.0 * (qx * qx + qz * qz)
+            R[1, 2] = 2.0 * (qy * qz - qx * qw)
+            R[2, 0] = 2.0 * (qx * qz - qy * qw)
+            R[2, 1] = 2.0 * (qy * qz + qx * qw)
+            R[2, 2] = 1.0 - 2.0 * (qx * qx + qy * qy)
             g0, g1, g2 = c0[i, 0], c0[i, 1], c0[i, 2]
             if placed[i]:  # centroid: exp(t xi) applied to c0, xi = (omega, v): R_c c0 + V v
                 w0, w1, w2 = t * xi[i, 0], t * xi[i, 1], t * xi[i, 2]
@@ -107,10 +123,24 @@ if HAVE_NUMBA:
                 g1 = Rc[1, 0] * c0[i, 0] + Rc[1, 1] * c0[i, 1] + Rc[1, 2] * c0[i, 2] + v1 + b * x1 + c * y1
                 g2 = Rc[2, 0] * c0[i, 0] + Rc[2, 1] * c0[i, 1] + Rc[2, 2] * c0[i, 2] + v2 + b * x2 + c * y2
             kr = rate[i]
+            se[:] = 0.0
+            su[:] = 0.0
             for v in range(k):
-                e0, e1, e2 = offsets[i, v, 0], offsets[i, v, 1], offsets[i, v, 2]
-                for p in range(3):
-                    o[p] = Ut[p, 0] * e0 + Ut[p, 1] * e1 + Ut[p, 2] * e2
+                if v < k - 1:
+                    e0, e1, e2 = offsets[i, v, 0], offsets[i, v, 1], offsets[i, v, 2]
+                    u0, u1, u2 = stretched[i, v, 0], stretched[i, v, 1], stretched[i, v, 2]
+                    se[0] += e0
+                    se[1] += e1
+                    se[2] += e2
+                    su[0] += u0
+                    su[1] += u1
+                    su[2] += u2
+                else:
+                    e0, e1, e2 = -se[0], -se[1], -se[2]
+                    u0, u1, u2 = -su[0], -su[1], -su[2]
+                o[0] = s * e0 + t * u0
+                o[1] = s * e1 + t * u1
+                o[2] = s * e2 + t * u2
                 if kr != 0.0:
                     along = e0 * a0 + e1 * a1 + e2 * a2
                     d = kr * along

@@ -264,7 +264,17 @@ class WindingInterpolation:
         self._solve = FastPoisson(self.reconstructor, self.translation_weights)
         self._kernel_args = tuple(
             np.ascontiguousarray(x, dtype=float)
-            for x in (self.Phi, self.axis, self.w_swing, self.U, self.offsets, rate, r_centre, self.xi, c0)
+            for x in (
+                self.Phi,
+                self.axis,
+                self.w_swing,
+                np.einsum("mij,mkj->mki", self.U, self.offsets[:, :-1]),
+                self.offsets[:, :-1],
+                rate,
+                r_centre,
+                self.xi,
+                c0,
+            )
         ) + (self.placed,)
         self._out = np.empty(X0.shape)
         self._fused = HAVE_NUMBA and self._fused_tables()
