@@ -22,6 +22,7 @@ import json
 import os
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -222,7 +223,9 @@ def interpolation(out: Path, quick: bool) -> Item:
         listing = json.loads((folder / "frames.json").read_text())["frames"]
         err = {}
         for entry in listing:
-            X = read_mesh(folder / entry["file"])[0]
+            with warnings.catch_warnings():  # linear blending collapses faces to zero area half way through 540
+                warnings.simplefilter("ignore")  # degrees; only the vertices are compared, and repair keeps them all
+                X = read_mesh(folder / entry["file"], repair=True)[0]
             err[entry["t"]] = float(np.linalg.norm(X - shapes.twist(V, entry["t"] * theta), axis=1).max() / diag)
         errors[method] = err
         worst = max(err.values())
