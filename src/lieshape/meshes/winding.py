@@ -67,6 +67,7 @@ SMOOTH_JUMP = 0.5 * np.pi  # an unwrapped twist field jumping more than this bet
 PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
 CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
 PLACED = 1e-2  # elements with a smaller share of the largest placement weight are left out of the placement
+AXIS_SAMPLE = 20000  # elements the axis is refined on (every m / AXIS_SAMPLE-th, and each component's first)
 OVERRELAX = 2.0  # each refinement moves the axis twice as far as the fixed-point step (which converges slowly)
 
 
@@ -193,10 +194,14 @@ class WindingInterpolation:
         edges = _edge_candidates(F)
 
         # 1. rotations: of those taking b to the direction of J b, the least swing about the dominant axis
-        axes = dominant_axes(so3_log(polar_decomposition(J)[0]), labels, n_comp)
+        # the axis is a statistic of the whole component: refined on a fixed sample of AXIS_SAMPLE elements
+        stride = max(1, -(-m // AXIS_SAMPLE))
+        sample = np.union1d(np.arange(0, m, stride), np.unique(labels, return_index=True)[1])
+        Js, ls = J[sample], labels[sample]
+        axes = dominant_axes(so3_log(polar_decomposition(Js)[0]), ls, n_comp)
         for _ in range(AXIS_REFINEMENTS):
-            q, *_ = _least_swing(V0, X0, E0, J, edges, axes[labels])
-            new = dominant_axes(q[:, :3], labels, n_comp)
+            q, *_ = _least_swing(V0, X0[sample], E0[sample], Js, edges[sample], axes[ls])
+            new = dominant_axes(q[:, :3], ls, n_comp)
             new = np.where(np.sum(new * axes, axis=1, keepdims=True) < 0, -new, new)
             axes = _unit(axes + OVERRELAX * (new - axes))
         a = axes[labels]
