@@ -87,7 +87,7 @@ def test_ends_and_rigid_motions_are_exact(maker):
     [
         (shapes.bar, "twist", 3 * np.pi, 0.15),  # measured 0.072
         (shapes.cylinder, "twist", 3 * np.pi, 0.05),  # 0.012
-        (shapes.tet_bar, "twist", 3 * np.pi, 0.5),  # 0.447
+        (shapes.tet_bar, "twist", 3 * np.pi, 0.3),  # 0.209
         (shapes.cylinder, "bend", 1.5 * np.pi, 0.1),  # 0.039
         (shapes.tet_bar, "bend", 1.5 * np.pi, 0.4),  # 0.246
     ],
@@ -152,3 +152,22 @@ def test_fused_kernel_matches_the_numpy_reference(maker):
             path.reconstructor(path.corners_reference(t), translation_weights=path.translation_weights),
             atol=1e-11,
         )
+
+
+def test_real_mesh_twisted_one_and_a_half_turns():
+    # the armadillo (86k faces) twisted by 3 pi about its vertical axis: its faces have every orientation, so the
+    # rotations must come from directions perpendicular to the axis (an edge off the cross-section turns by up to a
+    # radian more); lie-unwrap is off by 66 % here
+    from lieshape.io.data import data_dir
+    from lieshape.io.meshes import read_mesh
+
+    path = data_dir() / "meshes" / "armadillo-86k.obj"
+    if not path.is_file():
+        pytest.skip(f"{path} not found")
+    V, F = read_mesh(path)
+    V = V - V.mean(axis=0)
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    interp = WindingInterpolation(V, shapes.twist(V, 3 * np.pi, axis="y"), F)
+    assert interp.wound.all()
+    for t in (0.5, 1.25):  # measured 0.138 % at worst over t = 0.25 ... 1.25
+        assert np.linalg.norm(interp(t) - shapes.twist(V, 3 * np.pi * t, axis="y"), axis=1).max() < 0.003 * diag

@@ -63,6 +63,8 @@ if HAVE_NUMBA:
 AXIS_REFINEMENTS = 8  # dominant axis re-estimated from the least-swing rotations this many times
 TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the swing criterion
 STILL_TOLERANCE = 1e-3  # radians: elements turning within this of the least are equally still (first one anchors)
+END_SHARE = 0.02  # the ends of a component: this share of its extent along the axis at either end
+END_STILL = 0.5  # radians: an end whose stillest element turns more than this is not held
 SMOOTH_JUMP = 0.5 * np.pi  # an unwrapped twist field jumping more than this between neighbours has no windings
 PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
 CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
@@ -105,10 +107,13 @@ def _edge_candidates(F: np.ndarray) -> np.ndarray:
 
 def _first_direction(V0, X0, E0, J, edges, a):
     """Per element the rest direction b (m, 3) whose image direction fixes the rotation, and the point (m, 3) at
-    which the rotation it gives is exact. Triangles: the in-plane direction perpendicular to the axis, a x n (on a
-    twist it keeps its length, so the rotation is the cross-section's turn), measured over the whole triangle (the
-    centroid); where the face is nearly perpendicular to a, the least-stretched edge. Tetrahedra: the edge with the
-    least |log stretch| + 0.5 (b . a)^2 (on a twisted bar, a cross-section edge), exact at its midpoint."""
+    which the rotation it gives is exact. b is perpendicular to the axis a wherever it can be: on a twist about a,
+    J = R (I + u a^T), such directions are the only ones the shear u leaves alone (an edge tilted by 15 degrees off
+    the cross-section of a steep twist turns by a radian more than the cross-section). Triangles: the in-plane
+    direction a x n, measured over the whole triangle (the centroid); for a face exactly perpendicular to a, the
+    least-stretched edge. Tetrahedra: an edge perpendicular to a (|b . a| < 1e-9; the least-stretched such edge, then
+    the one nearest the centroid), exact at its midpoint (a cross-section edge of a twisted bar); else the
+    least-stretched direction in the plane perpendicular to a, at the centroid."""
     c0 = X0.mean(axis=1)
     P, Q = V0[edges[:, :, 0]], V0[edges[:, :, 1]]
     rest = Q - P
@@ -116,20 +121,29 @@ def _first_direction(V0, X0, E0, J, edges, a):
     l1 = np.linalg.norm(np.einsum("mij,mej->mei", J, rest), axis=-1)
     d = rest / np.maximum(l0, 1e-300)[..., None]
     score = np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300)))
+    along = np.abs(np.einsum("mei,mi->me", d, a))
     if X0.shape[1] == 4:
-        score = score + 0.5 * np.einsum("mei,mi->me", d, a) ** 2
-        # ties (a cross-section has several unstretched edges): the one nearest the centroid
         off = 0.5 * (P + Q) - c0[:, None]
         score = score + 1e-6 * np.sum(off * off, axis=-1) / np.mean(l0 * l0, axis=1, keepdims=True)
+        score = np.where(along < 1e-9, score, score + 1e3)  # edges in the plane perpendicular to a first
     best = np.argmin(score, axis=1)
     rows = np.arange(len(X0))
     b, mid = d[rows, best], 0.5 * (P[rows, best] + Q[rows, best])
     if X0.shape[1] == 3:
         side = cross(a, E0[:, :, 2])
-        ok = np.linalg.norm(side, axis=1) > 0.3
-        b = np.where(ok[:, None], _unit(side), b)
-        mid = np.where(ok[:, None], c0, mid)
-    return b, mid
+        ok = np.linalg.norm(side, axis=1) > 1e-9
+        return np.where(ok[:, None], _unit(side), b), np.where(ok[:, None], c0, mid)
+    planar = along[rows, best] < 1e-9
+    # the least-stretched direction in the plane perpendicular to a: the eigenvector of the 2x2 (J p)^T (J p)
+    # with the eigenvalue nearest 1 in log, p an orthonormal basis of that plane
+    p1 = _unit(cross(a, np.where(np.abs(a[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])))
+    p2 = cross(a, p1)
+    Jp = np.einsum("mij,mjk->mik", J, np.stack([p1, p2], axis=2))  # (m, 3, 2)
+    lam, vec = np.linalg.eigh(np.swapaxes(Jp, 1, 2) @ Jp)
+    pick = np.argmin(np.abs(np.log(np.maximum(lam, 1e-300))), axis=1)
+    v = vec[rows, :, pick]
+    flat = v[:, :1] * p1 + v[:, 1:] * p2
+    return np.where(planar[:, None], b, flat), np.where(planar[:, None], mid, c0)
 
 
 def _least_swing(V0, X0, E0, J, edges, a):
@@ -213,7 +227,7 @@ class WindingInterpolation:
         phi = np.where(phi > np.pi, phi - 2.0 * np.pi, phi)
         turning = np.linalg.norm(so3_log(Q), axis=1)
         if anchor is None:
-            anchor = self._stillest(turning, labels, n_comp)
+            anchor = self._stillest(turning, labels, n_comp, np.sum(c0 * a, axis=1))
         Phi = np.sum(unwrap_rotations(phi[:, None] * a, adjacency, anchor) * a, axis=1)
         rows, cols = adjacency.nonzero()
         jumps = np.zeros(n_comp)
@@ -316,10 +330,25 @@ class WindingInterpolation:
         return x
 
     @staticmethod
-    def _stillest(turning: np.ndarray, labels: np.ndarray, n: int) -> list[int]:
+    def _stillest(turning: np.ndarray, labels: np.ndarray, n: int, along: np.ndarray) -> list[int]:
+        """Per component the element whose twist keeps its principal branch: the stillest element of the
+        component's two ends along the axis (the END_SHARE of it at either end; "one end held" is how a twist is
+        made, and a band turned by exactly 2 pi k in between is as still as the held end), when the stiller end
+        turns less than END_STILL; else the stillest element anywhere. Ties within STILL_TOLERANCE: the first in
+        element order."""
+        lo, hi = np.full(n, np.inf), np.full(n, -np.inf)
+        np.minimum.at(lo, labels, along)
+        np.maximum.at(hi, labels, along)
+        span = np.maximum(hi - lo, 1e-300)[labels]
+        end = (along - lo[labels] <= END_SHARE * span) | (hi[labels] - along <= END_SHARE * span)
+        least_end = np.full(n, np.inf)
+        np.minimum.at(least_end, labels[end], turning[end])
         least = np.full(n, np.inf)
         np.minimum.at(least, labels, turning)
-        still = turning <= least[labels] + STILL_TOLERANCE
+        use_end = (least_end <= END_STILL)[labels]
+        pool = np.where(use_end, end, True)
+        best = np.where(use_end, least_end[labels], least[labels])
+        still = pool & (turning <= best + STILL_TOLERANCE)
         first = np.full(n, len(turning))
         np.minimum.at(first, labels[still], np.flatnonzero(still))
         return first.tolist()
