@@ -8,20 +8,19 @@ rest to target (edge frames, triangles with the unit normal), this method instea
 
 1. Rotation. Q_i takes a rest direction b onto the direction of J_i b and, among the rotations that do, turns
    most purely about its component's dominant axis a: the swing of its swing-twist decomposition about a is
-   smallest (a great circle of unit quaternions, so a 2x2 eigenproblem). b is, for triangles, the in-plane direction
-   a x n (on a twist it keeps its length, so the rotation is the cross-section's turn; the least-stretched edge
-   where the face is nearly perpendicular to a); for tetrahedra the edge with the least |log stretch| +
-   0.5 (b . a)^2. As b turns parallel to a the swing stops deciding and Horn's trace form of J_i (the rotation
-   closest to J_i) takes over, weighted by 1 - |b x a|^2. a is the principal direction of the quaternions' vector
-   parts (weights sin^2(angle / 2)), starting from the polar rotations and refined ``AXIS_REFINEMENTS`` times with
-   the Q_i (over-relaxed: the plain fixed point converges slowly, and on a 3 pi twist an axis off by 3e-3 rad
-   doubles the error).
+   smallest (a great circle of unit quaternions, so a 2x2 eigenproblem). b is perpendicular to a wherever it can
+   be, the only directions a twist's shear leaves alone: for triangles the in-plane direction a x n; for
+   tetrahedra an edge perpendicular to a, else the least-stretched direction across a (``_first_direction``).
+   Where b is parallel to a (a face perpendicular to the axis) the swing stops deciding and Horn's trace form of
+   J_i (the rotation closest to J_i) takes over, weighted by 1 - |b x a|^2. a is the principal direction of the
+   quaternions' vector parts (weights sin^2(angle / 2)), starting from the polar rotations and refined
+   ``AXIS_REFINEMENTS`` times with the Q_i on a sample of ``AXIS_SAMPLE`` elements (over-relaxed: the plain fixed
+   point converges slowly, and on a 3 pi twist an axis off by 3e-3 rad doubles the error).
 2. Windings. Q_i = R_a(phi_i) S_i. The twist angles phi_i are unwrapped over the dual graph (``unwrap``, a scalar
-   phase unwrapping along a) from the stillest element (the first in element order among those turning within
-   ``STILL_TOLERANCE`` of the least, or ``anchor``): Phi_i = phi_i + 2 pi k_i, and the path is
-   R_a(t Phi_i) exp(t log S_i). A component whose unwrapped field jumps by more than pi / 2 between neighbours has
-   no consistent twist (a galloping horse, where a few elements turn by ~pi about other axes): it keeps the principal
-   twist angles (``wound`` False) and no second-order term.
+   phase unwrapping along a) from the stillest element of the stiller end along a (``_stillest``; or ``anchor``):
+   Phi_i = phi_i + 2 pi k_i, and the path is R_a(t Phi_i) exp(t log S_i). A component whose unwrapped field jumps
+   by more than pi / 2 between neighbours has no consistent twist (a galloping horse, where a few elements turn by
+   ~pi about other axes): it keeps the principal twist angles (``wound`` False) and no second-order term.
 3. The angle is referred to the element's centroid: from an edge it is exact at the edge's midpoint (when the edge
    is perpendicular to a), and the least-squares gradient kappa of the angle field over the 2-ring moves it there.
 4. Stretch. U_i = Q_i^T J_i (triangles: normal column Q_i n, the out-of-plane part becomes a shear) follows the
@@ -191,7 +190,7 @@ class WindingInterpolation:
 
     def __init__(self, V0, V1, F, reconstruct="poisson", anchor=None):
         if reconstruct != "poisson":
-            raise LieshapeError("lie-winding reconstructs with poisson only")
+            raise LieshapeError("lie-winding reconstructs with poisson only (--reconstruct ls is not available for it)")
         V0 = np.asarray(V0, dtype=float)
         V1 = np.asarray(V1, dtype=float)
         F = np.asarray(F, dtype=np.int64)
