@@ -171,3 +171,20 @@ def test_real_mesh_twisted_one_and_a_half_turns():
     assert interp.wound.all()
     for t in (0.5, 1.25):  # measured 0.138 % at worst over t = 0.25 ... 1.25
         assert np.linalg.norm(interp(t) - shapes.twist(V, 3 * np.pi * t, axis="y"), axis=1).max() < 0.003 * diag
+
+
+def test_a_few_garbage_elements_do_not_cost_the_windings():
+    # six vertices of a 3 pi twisted bar thrown about: their faces' twist angles are garbage and the first
+    # unwrapping jumps there; unwrapped again around them and filled in, the rest keeps its one and a half turns
+    # (before: no windings at all, 17.7 % off)
+    rng = np.random.default_rng(3)
+    V, F = shapes.bar(segments=(60, 6, 6))
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    V1 = shapes.twist(V, 3 * np.pi)
+    bad = rng.choice(np.flatnonzero(np.abs(V[:, 2] - 2.6) < 0.3), 6, replace=False)
+    V1[bad] += 0.15 * rng.normal(size=(len(bad), 3))
+    path = WindingInterpolation(V, V1, F)
+    assert path.wound.all()
+    clean = np.setdiff1d(np.arange(len(V)), bad)
+    for t in (0.25, 0.5, 0.75):  # measured 0.88 % at worst, next to the thrown vertices
+        assert np.linalg.norm(path(t)[clean] - shapes.twist(V, 3 * np.pi * t)[clean], axis=1).max() < 0.015 * diag

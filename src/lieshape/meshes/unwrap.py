@@ -29,29 +29,41 @@ def unwrap_rotations(w: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np
     elements can be equally still (a bar twisted by 2 pi k is unchanged at both ends and at every 2 pi section);
     then the first one in element order is the reference (a convention: pass ``anchor`` to choose).
     """
-    m = len(w)
-    theta = np.linalg.norm(w, axis=1)
-    out = w.copy()
-    done = np.zeros(m, dtype=bool)
-    # BFS levels from the least-rotated element of each component: hop distances from a virtual source linked to
-    # every seed (one C call, no per-element loop).
-    level = bfs_levels(theta, adjacency, anchor)
+    level = bfs_levels(np.linalg.norm(w, axis=1), adjacency, anchor)
+    return fill_branches(w, w, level == 0, adjacency)
+
+
+def fill_branches(w: np.ndarray, values: np.ndarray, known: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
+    """Rotation vectors (m, 3): ``values`` where ``known`` (m,) is True, kept as they are; every other element gets
+    the branch of its principal ``w`` nearest to the mean of its already-filled neighbours, breadth-first from the
+    known ones (one BFS level at a time, batched). Elements not connected to a known one keep ``w``."""
+    out = np.where(known[:, None], values, w)
+    level = hops_from(known, adjacency)
     A = adjacency.tocsr()
-    done[level == 0] = True
-    for d in range(1, level.max() + 1 if m else 0):
+    done = known.copy()
+    finite = np.isfinite(level)
+    for d in range(1, int(level[finite].max()) + 1 if finite.any() else 0):
         front = np.flatnonzero(level == d)
-        ref_sum = A[front] @ (out * done[:, None])
-        count = A[front] @ done.astype(float)
-        ref = ref_sum / np.maximum(count, 1.0)[:, None]
+        ref = (A[front] @ (out * done[:, None])) / np.maximum(A[front] @ done.astype(float), 1.0)[:, None]
         out[front] = nearest_branch(w[front], ref)
         done[front] = True
     return out
 
 
+def hops_from(sources: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
+    """Hop distance (m,) over ``adjacency`` from the nearest of the ``sources`` (a boolean mask; inf where no source
+    is connected): one C call through a virtual node linked to every source, no per-element loop."""
+    m = adjacency.shape[0]
+    ids = np.flatnonzero(sources)
+    link = sp.coo_matrix((np.ones(len(ids)), (np.full(len(ids), m), ids)), shape=(m + 1, m + 1))
+    G = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]]).tocsr() + link.tocsr()
+    return shortest_path(G, directed=False, unweighted=True, indices=m)[:m] - 1
+
+
 def bfs_levels(theta: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np.ndarray:
     """Hop distance (m,) of every element from its connected component's reference element over ``adjacency``:
     the ``anchor`` elements when given, else the least-rotated (``theta`` (m,), ties to the first in element
-    order). One C call through a virtual source linked to every reference, no per-element loop."""
+    order)."""
     m = len(theta)
     _, labels = connected_components(adjacency, directed=False)
     if anchor is not None:
@@ -60,9 +72,9 @@ def bfs_levels(theta: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np.n
         key = np.round(theta / 1e-9)  # equal up to 1e-9 rad counts as equally still: first index wins
     by = np.lexsort((np.arange(m), key, labels))
     seeds = by[np.r_[True, labels[by][1:] != labels[by][:-1]]]
-    link = sp.coo_matrix((np.ones(len(seeds)), (np.full(len(seeds), m), seeds)), shape=(m + 1, m + 1))
-    G = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]]).tocsr() + link.tocsr()
-    return (shortest_path(G, directed=False, unweighted=True, indices=m)[:m] - 1).astype(int)
+    source = np.zeros(m, dtype=bool)
+    source[seeds] = True
+    return hops_from(source, adjacency).astype(int)
 
 
 def nearest_branch(w: np.ndarray, ref: np.ndarray) -> np.ndarray:

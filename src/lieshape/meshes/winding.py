@@ -18,9 +18,11 @@ rest to target (edge frames, triangles with the unit normal), this method instea
    point converges slowly, and on a 3 pi twist an axis off by 3e-3 rad doubles the error).
 2. Windings. Q_i = R_a(phi_i) S_i. The twist angles phi_i are unwrapped over the dual graph (``unwrap``, a scalar
    phase unwrapping along a) from the stillest element of the stiller end along a (``_stillest``; or ``anchor``):
-   Phi_i = phi_i + 2 pi k_i, and the path is R_a(t Phi_i) exp(t log S_i). A component whose unwrapped field jumps
-   by more than pi / 2 between neighbours has no consistent twist (a galloping horse, where a few elements turn by
-   ~pi about other axes): it keeps the principal twist angles (``wound`` False) and no second-order term.
+   Phi_i = phi_i + 2 pi k_i, and the path is R_a(t Phi_i) exp(t log S_i). Where neighbours differ by more than
+   pi / 2 (garbage elements, turns about other axes) the unwrapping is redone around them and they are filled in
+   from their neighbours (``_unwrap_around``). A component that still has neighbours more than pi apart winds
+   around a point, with no consistent twist (a galloping horse): it keeps the principal twist angles (``wound``
+   False) and no second-order term.
 3. The angle is referred to the element's centroid: from an edge it is exact at the edge's midpoint (when the edge
    is perpendicular to a), and the least-squares gradient kappa of the angle field over the 2-ring moves it there.
 4. Stretch. U_i = Q_i^T J_i (triangles: normal column Q_i n, the out-of-plane part becomes a shear) follows the
@@ -53,7 +55,7 @@ from ._winding_kernel import HAVE_NUMBA
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
 from .reconstruct import PoissonReconstructor
-from .unwrap import unwrap_rotations
+from .unwrap import fill_branches, unwrap_rotations
 
 if HAVE_NUMBA:
     from ._winding_kernel import winding_corners
@@ -64,7 +66,8 @@ TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the sw
 STILL_TOLERANCE = 1e-3  # radians: elements turning within this of the least are equally still (first one anchors)
 END_SHARE = 0.02  # the ends of a component: this share of its extent along the axis at either end
 END_STILL = 0.5  # radians: an end whose stillest element turns more than this is not held
-SMOOTH_JUMP = 0.5 * np.pi  # an unwrapped twist field jumping more than this between neighbours has no windings
+SMOOTH_JUMP = 0.5 * np.pi  # neighbours whose unwrapped twist differs by more than this: unwrap around them
+WINDING_JUMP = np.pi + 1e-9  # ... and if some still differ by more than this afterwards: no windings
 PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
 CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
 PLACED = 1e-2  # elements with a smaller share of the largest placement weight are left out of the placement
@@ -159,6 +162,40 @@ def _least_swing(V0, X0, E0, J, edges, a):
     return least_swing_rotations(basis, tie, a, weight=perp), b, mid
 
 
+def _unwrapped_twist(phi, a, adjacency, anchor) -> np.ndarray:
+    return np.sum(unwrap_rotations(phi[:, None] * a, adjacency, anchor) * a, axis=1)
+
+
+def _largest_jumps(Phi: np.ndarray, adjacency: sp.csr_matrix, labels: np.ndarray, n: int) -> np.ndarray:
+    """Per component the largest difference (n,) of the unwrapped angle between neighbours."""
+    rows, cols = adjacency.nonzero()
+    jumps = np.zeros(n)
+    np.maximum.at(jumps, labels[rows], np.abs(Phi[rows] - Phi[cols]))
+    return jumps
+
+
+def _unwrap_around(phi, a, Phi, adjacency, anchor) -> np.ndarray:
+    """The unwrapping without the elements at jumps (their twist angle is not the cross-section's: garbage
+    elements, a turn about another axis) and their 1-ring: breadth-first over the rest of the dual graph from the
+    anchors, then those elements and whatever only they connected take the branch nearest to their neighbours'
+    (``unwrap.fill_branches``). A field that still jumps afterwards winds around a point (no consistent twist)."""
+    rows, cols = adjacency.nonzero()
+    bad = np.zeros(len(phi), dtype=bool)
+    at = np.abs(Phi[rows] - Phi[cols]) > SMOOTH_JUMP
+    bad[rows[at]] = bad[cols[at]] = True
+    bad |= np.asarray(adjacency @ bad.astype(float)).ravel() > 0
+    anchor = [int(i) for i in np.atleast_1d(anchor) if not bad[int(i)]]
+    if not anchor:
+        return Phi
+    keep = sp.diags((~bad).astype(float))
+    pruned = (keep @ adjacency @ keep).tocsr()
+    pruned.eliminate_zeros()
+    n_comp, labels = connected_components(pruned, directed=False)
+    reached = np.isin(labels, labels[anchor]) & ~bad
+    values = unwrap_rotations(phi[:, None] * a, pruned, anchor)
+    return np.sum(fill_branches(phi[:, None] * a, values, reached, adjacency) * a, axis=1)
+
+
 def angle_gradient(values: np.ndarray, points: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
     """Least-squares gradients (m, 3) of per-element values sampled at ``points`` (m, 3), over each element's 2-ring
     in ``adjacency``, with a tiny Tikhonov term for directions the ring does not span (a surface's normal)."""
@@ -227,11 +264,14 @@ class WindingInterpolation:
         turning = np.linalg.norm(so3_log(Q), axis=1)
         if anchor is None:
             anchor = self._stillest(turning, labels, n_comp, np.sum(c0 * a, axis=1))
-        Phi = np.sum(unwrap_rotations(phi[:, None] * a, adjacency, anchor) * a, axis=1)
-        rows, cols = adjacency.nonzero()
-        jumps = np.zeros(n_comp)
-        np.maximum.at(jumps, labels[rows], np.abs(Phi[rows] - Phi[cols]))
-        self.wound = jumps[labels] <= SMOOTH_JUMP  # elements following their windings (else the principal twist)
+        Phi = _unwrapped_twist(phi, a, adjacency, anchor)
+        jumps = _largest_jumps(Phi, adjacency, labels, n_comp)
+        if (jumps > SMOOTH_JUMP).any():  # unwrap again around the elements at the jumps, then fill them in
+            Phi = _unwrap_around(phi, a, Phi, adjacency, anchor)
+            jumps = _largest_jumps(Phi, adjacency, labels, n_comp)
+        # filled-in elements differ from their neighbours by at most pi (nearest branch): more is a winding that
+        # does not close, and the component keeps its principal angles
+        self.wound = jumps[labels] <= WINDING_JUMP  # elements following their windings (else the principal twist)
         Phi = np.where(self.wound, Phi, phi)
 
         # 3. refer the angle to the centroid
