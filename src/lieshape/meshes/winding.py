@@ -292,7 +292,6 @@ class WindingInterpolation:
 
         # 5. second order along the axis (twists)
         rate = np.where(self.wound, np.sum(kappa * a, axis=1), 0.0)
-        self.rate = rate
         shear = np.einsum("mij,mj->mi", self.U, a) - a
         shear -= np.sum(shear * a, axis=1, keepdims=True) * a
         eps = 1e-12 * max(float(np.max(rate**2)) if m else 0.0, 1e-300)
@@ -305,7 +304,7 @@ class WindingInterpolation:
         # bounding-box diagonal (fine meshes, slow twists), which saves the kernel a third of its time
         diag = float(np.linalg.norm(np.ptp(V0, axis=0))) if len(V0) else 1.0
         tiny = np.linalg.norm(r, axis=2).max(axis=1) * (rate * np.abs(along).max(axis=1)) ** 2 / 8 < CHORD_MIN * diag
-        rate = np.where(tiny, 0.0, rate)
+        self.rate = rate = np.where(tiny, 0.0, rate)  # angle change per unit length along the axis
         self.delta = rate[:, None] * along
 
         # 6. placement: centroid screw paths, least-turning elements
