@@ -36,7 +36,7 @@ def test_interpolate_writes_frames_in_t_order_with_frames_json(twisted_bar):
     assert np.linalg.norm(mid - shapes.twist(V, np.pi / 2), axis=1).max() <= 0.01 * diag
 
 
-@pytest.mark.parametrize("method", ["lie", "lie-unwrap", "linear"])
+@pytest.mark.parametrize("method", ["lie-winding", "lie", "lie-unwrap", "linear"])
 def test_frames_and_range_and_format(twisted_bar, method):
     d, V, F = twisted_bar
     out = d / method
@@ -45,6 +45,15 @@ def test_frames_and_range_and_format(twisted_bar, method):
     listing = json.loads((out / "frames.json").read_text())["frames"]
     np.testing.assert_allclose([f["t"] for f in listing], np.linspace(-0.5, 1.5, 4))
     assert all((out / f["file"]).suffix == ".ply" for f in listing)
+
+
+def test_lie_winding_refuses_least_squares_in_one_line(twisted_bar, capsys):
+    d, _, _ = twisted_bar
+    args = ["interpolate", str(d / "a.obj"), str(d / "b.obj"), "--t", "0.5", "--reconstruct", "ls", "-o", str(d / "o")]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "poisson only" in err
+    assert not (d / "o").exists()
 
 
 def test_tet_meshes_in_tet_meshes_out(tmp_path):
