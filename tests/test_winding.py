@@ -188,3 +188,28 @@ def test_a_few_garbage_elements_do_not_cost_the_windings():
     clean = np.setdiff1d(np.arange(len(V)), bad)
     for t in (0.25, 0.5, 0.75):  # measured 0.88 % at worst, next to the thrown vertices
         assert np.linalg.norm(path(t)[clean] - shapes.twist(V, 3 * np.pi * t)[clean], axis=1).max() < 0.015 * diag
+
+
+def test_large_pose_change_folds_no_face_on_the_way():
+    # horse_ref -> horse-10 (Sumner's poses): the second-order term's twist model does not apply there (corners would
+    # "turn" by up to 9 rad); before it was bounded, the smallest face shrank to 64 % of its area at t = 0.1 and 17 %
+    # at t = 0.5 (the target keeps 15.5 %). Now it shrinks steadily: never more than 0.12 below the straight line
+    # from 1 to the target's 15.5 % (measured 0.89, 0.79, ..., 0.22; lie's path: 0.40 at t = 0.5, below that line)
+    from lieshape.io.data import data_dir
+    from lieshape.io.meshes import read_mesh
+
+    folder = data_dir() / "sumner" / "horse-poses"
+    if not (folder / "horse-10.obj").is_file():
+        pytest.skip(f"{folder} not found")
+    V0, F = read_mesh(folder / "horse_ref.obj")
+    V1, _ = read_mesh(folder / "horse-10.obj")
+    path = WindingInterpolation(V0, V1, F)
+
+    def smallest_area_ratio(X):
+        a0 = np.linalg.norm(np.cross(V0[F[:, 1]] - V0[F[:, 0]], V0[F[:, 2]] - V0[F[:, 0]]), axis=1)
+        a1 = np.linalg.norm(np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]]), axis=1)
+        return (a1 / a0).min()
+
+    target = smallest_area_ratio(V1)
+    for t in np.linspace(0.1, 0.9, 9):
+        assert smallest_area_ratio(path(t)) >= (1 - t) + t * target - 0.12

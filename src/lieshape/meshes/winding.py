@@ -70,6 +70,8 @@ SMOOTH_JUMP = 0.5 * np.pi  # neighbours whose unwrapped twist differs by more th
 WINDING_JUMP = np.pi + 1e-9  # ... and if some still differ by more than this afterwards: no windings
 PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
 CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
+CHORD_TURN = 1.0  # radians: elements whose corners turn more than this relative to the centroid go without it
+CHORD_SIZE = 0.15  # ... and those whose term would exceed this share of their size
 PLACED = 1e-2  # elements with a smaller share of the largest placement weight are left out of the placement
 AXIS_SAMPLE = 20000  # elements the axis is refined on (every m / AXIS_SAMPLE-th, and each component's first)
 OVERRELAX = 2.0  # each refinement moves the axis twice as far as the fixed-point step (which converges slowly)
@@ -303,8 +305,16 @@ class WindingInterpolation:
         # the correction is at most |r| delta^2 / 8 over t in [0, 1]: dropped where that is below CHORD_MIN of the
         # bounding-box diagonal (fine meshes, slow twists), which saves the kernel a third of its time
         diag = float(np.linalg.norm(np.ptp(V0, axis=0))) if len(V0) else 1.0
-        tiny = np.linalg.norm(r, axis=2).max(axis=1) * (rate * np.abs(along).max(axis=1)) ** 2 / 8 < CHORD_MIN * diag
-        self.rate = rate = np.where(tiny, 0.0, rate)  # angle change per unit length along the axis
+        turn = np.abs(rate) * np.abs(along).max(axis=1)  # the largest corner turn relative to the centroid
+        size = np.maximum(np.linalg.norm(self.offsets, axis=2).max(axis=1), 1e-300)
+        chord = np.linalg.norm(r, axis=2).max(axis=1) * turn**2 / 8
+        tiny = chord < CHORD_MIN * diag
+        # where the angle is not a twist about a line (general motion: the "radius" read off the shear is then
+        # meaningless), the term would not be second order: elements whose corners turn by more than CHORD_TURN or
+        # whose correction exceeds CHORD_SIZE of their size go without it (measured: <= 0.71 rad and 0.095 on the
+        # tet bar twisted 3 pi; up to 9 rad and 10 on horse poses, where it folded faces)
+        wild = (turn > CHORD_TURN) | (chord > CHORD_SIZE * size)
+        self.rate = rate = np.where(tiny | wild, 0.0, rate)  # angle change per unit length along the axis
         self.delta = rate[:, None] * along
 
         # 6. placement: centroid screw paths, least-turning elements
