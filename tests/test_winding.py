@@ -213,3 +213,16 @@ def test_large_pose_change_folds_no_face_on_the_way():
     target = smallest_area_ratio(V1)
     for t in np.linspace(0.1, 0.9, 9):
         assert smallest_area_ratio(path(t)) >= (1 - t) + t * target - 0.12
+
+
+def test_inverted_target_elements_are_refused_by_name():
+    from lieshape.errors import DegenerateElementError
+
+    V, T = shapes.tet_bar(segments=(4, 2, 2))
+    V1 = V.copy()
+    V1[T[5, 0]] = 2 * V[T[5]].mean(axis=0)[None] - V[T[5, 0]]  # push one corner through its opposite face region
+    bad = np.flatnonzero(np.einsum("ij,ij->i", np.cross(V1[T[:, 1]] - V1[T[:, 0]], V1[T[:, 2]] - V1[T[:, 0]]),
+                                   V1[T[:, 3]] - V1[T[:, 0]]) <= 0)  # fmt: skip
+    assert 5 in bad
+    with pytest.raises(DegenerateElementError, match=rf"{len(bad)} of {len(T)} tetrahedra"):
+        WindingInterpolation(V, V1, T)

@@ -46,7 +46,8 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from ..elements.edge_frames import edge_frames
-from ..errors import LieshapeError
+from ..elements.frames import degenerate_kind
+from ..errors import DegenerateElementError, LieshapeError
 from ..groups import SE3
 from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
@@ -238,8 +239,12 @@ class WindingInterpolation:
         self.V0, self.V1, self.F = V0, V1, F
         m = len(F)
         X0, X1 = V0[F], V1[F]
-        E0 = edge_frames(X0)
-        J = edge_frames(X1) @ np.linalg.inv(E0)
+        E0, E1 = edge_frames(X0), edge_frames(X1)
+        for X, E in ((X0, E0), (X1, E1)):  # as the Lie encoding: orientation-preserving elements only
+            bad = ~(np.linalg.det(E) > 1e-300 * np.abs(E).max(axis=(1, 2), initial=1.0) ** 3)
+            if bad.any():
+                raise DegenerateElementError(degenerate_kind(X, bad), np.flatnonzero(bad), m)
+        J = E1 @ np.linalg.inv(E0)
         c0, c1 = X0.mean(axis=1), X1.mean(axis=1)
         adjacency = dual_graph(F)
         n_comp, labels = connected_components(adjacency, directed=False)
