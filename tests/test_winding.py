@@ -226,3 +226,14 @@ def test_inverted_target_elements_are_refused_by_name():
     assert 5 in bad
     with pytest.raises(DegenerateElementError, match=rf"{len(bad)} of {len(T)} tetrahedra"):
         WindingInterpolation(V, V1, T)
+
+
+def test_bend_past_two_pi_is_held_at_its_end():
+    # a thin cylinder bent into 1.5 turns: the rotation axis is across the tube, so "the ends along the axis" would be
+    # the tube's sides, where the band bent by exactly 2 pi is as still as the held end; the held end is looked for
+    # along the direction the angle grows (the tube's length) instead
+    V, F = shapes.cylinder(rings=80, radius=0.2)
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    path = WindingInterpolation(V, shapes.bend(V, 3 * np.pi), F)
+    for t in (0.25, 0.5, 1.25):  # measured 0.02 %; with the anchor at the 2 pi band: 85 %
+        assert np.linalg.norm(path(t) - shapes.bend(V, 3 * np.pi * t), axis=1).max() < 0.002 * diag

@@ -10,15 +10,17 @@ rest to target (edge frames, triangles with the unit normal), this method instea
    most purely about its component's dominant axis a: the swing of its swing-twist decomposition about a is
    smallest (a great circle of unit quaternions, so a 2x2 eigenproblem). b is perpendicular to a wherever it can
    be, the only directions a twist's shear leaves alone: for triangles the in-plane direction a x n; for
-   tetrahedra an edge perpendicular to a, else the least-stretched direction across a (``_first_direction``).
+   tetrahedra the least-stretched direction across a (``_first_direction``).
    Where b is parallel to a (a face perpendicular to the axis) the swing stops deciding and Horn's trace form of
    J_i (the rotation closest to J_i) takes over, weighted by 1 - |b x a|^2. a is the principal direction of the
    quaternions' vector parts (weights sin^2(angle / 2)), starting from the polar rotations and refined
    ``AXIS_REFINEMENTS`` times with the Q_i on a sample of ``AXIS_SAMPLE`` elements (over-relaxed: the plain fixed
    point converges slowly, and on a 3 pi twist an axis off by 3e-3 rad doubles the error).
 2. Windings. Q_i = R_a(phi_i) S_i. The twist angles phi_i are unwrapped over the dual graph (``unwrap``, a scalar
-   phase unwrapping along a) from the stillest element of the stiller end along a (``_stillest``; or ``anchor``):
-   Phi_i = phi_i + 2 pi k_i, and the path is R_a(t Phi_i) exp(t log S_i). Where neighbours differ by more than
+   phase unwrapping along a): Phi_i = phi_i + 2 pi k_i, and the path is R_a(t Phi_i) exp(t log S_i). Whole turns
+   per component are fixed so that the stillest element of the stiller end keeps its principal angle, the ends
+   taken along the direction in which the angle grows (a twist's axis, a bend's length; ``_stillest``), or at
+   ``anchor``. Where neighbours differ by more than
    pi / 2 (garbage elements, turns about other axes) the unwrapping is redone around them and they are filled in
    from their neighbours (``_unwrap_around``). A component that still has neighbours more than pi apart winds
    around a point, with no consistent twist (a galloping horse): it keeps the principal twist angles (``wound``
@@ -112,43 +114,32 @@ def _edge_candidates(F: np.ndarray) -> np.ndarray:
 
 def _first_direction(V0, X0, E0, J, edges, a):
     """Per element the rest direction b (m, 3) whose image direction fixes the rotation, and the point (m, 3) at
-    which the rotation it gives is exact. b is perpendicular to the axis a wherever it can be: on a twist about a,
-    J = R (I + u a^T), such directions are the only ones the shear u leaves alone (an edge tilted by 15 degrees off
-    the cross-section of a steep twist turns by a radian more than the cross-section). Triangles: the in-plane
-    direction a x n, measured over the whole triangle (the centroid); for a face exactly perpendicular to a, the
-    least-stretched edge. Tetrahedra: an edge perpendicular to a (|b . a| < 1e-9; the least-stretched such edge, then
-    the one nearest the centroid), exact at its midpoint (a cross-section edge of a twisted bar); else the
-    least-stretched direction in the plane perpendicular to a, at the centroid."""
+    which the rotation it gives is exact. b is perpendicular to the axis a: on a twist about a, J = R (I + u a^T),
+    such directions are the only ones the shear u leaves alone (an edge tilted by 15 degrees off the cross-section
+    of a steep twist turns by a radian more than the cross-section). Triangles: the in-plane direction a x n; for a
+    face exactly perpendicular to a, the least-stretched edge, exact at its midpoint. Tetrahedra: the least-stretched
+    direction in the plane perpendicular to a (measured: tet bar twisted by 3 pi 0.21 %, against 0.37 % from a
+    cross-section edge with its angle moved to the centroid). Both measure the whole element: the centroid."""
     c0 = X0.mean(axis=1)
-    P, Q = V0[edges[:, :, 0]], V0[edges[:, :, 1]]
-    rest = Q - P
-    l0 = np.linalg.norm(rest, axis=-1)
-    l1 = np.linalg.norm(np.einsum("mij,mej->mei", J, rest), axis=-1)
-    d = rest / np.maximum(l0, 1e-300)[..., None]
-    score = np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300)))
-    along = np.abs(np.einsum("mei,mi->me", d, a))
-    if X0.shape[1] == 4:
-        off = 0.5 * (P + Q) - c0[:, None]
-        score = score + 1e-6 * np.sum(off * off, axis=-1) / np.mean(l0 * l0, axis=1, keepdims=True)
-        score = np.where(along < 1e-9, score, score + 1e3)  # edges in the plane perpendicular to a first
-    best = np.argmin(score, axis=1)
     rows = np.arange(len(X0))
-    b, mid = d[rows, best], 0.5 * (P[rows, best] + Q[rows, best])
     if X0.shape[1] == 3:
+        P, Q = V0[edges[:, :, 0]], V0[edges[:, :, 1]]
+        rest = Q - P
+        l0 = np.linalg.norm(rest, axis=-1)
+        l1 = np.linalg.norm(np.einsum("mij,mej->mei", J, rest), axis=-1)
+        best = np.argmin(np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300))), axis=1)
+        b, mid = _unit(rest[rows, best]), 0.5 * (P[rows, best] + Q[rows, best])
         side = cross(a, E0[:, :, 2])
         ok = np.linalg.norm(side, axis=1) > 1e-9
         return np.where(ok[:, None], _unit(side), b), np.where(ok[:, None], c0, mid)
-    planar = along[rows, best] < 1e-9
-    # the least-stretched direction in the plane perpendicular to a: the eigenvector of the 2x2 (J p)^T (J p)
-    # with the eigenvalue nearest 1 in log, p an orthonormal basis of that plane
+    # the eigenvector of the 2x2 (J p)^T (J p) with the eigenvalue nearest 1 in log, p a basis of the plane
     p1 = _unit(cross(a, np.where(np.abs(a[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])))
     p2 = cross(a, p1)
     Jp = np.einsum("mij,mjk->mik", J, np.stack([p1, p2], axis=2))  # (m, 3, 2)
     lam, vec = np.linalg.eigh(np.swapaxes(Jp, 1, 2) @ Jp)
     pick = np.argmin(np.abs(np.log(np.maximum(lam, 1e-300))), axis=1)
     v = vec[rows, :, pick]
-    flat = v[:, :1] * p1 + v[:, 1:] * p2
-    return np.where(planar[:, None], b, flat), np.where(planar[:, None], mid, c0)
+    return v[:, :1] * p1 + v[:, 1:] * p2, c0
 
 
 def _least_swing(V0, X0, E0, J, edges, a):
@@ -163,6 +154,17 @@ def _least_swing(V0, X0, E0, J, edges, a):
     perp = np.sum(cross(b, a) ** 2, axis=1)
     tie = (TIE_WEIGHT + (1.0 - perp) / 3.0)[:, None, None] * horn
     return least_swing_rotations(basis, tie, a, weight=perp), b, mid
+
+
+def _angle_direction(Phi: np.ndarray, points: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    """Per component the unit direction (n, 3) along which the angle grows: sum (x - mean x)(Phi - mean Phi)."""
+    count = np.maximum(np.bincount(labels, minlength=n), 1).astype(float)
+    mean_x = np.zeros((n, 3))
+    np.add.at(mean_x, labels, points)
+    mean_p = np.bincount(labels, weights=Phi, minlength=n) / count
+    cov = np.zeros((n, 3))
+    np.add.at(cov, labels, (points - (mean_x / count[:, None])[labels]) * (Phi - mean_p[labels])[:, None])
+    return _unit(cov)
 
 
 def _unwrapped_twist(phi, a, adjacency, anchor) -> np.ndarray:
@@ -269,8 +271,9 @@ class WindingInterpolation:
         phi = 2.0 * np.arctan2(np.sum(q[:, :3] * a, axis=1), q[:, 3])
         phi = np.where(phi > np.pi, phi - 2.0 * np.pi, phi)
         turning = np.linalg.norm(so3_log(Q), axis=1)
-        if anchor is None:
-            anchor = self._stillest(turning, labels, n_comp, np.sum(c0 * a, axis=1))
+        given = anchor is not None
+        if not given:  # provisional: the branch offset per component is fixed below, once the field is known
+            anchor = self._stillest(turning, labels, n_comp, np.zeros(m))
         Phi = _unwrapped_twist(phi, a, adjacency, anchor)
         jumps = _largest_jumps(Phi, adjacency, labels, n_comp)
         if (jumps > SMOOTH_JUMP).any():  # unwrap again around the elements at the jumps, then fill them in
@@ -280,10 +283,19 @@ class WindingInterpolation:
         # does not close, and the component keeps its principal angles
         self.wound = jumps[labels] <= WINDING_JUMP  # elements following their windings (else the principal twist)
         Phi = np.where(self.wound, Phi, phi)
-
-        # 3. refer the angle to the centroid
         perp = np.sum(cross(b, a) ** 2, axis=1)  # the angle is exact at mid only when b is perpendicular to a
         kappa = angle_gradient(Phi, c0 + perp[:, None] * (mid - c0), adjacency)
+        if not given:
+            # the held end: the stiller end along the direction in which the angle changes (the axis of a twist,
+            # the length of a bend: the angle's covariance with position, per component, robust to local noise);
+            # whole turns so that its element keeps its principal angle (a constant 2 pi k per component leaves the
+            # field's smoothness as it is)
+            along = np.sum(c0 * _angle_direction(Phi, c0, labels, n_comp)[labels], axis=1)
+            held = np.asarray(self._stillest(turning, labels, n_comp, along))
+            turns = np.round((phi[held] - Phi[held]) / (2.0 * np.pi))
+            Phi = Phi + 2.0 * np.pi * np.where(self.wound, turns[labels], 0.0)
+
+        # 3. refer the angle to the centroid
         shift = np.sum(kappa * (c0 - mid) * perp[:, None], axis=1)
         Q = so3_exp(shift[:, None] * a) @ Q
         phi, Phi = phi + shift, Phi + shift
