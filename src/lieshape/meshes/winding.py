@@ -397,10 +397,10 @@ class WindingInterpolation:
     @staticmethod
     def _stillest(turning: np.ndarray, labels: np.ndarray, n: int, along: np.ndarray) -> list[int]:
         """Per component the element whose twist keeps its principal branch: the stillest element of the
-        component's two ends along the axis (the END_SHARE of it at either end; "one end held" is how a twist is
-        made, and a band turned by exactly 2 pi k in between is as still as the held end), when the stiller end
-        turns less than END_STILL; else the stillest element anywhere. Ties within STILL_TOLERANCE: the first in
-        element order."""
+        component's two ends along the coordinate ``along`` (the END_SHARE of its extent at either end; "one end
+        held" is how a twist or bend is made, and a band turned by exactly 2 pi k in between is as still as the held
+        end), when the stiller end turns less than END_STILL; else the stillest element anywhere. Ties within
+        STILL_TOLERANCE: the first in element order."""
         lo, hi = np.full(n, np.inf), np.full(n, -np.inf)
         np.minimum.at(lo, labels, along)
         np.maximum.at(hi, labels, along)
