@@ -169,7 +169,7 @@ def test_real_mesh_twisted_one_and_a_half_turns():
     diag = np.linalg.norm(np.ptp(V, axis=0))
     interp = WindingInterpolation(V, shapes.twist(V, 3 * np.pi, axis="y"), F)
     assert interp.wound.all()
-    for t in (0.5, 1.25):  # measured 0.138 % at worst over t = 0.25 ... 1.25
+    for t in (0.5, 1.25):  # measured 0.127 % at worst over t = 0.25 ... 1.25
         assert np.linalg.norm(interp(t) - shapes.twist(V, 3 * np.pi * t, axis="y"), axis=1).max() < 0.003 * diag
 
 
