@@ -237,3 +237,10 @@ def test_bend_past_two_pi_is_held_at_its_end():
     path = WindingInterpolation(V, shapes.bend(V, 3 * np.pi), F)
     for t in (0.25, 0.5, 1.25):  # measured 0.02 %; with the anchor at the 2 pi band: 85 %
         assert np.linalg.norm(path(t) - shapes.bend(V, 3 * np.pi * t), axis=1).max() < 0.002 * diag
+
+
+def test_a_lone_element():
+    # no neighbours: no angle gradient, and the straight stretch of one scaled and moved triangle is linear blending
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    path = WindingInterpolation(V, 2 * V + 1, np.array([[0, 1, 2]]))
+    np.testing.assert_allclose(path(0.5), 1.5 * V + 0.5, atol=1e-12)

@@ -214,7 +214,8 @@ def angle_gradient(values: np.ndarray, points: np.ndarray, adjacency: sp.csr_mat
     np.add.at(G, i, dp[:, :, None] * dp[:, None, :])
     g = np.zeros((m, 3))
     np.add.at(g, i, dp * dv[:, None])
-    scale = np.mean(np.sum(dp * dp, axis=1)) if len(dp) else 1.0
+    scale = float(np.mean(np.sum(dp * dp, axis=1))) if len(dp) else 0.0
+    scale = scale if scale > 0 else 1.0  # a lone element: no neighbours, gradient 0
     return np.linalg.solve(G + 1e-6 * scale * np.eye(3), g[..., None])[..., 0]
 
 
