@@ -25,8 +25,9 @@ rest to target (edge frames, triangles with the unit normal), this method instea
    from their neighbours (``_unwrap_around``). A component that still has neighbours more than pi apart winds
    around a point, with no consistent twist (a galloping horse): it keeps the principal twist angles (``wound``
    False) and no second-order term.
-3. The angle is referred to the element's centroid: from an edge it is exact at the edge's midpoint (when the edge
-   is perpendicular to a), and the least-squares gradient kappa of the angle field over the 2-ring moves it there.
+3. The angle is referred to the element's centroid. Directions measured over the whole element give it there;
+   the edge used by a face perpendicular to a gives it at the edge's midpoint, and the least-squares gradient kappa
+   of the angle field over the 2-ring (also the twist rate of step 5) moves it to the centroid.
 4. Stretch. U_i = Q_i^T J_i (triangles: normal column Q_i n, the out-of-plane part becomes a shear) follows the
    straight line (1 - t) I + t U_i, like the stretch of Alexa et al. (2000): fibres of a bend stretch, and the shear
    of a twist grows, linearly with the angle, which exp(t log U) does not reproduce.
