@@ -25,6 +25,7 @@ import numpy as np
 
 from ..deform.handles import Motion, parse_handles
 from ..errors import LieshapeError
+from ..groups.quaternions import quaternion_matrix as groups_quaternion_matrix
 from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
 from ..meshes.dual_graph import dual_graph
 from ..meshes.unwrap import nearest_branch
@@ -104,19 +105,12 @@ class HandleSpec:
 
 
 def quaternion_matrix(wxyz) -> np.ndarray:
-    """Rotation matrix of a (w, x, y, z) quaternion (normalised first)."""
+    """Rotation matrix of a (w, x, y, z) quaternion (normalised first; viser's order)."""
     q = np.asarray(wxyz, dtype=float).reshape(4)
     n = np.linalg.norm(q)
     if not np.isfinite(n) or n == 0:
         raise LieshapeError(f"not a rotation quaternion: {list(q)}")
-    w, x, y, z = q / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
+    return groups_quaternion_matrix(q[[1, 2, 3, 0]] / n)
 
 
 class HandleSession:
