@@ -179,10 +179,12 @@ class FastPoisson:
         if getattr(reconstructor, "name", None) != "poisson" or reconstructor.constrained.size:
             raise LieshapeError("FastPoisson needs an unconstrained PoissonReconstructor")
         self.reconstructor = reconstructor
-        self._placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame
+        self.placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame
 
-    def __call__(self, corners: np.ndarray) -> np.ndarray:
-        """Corners (m, k, 3) -> vertices (n, 3)."""
+    def __call__(self, corners: np.ndarray, corner_sums=None) -> np.ndarray:
+        """Corners (m, k, 3) -> vertices (n, 3). ``corner_sums`` (one row per entry of ``placement``): each free
+        component's weighted corner sum ``cw @ corners``, when the caller has it already (a kernel that sums while
+        it writes the corners)."""
         rec = self.reconstructor
         P = corners.reshape(-1, 3)
         x = np.zeros((rec.n, 3))
@@ -195,8 +197,9 @@ class FastPoisson:
             _put_rows(rec._solver.solve(b), rec.free, x)
         else:
             x[rec.free] = rec._solver.solve(rhs[rec.free])
-        for members, cw, vw, total in self._placement:
-            shift = (cw @ P - vw @ x) / total  # = sum over the selected corners of w (corner - its vertex) / sum w
+        for j, (members, cw, vw, total) in enumerate(self.placement):
+            summed = cw @ P if corner_sums is None else corner_sums[j]
+            shift = (summed - vw @ x) / total  # = sum over the selected corners of w (corner - its vertex) / sum w
             if _HAVE_NUMBA:
                 _shift_rows(x, members, shift[0], shift[1], shift[2])
             else:

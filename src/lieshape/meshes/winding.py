@@ -63,7 +63,6 @@ from .unwrap import fill_branches, unwrap_rotations
 
 if HAVE_NUMBA:
     from ._winding_kernel import winding_corners
-    from .fast_frames import _put_rows, _shift_rows, _take_rows
 
 AXIS_REFINEMENTS = 8  # dominant axis re-estimated from the least-swing rotations this many times
 TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the swing criterion
@@ -370,31 +369,19 @@ class WindingInterpolation:
         component); False where the placement plan is not the weighted one it sums (a component without a
         positive weight)."""
         rec, F = self.reconstructor, self.F
-        self._plan = rec.placement(self.translation_weights)
+        plan = self._solve.placement
         vertex_plan = np.full(rec.n, -1)
-        for j, (members, cw, _, _) in enumerate(self._plan):
+        for j, (members, cw, _, _) in enumerate(plan):
             vertex_plan[members] = j
             inside = np.isin(F, members)
             if not np.allclose(cw.reshape(F.shape), np.where(inside, self.translation_weights[:, None], 0.0)):
                 return False
         self._labels = np.ascontiguousarray(np.maximum(vertex_plan[F[:, 0]], 0), dtype=np.int64)
-        self._sums = np.empty((max(len(self._plan), 1), 3))
-        self._free_rhs = np.empty((len(rec.free), 3))
+        self._sums = np.empty((max(len(plan), 1), 3))
         return True
 
     def _kernel(self, t: float, out: np.ndarray) -> np.ndarray:
         return winding_corners(float(t), *self._kernel_args, out, self.translation_weights, self._labels, self._sums)
-
-    def _fused_frame(self, t: float) -> np.ndarray:
-        rec = self.reconstructor
-        P = self._kernel(t, self._out).reshape(-1, 3)
-        _take_rows(rec.R @ P, rec.free, self._free_rhs)
-        x = np.zeros((rec.n, 3))
-        _put_rows(rec._solver.solve(self._free_rhs), rec.free, x)
-        for j, (members, _, vw, total) in enumerate(self._plan):
-            shift = (self._sums[j] - vw @ x) / total
-            _shift_rows(x, members, shift[0], shift[1], shift[2])
-        return x
 
     @staticmethod
     def _stillest(turning: np.ndarray, labels: np.ndarray, n: int, along: np.ndarray) -> list[int]:
@@ -443,5 +430,5 @@ class WindingInterpolation:
     def __call__(self, t: float) -> np.ndarray:
         """Vertices (n, 3) at t."""
         if self._fused:
-            return self._fused_frame(t)
+            return self._solve(self._kernel(t, self._out), corner_sums=self._sums)
         return self._solve(self.corners_reference(t))
