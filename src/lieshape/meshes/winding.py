@@ -316,10 +316,8 @@ class WindingInterpolation:
         shear -= np.sum(shear * a, axis=1, keepdims=True) * a
         eps = 1e-12 * max(float(np.max(rate**2)) if m else 0.0, 1e-300)
         r_centre = cross(shear, a) * (rate / (rate**2 + eps))[:, None]  # centroid's offset from the twist axis
-        self.offsets = X0 - c0[:, None]
-        along = np.einsum("mkj,mj->mk", self.offsets, a)
-        r = r_centre[:, None] + self.offsets - along[..., None] * a[:, None]
-        self.r, self.a_cross_r = r, cross(np.broadcast_to(a[:, None], r.shape), r)
+        self.offsets, self.r_centre = X0 - c0[:, None], r_centre
+        along, r = self._along(), self._radii()
         # the correction is at most |r| delta^2 / 8 over t in [0, 1]: dropped where that is below CHORD_MIN of the
         # bounding-box diagonal (fine meshes, slow twists), which saves the kernel a third of its time
         diag = float(np.linalg.norm(np.ptp(V0, axis=0))) if len(V0) else 1.0
@@ -333,7 +331,6 @@ class WindingInterpolation:
         # tet bar twisted 3 pi; up to 9 rad and 10 on horse poses, where it folded faces)
         wild = (turn > CHORD_TURN) | (chord > CHORD_SIZE * size)
         self.rate = rate = np.where(tiny | wild, 0.0, rate)  # angle change per unit length along the axis
-        self.delta = rate[:, None] * along
 
         # 6. placement: centroid screw paths, least-turning elements
         g = np.zeros((m, 4, 4))
@@ -417,12 +414,27 @@ class WindingInterpolation:
             return self._kernel(t, np.empty(self._out.shape))
         return self.corners_reference(t)
 
+    def _along(self) -> np.ndarray:
+        """Each corner's offset from its centroid along the axis (m, k)."""
+        return np.einsum("mkj,mj->mk", self.offsets, self.axis)
+
+    def _radii(self) -> np.ndarray:
+        """Each corner's offset from the twist axis, perpendicular to it (m, k, 3)."""
+        return self.r_centre[:, None] + self.offsets - self._along()[..., None] * self.axis[:, None]
+
+    @property
+    def delta(self) -> np.ndarray:
+        """Each corner's turn relative to its centroid (m, k): the rate times its offset along the axis."""
+        return self.rate[:, None] * self._along()
+
     def corners_reference(self, t: float) -> np.ndarray:
         """``corners`` in numpy, operation by operation as the module docstring states."""
         t = float(t)
         U = (1.0 - t) * np.eye(3) + t * self.U
         off = np.einsum("mij,mkj->mki", U, self.offsets)
-        off += _chord(t * self.delta, self.a_cross_r, self.r) - t * _chord(self.delta, self.a_cross_r, self.r)
+        r, delta = self._radii(), self.delta
+        a_cross_r = cross(np.broadcast_to(self.axis[:, None], r.shape), r)
+        off += _chord(t * delta, a_cross_r, r) - t * _chord(delta, a_cross_r, r)
         g = SE3.exp(t * self.xi)
         centre = np.where(self.placed[:, None], np.einsum("mij,mj->mi", g[:, :3, :3], self.c0) + g[:, :3, 3], self.c0)
         return np.einsum("mij,mkj->mki", self.rotations(t), off) + centre[:, None]
