@@ -123,15 +123,18 @@ def _first_direction(V0, X0, E0, J, edges, a):
     c0 = X0.mean(axis=1)
     rows = np.arange(len(X0))
     if X0.shape[1] == 3:
-        P, Q = V0[edges[:, :, 0]], V0[edges[:, :, 1]]
-        rest = Q - P
-        l0 = np.linalg.norm(rest, axis=-1)
-        l1 = np.linalg.norm(np.einsum("mij,mej->mei", J, rest), axis=-1)
-        best = np.argmin(np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300))), axis=1)
-        b, mid = _unit(rest[rows, best]), 0.5 * (P[rows, best] + Q[rows, best])
         side = cross(a, E0[:, :, 2])
-        ok = np.linalg.norm(side, axis=1) > 1e-9
-        return np.where(ok[:, None], _unit(side), b), np.where(ok[:, None], c0, mid)
+        b, mid = _unit(side), c0.copy()
+        flat = np.flatnonzero(np.linalg.norm(side, axis=1) <= 1e-9)
+        if len(flat):  # faces perpendicular to a: their least-stretched edge
+            P, Q = V0[edges[flat, :, 0]], V0[edges[flat, :, 1]]
+            rest = Q - P
+            l0 = np.linalg.norm(rest, axis=-1)
+            l1 = np.linalg.norm(np.einsum("mij,mej->mei", J[flat], rest), axis=-1)
+            best = np.argmin(np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300))), axis=1)
+            r = np.arange(len(flat))
+            b[flat], mid[flat] = _unit(rest[r, best]), 0.5 * (P[r, best] + Q[r, best])
+        return b, mid
     # the eigenvector of the 2x2 (J p)^T (J p) with the eigenvalue nearest 1 in log, p a basis of the plane
     p1 = _unit(cross(a, np.where(np.abs(a[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])))
     p2 = cross(a, p1)
