@@ -15,3 +15,18 @@ def every_glb_is_valid(request):
         from test_gltf import validate
 
         validate(*written)
+
+
+@pytest.fixture
+def twisted_bar(tmp_path):
+    """A bar (20 x 3 x 3 segments) and the bar twisted by pi, as ``tmp_path / "a.obj"`` and ``"b.obj"``: the two
+    endpoints of the command-line interpolation tests. Returns (tmp_path, V, F)."""
+    import numpy as np
+
+    from lieshape import shapes
+    from lieshape.io.meshes import write_mesh
+
+    V, F = shapes.bar(segments=(20, 3, 3))
+    write_mesh(tmp_path / "a.obj", V, F)
+    write_mesh(tmp_path / "b.obj", shapes.twist(V, np.pi), F)
+    return tmp_path, V, F

@@ -12,14 +12,6 @@ from lieshape.cli.main import main
 from lieshape.io.meshes import read_mesh, write_mesh
 
 
-@pytest.fixture
-def twisted_bar(tmp_path):
-    V, F = shapes.bar(segments=(20, 3, 3))
-    write_mesh(tmp_path / "a.obj", V, F)
-    write_mesh(tmp_path / "b.obj", shapes.twist(V, np.pi), F)
-    return tmp_path, V, F
-
-
 def test_interpolate_writes_frames_in_t_order_with_frames_json(twisted_bar):
     d, V, F = twisted_bar
     out = d / "out"

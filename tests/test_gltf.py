@@ -226,14 +226,6 @@ def test_write_frames_glb_times_and_all_or_nothing(tmp_path, twist_frames, monke
     assert sorted(x.name for x in tmp_path.iterdir()) == ["out", "seq.glb"]  # no temporary folder left
 
 
-@pytest.fixture
-def twisted_bar(tmp_path):
-    V, F = shapes.bar(segments=(12, 2, 2))
-    write_mesh(tmp_path / "a.obj", V, F)
-    write_mesh(tmp_path / "b.obj", shapes.twist(V, np.pi), F)
-    return tmp_path, V, F
-
-
 def test_cli_interpolate_and_morph_glb(twisted_bar):
     d, V, F = twisted_bar
     glb = d / "interp.glb"
