@@ -198,7 +198,7 @@ def _unwrap_around(phi, a, Phi, adjacency, anchor) -> np.ndarray:
     keep = sp.diags((~bad).astype(float))
     pruned = (keep @ adjacency @ keep).tocsr()
     pruned.eliminate_zeros()
-    n_comp, labels = connected_components(pruned, directed=False)
+    _, labels = connected_components(pruned, directed=False)
     reached = np.isin(labels, labels[anchor]) & ~bad
     values = unwrap_rotations(phi[:, None] * a, pruned, anchor)
     return np.sum(fill_branches(phi[:, None] * a, values, reached, adjacency) * a, axis=1)
@@ -229,7 +229,8 @@ def _chord(delta: np.ndarray, a_cross_r: np.ndarray, r: np.ndarray) -> np.ndarra
 class WindingInterpolation:
     """Vertices at any t along the ``lie-winding`` path from (V0, F) to (V1, F); see the module docstring.
 
-    ``anchor``: element ids whose twist keeps its principal branch (default: the stillest element of each component).
+    ``anchor``: element ids whose twist keeps its principal branch (default: per component, the stillest element
+    of its stiller end along the direction in which the angle grows; see ``_stillest``).
     """
 
     method = "lie-winding"
@@ -305,7 +306,6 @@ class WindingInterpolation:
         phi, Phi = phi + shift, Phi + shift
         self.axis, self.Phi = a, Phi
         self.w_swing = so3_log(so3_exp(-phi[:, None] * a) @ Q)
-        self.w_rotation = so3_log(Q)
 
         # 4. stretch, straight
         if F.shape[1] == 3:
