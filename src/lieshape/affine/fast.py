@@ -356,6 +356,35 @@ if _HAVE_NUMBA:
         f02 = x3 * d02 + x1 * x4 * _exp_dd2(0.0, x2, x5, d01, d12, d02)
         return x1 * d01, math.exp(x2), f02, x4 * d12, math.exp(x5)
 
+    # ---- decode: the aligned edge matrix Vm = upper_inverse(K s) @ C (elements.encode.decode) ------------------
+
+    @njit(cache=True)
+    def _decode_tri(k00, k01, k11, sc, c00, c01, c10, c11):
+        """Vm (2 x 2, row-major) of an upper-triangular K = [[k00, k01], [0, k11]] scaled by sc."""
+        x00, x11 = 1.0 / (k00 * sc), 1.0 / (k11 * sc)
+        x01 = -(k01 * sc) * x00 * x11
+        return x00 * c00 + x01 * c10, x00 * c01 + x01 * c11, x11 * c10, x11 * c11
+
+    @njit(cache=True)
+    def _decode_tet(k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22):
+        """Vm (3 x 3, row-major) of an upper-triangular K (entries k_ij, i <= j) scaled by sc."""
+        u01, u02, u12 = k01 * sc, k02 * sc, k12 * sc
+        x00, x11, x22 = 1.0 / (k00 * sc), 1.0 / (k11 * sc), 1.0 / (k22 * sc)
+        x01 = -u01 * x00 * x11
+        x12 = -u12 * x11 * x22
+        x02 = -(u01 * x12 + u02 * x22) * x00
+        return (
+            x00 * c00 + x01 * c10 + x02 * c20,
+            x00 * c01 + x01 * c11 + x02 * c21,
+            x00 * c02 + x01 * c12 + x02 * c22,
+            x11 * c10 + x12 * c20,
+            x11 * c11 + x12 * c21,
+            x11 * c12 + x12 * c22,
+            x22 * c20,
+            x22 * c21,
+            x22 * c22,
+        )
+
     # ---- output: T = A S E (groups.product.ProductGroup.to_matrix4) ---------------------------------------------
 
     @njit(cache=True)

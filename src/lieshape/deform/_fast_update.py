@@ -44,9 +44,9 @@ except ImportError:  # pragma: no cover - exercised only without numba
 # ``affine.fast``. This literal fingerprints their source (and affine.fast's own constants fingerprint);
 # tests/test_deform.py recomputes it, so a change there fails the test until the literal is updated here, which
 # also invalidates this file's cache.
-HELPERS_FINGERPRINT = "ecea234e0f01"
+HELPERS_FINGERPRINT = "6803c8708d3a"
 _HELPERS = ("_horner", "_se3_exp", "_sinhc", "_exp_dd1", "_sort3", "_taylor", "_series_dd2", "_exp_dd2")
-_HELPERS += ("_shear_exp",)
+_HELPERS += ("_shear_exp", "_decode_tri", "_decode_tet")
 
 
 def helpers_fingerprint() -> str:
@@ -186,7 +186,7 @@ class FastUpdate:
 if _HAVE_NUMBA:
     import math
 
-    from ..affine.fast import _SA, _SB, _exp_dd1, _horner, _se3_exp, _shear_exp
+    from ..affine.fast import _SA, _SB, _decode_tet, _decode_tri, _exp_dd1, _horner, _se3_exp, _shear_exp
 
     @njit(cache=True)
     def _sub_csr(indptr, indices, data, values, b):
@@ -377,13 +377,7 @@ if _HAVE_NUMBA:
             k01 = geo[i, 6] * y01 + geo[i, 7] * y11
             k11 = geo[i, 8] * y01 + geo[i, 9] * y11
             # decode: Vm = upper_inverse(A s) @ C; edge c = R^T[:, :2] Vm[:, c] (fast_frames._tri_kernel)
-            u00, u01, u11 = k00 * sc, k01 * sc, k11 * sc
-            z00, z11 = 1.0 / u00, 1.0 / u11
-            z01 = -u01 * z00 * z11
-            v00 = z00 * c00 + z01 * c10
-            v01 = z00 * c01 + z01 * c11
-            v10 = z11 * c10
-            v11 = z11 * c11
+            v00, v01, v10, v11 = _decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)
             f0 = r00 * v00 + r10 * v10
             f1 = r01 * v00 + r11 * v10
             f2 = r02 * v00 + r12 * v10
@@ -457,20 +451,9 @@ if _HAVE_NUMBA:
             k12 = A10 * y02 + A11 * y12 + A12 * y22
             k22 = A20 * y02 + A21 * y12 + A22 * y22
             # decode: Vm = upper_inverse(A s) @ C; edge c = R^T Vm[:, c] (fast_frames._tet_kernel)
-            u00, u01, u02, u11, u12, u22 = k00 * sc, k01 * sc, k02 * sc, k11 * sc, k12 * sc, k22 * sc
-            z00, z11, z22 = 1.0 / u00, 1.0 / u11, 1.0 / u22
-            z01 = -u01 * z00 * z11
-            z12 = -u12 * z11 * z22
-            z02 = -(u01 * z12 + u02 * z22) * z00
-            v00 = z00 * c00 + z01 * c10 + z02 * c20
-            v01 = z00 * c01 + z01 * c11 + z02 * c21
-            v02 = z00 * c02 + z01 * c12 + z02 * c22
-            v10 = z11 * c10 + z12 * c20
-            v11 = z11 * c11 + z12 * c21
-            v12 = z11 * c12 + z12 * c22
-            v20 = z22 * c20
-            v21 = z22 * c21
-            v22 = z22 * c22
+            v00, v01, v02, v10, v11, v12, v20, v21, v22 = _decode_tet(
+                k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
+            )
             f0 = r00 * v00 + r10 * v10 + r20 * v20
             f1 = r01 * v00 + r11 * v10 + r21 * v20
             f2 = r02 * v00 + r12 * v10 + r22 * v20

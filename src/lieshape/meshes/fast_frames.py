@@ -43,9 +43,9 @@ __all__ = ["FastFrames", "FastPoisson", "available", "corners_at", "tangent_corn
 # ``affine.fast``. This literal fingerprints their source (and affine.fast's own constants fingerprint);
 # tests/test_fast_frames.py recomputes it, so a change there fails the test until the literal is updated here,
 # which also invalidates this file's cache.
-HELPERS_FINGERPRINT = "612f521b299f"
+HELPERS_FINGERPRINT = "7753c0c6992d"
 _HELPERS = ("_horner", "_se3_exp", "_rigid_compose", "_sinhc", "_exp_dd1", "_sort3", "_taylor", "_series_dd2")
-_HELPERS += ("_exp_dd2", "_shear_exp")
+_HELPERS += ("_exp_dd2", "_shear_exp", "_decode_tri", "_decode_tet")
 
 
 def helpers_fingerprint() -> str:
@@ -210,7 +210,7 @@ class FastPoisson:
 if _HAVE_NUMBA:
     import math
 
-    from ..affine.fast import _exp_dd1, _rigid_compose, _se3_exp, _shear_exp
+    from ..affine.fast import _decode_tet, _decode_tri, _exp_dd1, _rigid_compose, _se3_exp, _shear_exp
 
     @njit(cache=True)
     def _take_rows(src, idx, dst):
@@ -257,14 +257,7 @@ if _HAVE_NUMBA:
             k01 = A[i, 0, 0] * y01 + A[i, 0, 1] * y11
             k11 = A[i, 1, 0] * y01 + A[i, 1, 1] * y11
             sc = s[i] * math.exp(t * D[i, 8])
-            # decode: Vm = upper_inverse(A s) @ C
-            u00, u01, u11 = k00 * sc, k01 * sc, k11 * sc
-            x00, x11 = 1.0 / u00, 1.0 / u11
-            x01 = -u01 * x00 * x11
-            v00 = x00 * c00 + x01 * c10
-            v01 = x00 * c01 + x01 * c11
-            v10 = x11 * c10
-            v11 = x11 * c11
+            v00, v01, v10, v11 = _decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)  # Vm = upper_inverse(A s) @ C
             # u0 = -R^T d; edge c = R^T[:, :2] Vm[:, c]
             p0 = -(r00 * d0 + r10 * d1 + r20 * d2)
             p1 = -(r01 * d0 + r11 * d1 + r21 * d2)
@@ -293,21 +286,9 @@ if _HAVE_NUMBA:
             k12 = A[i, 1, 0] * y02 + A[i, 1, 1] * y12 + A[i, 1, 2] * y22
             k22 = A[i, 2, 0] * y02 + A[i, 2, 1] * y12 + A[i, 2, 2] * y22
             sc = s[i] * math.exp(t * D[i, 11])
-            # decode: Vm = upper_inverse(A s) @ C
-            u00, u01, u02, u11, u12, u22 = k00 * sc, k01 * sc, k02 * sc, k11 * sc, k12 * sc, k22 * sc
-            x00, x11, x22 = 1.0 / u00, 1.0 / u11, 1.0 / u22
-            x01 = -u01 * x00 * x11
-            x12 = -u12 * x11 * x22
-            x02 = -(u01 * x12 + u02 * x22) * x00
-            v00 = x00 * c00 + x01 * c10 + x02 * c20
-            v01 = x00 * c01 + x01 * c11 + x02 * c21
-            v02 = x00 * c02 + x01 * c12 + x02 * c22
-            v10 = x11 * c10 + x12 * c20
-            v11 = x11 * c11 + x12 * c21
-            v12 = x11 * c12 + x12 * c22
-            v20 = x22 * c20
-            v21 = x22 * c21
-            v22 = x22 * c22
+            v00, v01, v02, v10, v11, v12, v20, v21, v22 = _decode_tet(
+                k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
+            )  # Vm = upper_inverse(A s) @ C
             p0 = -(r00 * d0 + r10 * d1 + r20 * d2)
             p1 = -(r01 * d0 + r11 * d1 + r21 * d2)
             p2 = -(r02 * d0 + r12 * d1 + r22 * d2)
