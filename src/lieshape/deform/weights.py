@@ -78,6 +78,7 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
+from ..meshes.green import GreenFunctions
 from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
@@ -90,7 +91,6 @@ _FEAS_TOL = 1e-10  # active-set: an entry with x < -_FEAS_TOL is a violated boun
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
 _GREEN_CACHE = 6000  # active-set: Green's-function rows kept (elements); 6000^2 float64 = 288 MB at most
-_CHUNK = 64  # Green's functions solved per call
 
 
 # ------------------------------------------------------------------------------------------------- the problem
@@ -232,8 +232,8 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
         return P.assemble(np.ones((len(P.free), P.k)))
     if solver in ("clarabel", "osqp"):
         return P.assemble(_clean(_solve_generic(P.Qff, P.B, solver)))
-    chol = SparseSolver(P.Qff)
-    X0 = chol.solve(-P.B)
+    green = GreenFunctions(P.Qff, max_held=_GREEN_CACHE)  # the factor for X0 and the dual solver's Green's functions
+    X0 = green.solve(-P.B)
     if X0.min() >= -_FEAS_TOL:
         return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
     if solver == "active-set":
@@ -244,7 +244,7 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     X = None
     if solver == "dual-active-set":
         try:
-            X, A = _solve_active_set(P.Qff, P.B, chol=chol, X0=X0, max_entries=max_entries)
+            X, A = _solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries)
         except _WorkingSetTooLarge:
             X = None
     if X is None:
@@ -266,19 +266,18 @@ class _WorkingSetTooLarge(Exception):
     """The dual working set outgrew ``max_entries`` (its dense system would not fit)."""
 
 
-def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, chol=None, X0=None, max_entries=None):
+def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, max_entries=None):
     """Dual active set: optimum X of min sum_j 1/2 x_j^T Qff x_j + b_j^T x_j, x >= 0, rows summing to 1, and its
     bound multipliers A (see the module docstring)."""
     n, k = B.shape
-    if chol is None:
-        chol = SparseSolver(Qff)
+    if green is None:
+        green = GreenFunctions(Qff, max_held=_GREEN_CACHE)
     if X0 is None:
-        X0 = chol.solve(-B)
+        X0 = green.solve(-B)
     if X0.min() >= -_FEAS_TOL:
         return X0, np.zeros_like(X0)  # the unbounded optimum is feasible, hence optimal
     nbr = Qff.tocsr()  # neighbourhoods (the stencil of Q, diagonal included) for the local-minimum test
     nbr.sort_indices()
-    green = _GreenRows(chol, n)
     Fi = np.zeros(0, dtype=np.int64)  # working set: entries (Fi, Fj) where x = 0 is enforced
     Fj = np.zeros(0, dtype=np.int64)
     X = X0
@@ -293,13 +292,17 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, chol=None, X0=None, 
         Fi, Fj = np.concatenate([Fi, ci]), np.concatenate([Fj, cj])
         if max_entries is not None and len(Fi) > max_entries:
             raise _WorkingSetTooLarge(len(Fi))
-        E, p = np.unique(Fi, return_inverse=True)
-        G = green.rows(E)[np.ix_(p, p)]
-        G *= (Fj[:, None] == Fj[None, :]) - 1.0 / k
+        o = np.lexsort((Fi, Fj))  # by column: the system is G_WW * (delta_jl - 1/k), blockwise
+        Fi, Fj = Fi[o], Fj[o]
+        G = green.rows(Fi)
+        G *= -1.0 / k
+        cuts = np.searchsorted(Fj, np.arange(k + 1))
+        for s, e in zip(cuts[:-1], cuts[1:], strict=True):
+            G[s:e, s:e] *= 1.0 - k
         a = _spd_solve(G, -X0[Fi, Fj])
         A = np.zeros((n, k))
         A[Fi, Fj] = a
-        X = X0 + chol.solve(A - A.mean(axis=1, keepdims=True))
+        X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
         neg = a < -1e-12 * max(float(np.abs(a).max()), 1e-300)
         if not neg.any() and X.min() >= -_FEAS_TOL:
             return X, A
@@ -328,47 +331,6 @@ def _check_kkt(Qff, B, X, A, tol: float = 1e-7) -> None:
     bad = {k: v for k, v in res.items() if not v <= tol}
     if bad:
         raise LieshapeError(f"bbw active-set result fails its KKT check: {bad}")
-
-
-class _GreenRows:
-    """Rows/columns of ``Qff^-1`` restricted to a set of elements, computed one column per new element and kept."""
-
-    def __init__(self, chol: SparseSolver, n: int):
-        self.chol, self.n = chol, n
-        self.ids = np.zeros(0, dtype=np.int64)  # elements held, in the order of self.G's first len(ids) rows
-        self.G = np.zeros((0, 0))  # capacity grows geometrically; only [:len(ids), :len(ids)] is valid
-        self.pos = np.full(n, -1, dtype=np.int64)
-
-    def rows(self, E: np.ndarray) -> np.ndarray:
-        new = E[self.pos[E] < 0]
-        if len(new):
-            if len(self.ids) + len(new) > _GREEN_CACHE:  # evict the elements not needed now
-                self._restrict(np.flatnonzero(np.isin(self.ids, E)))
-            n_old = len(self.ids)
-            ids = np.concatenate([self.ids, new])
-            if len(ids) > self.G.shape[0]:
-                cap = max(len(ids), min(2 * self.G.shape[0], _GREEN_CACHE), 256)
-                G = np.empty((cap, cap))
-                G[:n_old, :n_old] = self.G[:n_old, :n_old]
-                self.G = G
-            for s in range(0, len(new), _CHUNK):
-                part = new[s : s + _CHUNK]
-                R = np.zeros((self.n, len(part)))
-                R[part, np.arange(len(part))] = 1.0
-                Y = self.chol.solve(R)[ids]
-                c0 = n_old + s
-                self.G[: len(ids), c0 : c0 + len(part)] = Y
-                self.G[c0 : c0 + len(part), : len(ids)] = Y.T
-            self.ids = ids
-            self.pos[ids] = np.arange(len(ids))
-        q = self.pos[E]
-        return self.G[np.ix_(q, q)]
-
-    def _restrict(self, keep: np.ndarray) -> None:
-        self.pos[self.ids] = -1
-        self.G[: len(keep), : len(keep)] = self.G[np.ix_(keep, keep)]
-        self.ids = self.ids[keep]
-        self.pos[self.ids] = np.arange(len(self.ids))
 
 
 def _solve_generic(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarray:

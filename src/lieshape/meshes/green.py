@@ -1,0 +1,330 @@
+"""Entries of ``K^-1`` between chosen elements (Green's functions) without a full solve per element.
+
+``K = P^T L D L^T P`` (CHOLMOD's simplicial LDL^T through cvxopt, AMD ordering; L unit lower triangular). With
+``y_i = D^-1/2 L^-1 P e_i`` every entry is a dot product, ``(K^-1)_ij = y_i . y_j``, and ``y_i`` is non-zero only
+on the path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.3k of
+85k nodes for the BBW energy of the 86k-face armadillo. Two paths share exactly the ancestors of the two elements'
+lowest common ancestor, so with each path stored from the root down (position t = depth t) the dot product runs
+over a common prefix whose length a binary search finds. Measured (one core, 85k elements, 1.6k elements):
+0.57 ms per element for the path solve and the products against all held elements, against 5.3 ms per full solve
+(cholespy) that the column-by-column route needs.
+
+``GreenFunctions(K).rows(E)`` returns the dense ``(K^-1)_EE`` and keeps the paths of every element it has seen, so
+a growing set costs only its new elements; ``solve(B)`` is the plain two-sided solve with the same factor.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import LieshapeError
+
+__all__ = ["GreenFunctions"]
+
+_BATCH = 16  # path solves per sweep
+
+
+def _ldl(K: sp.spmatrix):
+    """(L, d, perm): ``K[perm][:, perm] = (I + S) diag(d) (I + S)^T`` with S the strictly lower part of L (CSC, rows
+    sorted, d on its diagonal, first in each column)."""
+    try:
+        import cvxopt
+        import cvxopt.amd
+        import cvxopt.cholmod
+    except ImportError:  # pragma: no cover - cvxopt is a dependency
+        raise LieshapeError("the BBW solver needs cvxopt (pip install cvxopt)") from None
+    K = sp.coo_matrix(K)
+    n = K.shape[0]
+    A = cvxopt.spmatrix(
+        cvxopt.matrix(K.data.astype(np.float64)),
+        cvxopt.matrix(K.row.astype(np.int64)),
+        cvxopt.matrix(K.col.astype(np.int64)),
+        (n, n),
+    )
+    saved = dict(cvxopt.cholmod.options)
+    cvxopt.cholmod.options.update({"supernodal": 0, "postorder": False})  # simplicial LDL^T, the given order
+    try:
+        perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
+        F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
+        cvxopt.cholmod.numeric(A, F)
+        Lc = cvxopt.cholmod.getfactor(F)  # packed: D on the diagonal, unit L below
+    except ArithmeticError:
+        raise LieshapeError("matrix is not positive definite") from None
+    finally:
+        cvxopt.cholmod.options.clear()
+        cvxopt.cholmod.options.update(saved)
+    colptr, rowind, values = (np.asarray(a).ravel() for a in Lc.CCS)
+    L = sp.csc_matrix((values.astype(np.float64), rowind.astype(np.int64), colptr.astype(np.int64)), shape=(n, n))
+    if not L.has_sorted_indices:
+        L.sort_indices()
+    d = L.data[L.indptr[:-1]]
+    if not np.array_equal(L.indices[L.indptr[:-1]], np.arange(n)) or not np.all(d > 0):
+        raise LieshapeError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
+    return L, d, perm
+
+
+@nb.njit(cache=True)
+def _etree(indptr, indices, n):
+    """Parent, depth (root 0), postorder number and smallest postorder number in the subtree of every node."""
+    parent = np.full(n, -1, np.int64)
+    for j in range(n):
+        if indptr[j + 1] > indptr[j] + 1:
+            parent[j] = indices[indptr[j] + 1]  # smallest row below the diagonal (rows sorted, diagonal first)
+    depth = np.zeros(n, np.int64)
+    for j in range(n - 1, -1, -1):  # parents come after their children
+        if parent[j] >= 0:
+            depth[j] = depth[parent[j]] + 1
+    head = np.full(n, -1, np.int64)
+    nxt = np.full(n, -1, np.int64)
+    for j in range(n - 1, -1, -1):
+        if parent[j] >= 0:
+            nxt[j] = head[parent[j]]
+            head[parent[j]] = j
+    post = np.empty(n, np.int64)
+    stack = np.empty(n, np.int64)
+    k = 0
+    for root in range(n):
+        if parent[root] != -1:
+            continue
+        top = 0
+        stack[0] = root
+        while top >= 0:
+            j = stack[top]
+            c = head[j]
+            if c == -1:
+                top -= 1
+                post[j] = k
+                k += 1
+                if parent[j] >= 0:
+                    head[parent[j]] = nxt[j]
+            else:
+                top += 1
+                stack[top] = c
+    first = post.copy()
+    for j in range(n):  # children before parents in index order
+        p = parent[j]
+        if p >= 0 and first[j] < first[p]:
+            first[p] = first[j]
+    return parent, depth, post, first
+
+
+@nb.njit(cache=True)
+def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_nodes, out_vals):
+    """y = D^-1/2 L^-1 e_q along q's path, written root first: out[offsets[s] + depth[j]] for each node j.
+
+    Columns go in batches of _BATCH (the caller sorts them by postorder, so a batch shares most of its path); each
+    batch walks the union of its paths once with a _BATCH-wide work row per node."""
+    n = parent.shape[0]
+    nb_ = _BATCH
+    x = np.zeros((n, nb_))
+    mark = np.zeros(n, np.bool_)
+    union = np.empty(n, np.int64)
+    for s0 in range(0, nodes.shape[0], nb_):
+        s1 = min(s0 + nb_, nodes.shape[0])
+        nu = 0
+        for s in range(s0, s1):
+            j = nodes[s]
+            x[j, s - s0] = 1.0
+            while j != -1 and not mark[j]:
+                mark[j] = True
+                union[nu] = j
+                nu += 1
+                j = parent[j]
+        u = np.sort(union[:nu])
+        for t in range(nu):
+            j = u[t]
+            mark[j] = False
+            xj = x[j]
+            for p in range(indptr[j] + 1, indptr[j + 1]):  # the diagonal (d) comes first in each column
+                xr = x[indices[p]]
+                v = data[p]
+                for c in range(nb_):
+                    xr[c] -= v * xj[c]
+        for s in range(s0, s1):
+            j = nodes[s]
+            o = offsets[s]
+            c = s - s0
+            while j != -1:
+                out_nodes[o + depth[j]] = j
+                out_vals[o + depth[j]] = x[j, c] * sdiag[j]
+                j = parent[j]
+        for t in range(nu):
+            x[u[t]] = 0.0
+
+
+@nb.njit(cache=True)
+def _products(vals, col_off, depth, rows, g_start, g_lo, g_hi, is_new, new_rank, out):
+    """out[new_rank[c], b] += sum_r y_c[r] y_b[r] over groups of tree nodes ``rows[g_start[g]:g_start[g+1]]``
+    whose paths carry exactly the held columns ``g_lo[g] .. g_hi[g]-1`` (sorted by postorder)."""
+    for g in range(g_lo.shape[0]):
+        r0, r1, lo, hi = g_start[g], g_start[g + 1], g_lo[g], g_hi[g]
+        nn = 0
+        for c in range(lo, hi):
+            nn += is_new[c]
+        if nn == 0:
+            continue
+        B = np.empty((r1 - r0, hi - lo))
+        BN = np.empty((r1 - r0, nn))
+        for t in range(r1 - r0):
+            dr = depth[rows[r0 + t]]
+            m = 0
+            for c in range(lo, hi):
+                v = vals[col_off[c] + dr]
+                B[t, c - lo] = v
+                if is_new[c]:
+                    BN[t, m] = v
+                    m += 1
+        P = np.dot(BN.T, B)
+        m = 0
+        for c in range(lo, hi):
+            if is_new[c]:
+                a = new_rank[c]
+                for b in range(hi - lo):
+                    out[a, lo + b] += P[m, b]
+                m += 1
+
+
+@nb.njit(cache=True)
+def _gather(G, q, out):
+    for a in range(q.shape[0]):
+        ga = G[q[a]]
+        oa = out[a]
+        for b in range(q.shape[0]):
+            oa[b] = ga[q[b]]
+
+
+@nb.njit(cache=True)
+def _solve_inplace(indptr, indices, data, d, X):
+    n, r = X.shape
+    for j in range(n):  # forward: (I + S) y = b, column-oriented (the diagonal, first in each column, is d)
+        for t in range(indptr[j] + 1, indptr[j + 1]):
+            i = indices[t]
+            for c in range(r):
+                X[i, c] -= data[t] * X[j, c]
+    for j in range(n):
+        for c in range(r):
+            X[j, c] /= d[j]
+    for j in range(n - 1, -1, -1):  # backward: (I + S)^T x = y
+        for t in range(indptr[j] + 1, indptr[j + 1]):
+            i = indices[t]
+            for c in range(r):
+                X[j, c] -= data[t] * X[i, c]
+
+
+class GreenFunctions:
+    """Factor K (n x n, symmetric positive definite) once; ``rows(E)`` -> dense ``(K^-1)_EE``; ``solve(B)``.
+
+    ``max_held``: when more elements than this would be held, those not in the current request are forgotten
+    (their paths and Gram entries; memory is ~8 (max_held^2 + 2 max_held * path length) bytes).
+    """
+
+    def __init__(self, K: sp.spmatrix, *, max_held: int | None = None):
+        self.n = K.shape[0]
+        self.max_held = max_held
+        self._L, self._d, self._perm = _ldl(K)
+        self._pinv = np.empty(self.n, dtype=np.int64)
+        self._pinv[self._perm] = np.arange(self.n)
+        L = self._L
+        self._parent, self._depth, self._post, self._first = _etree(L.indptr, L.indices, self.n)
+        self._sdiag = 1.0 / np.sqrt(self._d)
+        self.ids = np.zeros(0, dtype=np.int64)  # elements held, in order of arrival
+        self._slot = np.full(self.n, -1, dtype=np.int64)
+        self._offsets = np.zeros(0, dtype=np.int64)
+        self._lengths = np.zeros(0, dtype=np.int64)
+        self._nodes = np.zeros(0, dtype=np.int64)
+        self._vals = np.zeros(0)
+        self._G = np.zeros((0, 0))  # capacity grows geometrically; [:len(ids), :len(ids)] is valid
+
+    def solve(self, B: np.ndarray) -> np.ndarray:
+        """K^-1 B for B (n,) or (n, r)."""
+        B = np.asarray(B, dtype=np.float64)
+        X = np.ascontiguousarray((B if B.ndim == 2 else B[:, None])[self._perm])
+        L = self._L
+        _solve_inplace(L.indptr, L.indices, L.data, self._d, X)
+        X = X[self._pinv]
+        return X if B.ndim == 2 else X[:, 0]
+
+    def rows(self, E: np.ndarray) -> np.ndarray:
+        """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed; only unseen elements are computed)."""
+        E = np.asarray(E, dtype=np.int64)
+        new = np.unique(E[self._slot[E] < 0])
+        if len(new):
+            if self.max_held is not None and len(self.ids) + len(new) > self.max_held:
+                self._keep(np.flatnonzero(np.isin(self.ids, E)))
+            self._add(new)
+        out = np.empty((len(E), len(E)))
+        _gather(self._G, self._slot[E], out)
+        return out
+
+    def _keep(self, slots: np.ndarray) -> None:
+        """Forget every held element but ``self.ids[slots]``."""
+        segs = [np.arange(o, o + n) for o, n in zip(self._offsets[slots], self._lengths[slots], strict=True)]
+        flat = np.concatenate(segs) if segs else np.zeros(0, dtype=np.int64)
+        self._nodes, self._vals = self._nodes[flat], self._vals[flat]
+        self._lengths = self._lengths[slots]
+        self._offsets = np.zeros(len(slots), dtype=np.int64)
+        np.cumsum(self._lengths[:-1], out=self._offsets[1:])
+        m = len(slots)
+        self._G[:m, :m] = self._G[np.ix_(slots, slots)]
+        self._slot[self.ids] = -1
+        self.ids = self.ids[slots]
+        self._slot[self.ids] = np.arange(m)
+
+    def _add(self, new: np.ndarray) -> None:
+        L = self._L
+        new = new[np.argsort(self._post[self._pinv[new]])]  # batches of the path solve share their paths
+        q = self._pinv[new]
+        lengths = self._depth[q] + 1
+        offsets = np.zeros(len(new), dtype=np.int64)
+        np.cumsum(lengths[:-1], out=offsets[1:])
+        nodes = np.empty(int(lengths.sum()), dtype=np.int64)
+        vals = np.empty(len(nodes))
+        _path_solves(L.indptr, L.indices, L.data, self._parent, self._depth, self._sdiag, q, offsets, nodes, vals)
+        n_old = len(self.ids)
+        self._offsets = np.concatenate([self._offsets, offsets + len(self._nodes)])
+        self._lengths = np.concatenate([self._lengths, lengths])
+        self._nodes = np.concatenate([self._nodes, nodes])
+        self._vals = np.concatenate([self._vals, vals])
+        self.ids = np.concatenate([self.ids, new])
+        self._slot[new] = np.arange(n_old, len(self.ids))
+        m = len(self.ids)
+        if m > self._G.shape[0]:
+            G = np.empty((max(m, 2 * self._G.shape[0], 256),) * 2)
+            G[:n_old, :n_old] = self._G[:n_old, :n_old]
+            self._G = G
+        self._G[n_old:m, :m] = self._new_block(nodes, n_old)
+        self._G[:m, n_old:m] = self._G[n_old:m, :m].T
+
+    def _new_block(self, new_nodes: np.ndarray, n_old: int) -> np.ndarray:
+        """Rows n_old.. of the held Gram matrix: grouped by the tree nodes on the new elements' paths."""
+        m = len(self.ids)
+        q = self._pinv[self.ids]
+        order = np.argsort(self._post[q])  # held, by postorder: a subtree's elements are contiguous
+        post_sorted = self._post[q][order]
+        is_new = (order >= n_old).astype(np.int64)
+        new_rank = np.where(is_new > 0, order - n_old, -1)
+        rows = np.unique(new_nodes)
+        lo = np.searchsorted(post_sorted, self._first[rows], side="left")
+        hi = np.searchsorted(post_sorted, self._post[rows], side="right")
+        key = lo * (m + 1) + hi
+        o = np.argsort(key, kind="stable")
+        rows, key, lo, hi = rows[o], key[o], lo[o], hi[o]
+        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        out = np.zeros((m - n_old, m))
+        _products(
+            self._vals,
+            self._offsets[order],
+            self._depth,
+            rows,
+            np.r_[starts, len(rows)],
+            lo[starts],
+            hi[starts],
+            is_new,
+            new_rank,
+            out,
+        )
+        res = np.empty_like(out)
+        res[:, order] = out
+        return res

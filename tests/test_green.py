@@ -1,0 +1,61 @@
+"""GreenFunctions: entries of K^-1 from the LDL^T factor's elimination-tree paths, against dense inverses."""
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from lieshape.errors import LieshapeError
+from lieshape.meshes.dual_laplacian import dual_laplacian
+from lieshape.meshes.green import GreenFunctions
+from lieshape.shapes import bar
+
+
+def _biharmonic(segments=(12, 3, 3)):
+    V, F = bar(segments=segments)
+    L, M = dual_laplacian(V, F)
+    Q = (L @ sp.diags(1.0 / M.diagonal()) @ L).tocsr()
+    free = np.arange(5, Q.shape[0])  # pin a few elements: Q restricted is positive definite
+    return Q[free][:, free].tocsr()
+
+
+def test_rows_match_dense_inverse_and_grow_incrementally():
+    K = _biharmonic()
+    Kinv = np.linalg.inv(K.toarray())
+    g = GreenFunctions(K)
+    rng = np.random.default_rng(0)
+    E1 = rng.choice(K.shape[0], 40, replace=False)
+    E2 = np.concatenate([E1[:10], rng.choice(K.shape[0], 60, replace=False)])  # overlaps the first request
+    scale = np.abs(Kinv).max()
+    for E in (E1, E2, np.concatenate([E2, E2[:7]])):  # repeats allowed
+        G = g.rows(E)
+        assert G.shape == (len(E), len(E))
+        assert np.abs(G - Kinv[np.ix_(E, E)]).max() <= 1e-9 * scale
+    assert len(g.ids) == len(np.unique(np.concatenate([E1, E2])))  # nothing computed twice
+
+
+def test_max_held_forgets_old_elements_but_stays_exact():
+    K = _biharmonic()
+    Kinv = np.linalg.inv(K.toarray())
+    g = GreenFunctions(K, max_held=50)
+    a, b = np.arange(0, 40), np.arange(30, 75)
+    g.rows(a)
+    G = g.rows(b)  # 40 held + 35 new > 50: only the requested ones are kept
+    assert set(g.ids.tolist()) == set(b.tolist())
+    assert np.abs(G - Kinv[np.ix_(b, b)]).max() <= 1e-9 * np.abs(Kinv).max()
+
+
+def test_solve_matches_scipy():
+    K = _biharmonic()
+    rng = np.random.default_rng(1)
+    B = rng.normal(size=(K.shape[0], 3))
+    g = GreenFunctions(K)
+    X = g.solve(B)
+    ref = np.linalg.solve(K.toarray(), B)
+    assert np.abs(X - ref).max() <= 1e-8 * np.abs(ref).max()
+    assert np.allclose(g.solve(B[:, 0]), X[:, 0])
+
+
+def test_indefinite_matrix_is_refused():
+    K = sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 1.0]]))
+    with pytest.raises(LieshapeError, match="positive definite"):
+        GreenFunctions(K)
