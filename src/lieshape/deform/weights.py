@@ -28,16 +28,22 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     give (summing over j) ``lambda = mean_j alpha_j``, so ``X = X0 + Q_ff^-1 (alpha - mean_j alpha)``: a
     bound-constrained problem in the bound multipliers alone. They are non-zero only on a thin band of elements along
     the free boundaries (where a weight reaches 0): deep inside a zero region ``alpha = lambda = 0``. The solver
-    keeps a working set of entries where ``x_ij = 0`` is enforced and solves the dense system for their multipliers
-    with Green's functions ``Q_ff^-1 e_i`` (one solve per element that ever enters the working set). Each iteration
+    keeps a working set of entries where ``x_ij = 0`` is enforced and solves the dense system for their multipliers,
+    ``(G_WW * (delta_jl - 1/k)) alpha = -X0_W`` with the Green's functions ``G = Q_ff^-1`` between working-set
+    elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of the LDL^T
+    factor, ~0.35 ms per element at 85k instead of a 5 ms full solve). Each iteration
     adds the violated entries (``x_ij < -1e-10``) that are the lowest of their neighbourhood in the stencil of Q
     (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
-    handles, or handles whose weights are feasible almost everywhere); its cost is one ~10 ms solve per band
-    element at 100k faces plus a dense Cholesky of the working set per iteration, and with many handles the band
+    handles, or handles whose weights are feasible almost everywhere); its cost is a dense Cholesky of the working
+    set per iteration (~25-30 iterations; 0.66 s at 4.4k entries on one core), and with many handles the band
     covers (elements x handles) and the dense system does not fit.
-    Measured on one core (bar with 5 patches of 20 faces): 8.4k faces 1.7 s, 20k ~6 s, 102.5k ~150 s
-    (5.5k Green's functions, final band 2.8k elements / ~8k entries, 31 iterations).
+    Measured on one core: armadillo 86k faces, feet + hands + head: 15.6 s (was 21.8 s with one full solve per
+    Green's function; 26 iterations, final band 1.6k elements / 4.4k entries; the dense Cholesky factors are 7.7 s
+    of it); bar 102.5k faces with 5 patches of 20 faces: 47 s (8k entries).
+    Tried and measured slower: more entries per iteration (whole frontiers, or every entry below half its region's
+    minimum: 45-54 iterations, 150-280 s), keeping released entries in the factor, never releasing before the set
+    is feasible (66 iterations, 8 refactorisations).
 ``"primal-active-set"``
     The sparse reduced space (:mod:`lieshape.deform._bbw_primal`): a support pattern fixes the zero entries, the
     partition of unity eliminates one reference column per element, and the remaining entries solve one sparse
