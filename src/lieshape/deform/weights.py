@@ -238,8 +238,7 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
         return P.assemble(np.ones((len(P.free), P.k)))
     if solver in ("clarabel", "osqp"):
         return P.assemble(_clean(_solve_generic(P.Qff, P.B, solver)))
-    green = GreenFunctions(P.Qff, max_held=_GREEN_CACHE)  # the factor for X0 and the dual solver's Green's functions
-    X0 = green.solve(-P.B)
+    X0 = SparseSolver(P.Qff).solve(-P.B)  # cholespy: faster to factor than the LDL^T the dual solver builds
     if X0.min() >= -_FEAS_TOL:
         return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
     if solver == "active-set":
@@ -250,7 +249,7 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     X = None
     if solver == "dual-active-set":
         try:
-            X, A = _solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries)
+            X, A = _solve_active_set(P.Qff, P.B, X0=X0, max_entries=max_entries)
         except _WorkingSetTooLarge:
             X = None
     if X is None:
