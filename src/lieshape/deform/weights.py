@@ -75,6 +75,7 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+import numba as nb
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
@@ -96,6 +97,10 @@ _DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (dense
 _FEAS_TOL = 1e-10  # active-set: an entry with x < -_FEAS_TOL is a violated bound
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
+_CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum
+_CG_TOL_LOOSE = 1e-8  # ... and in the iterations that only decide what to add and release
+_CG_MAX_ITER = 300
+_RELEASE_TOL = 1e-10  # active-set: a multiplier below -_RELEASE_TOL * max|a| leaves the working set
 _GREEN_CACHE = 6000  # active-set: Green's-function rows kept (elements); 6000^2 float64 = 288 MB at most
 
 
@@ -238,18 +243,18 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
         return P.assemble(np.ones((len(P.free), P.k)))
     if solver in ("clarabel", "osqp"):
         return P.assemble(_clean(_solve_generic(P.Qff, P.B, solver)))
-    X0 = SparseSolver(P.Qff).solve(-P.B)  # cholespy: faster to factor than the LDL^T the dual solver builds
-    if X0.min() >= -_FEAS_TOL:
-        return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
+    max_entries = None
     if solver == "active-set":
         solver = "dual-active-set" if P.k <= _DUAL_MAX_HANDLES else "primal-active-set"
         max_entries = _DUAL_MAX_ENTRIES
-    else:
-        max_entries = None
+    green = GreenFunctions(P.Qff, max_held=_GREEN_CACHE) if solver == "dual-active-set" else None
+    X0 = (green or SparseSolver(P.Qff)).solve(-P.B)  # one factor serves X0 and the dual's Green's functions
+    if X0.min() >= -_FEAS_TOL:
+        return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
     X = None
     if solver == "dual-active-set":
         try:
-            X, A = _solve_active_set(P.Qff, P.B, X0=X0, max_entries=max_entries)
+            X, A = _solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries)
         except _WorkingSetTooLarge:
             X = None
     if X is None:
@@ -286,9 +291,11 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
     Fi = np.zeros(0, dtype=np.int64)  # working set: entries (Fi, Fj) where x = 0 is enforced
     Fj = np.zeros(0, dtype=np.int64)
     X = X0
+    A_prev = np.zeros((n, k))  # the last multipliers: the start of the next iterative solve
+    stalled = False
     for _ in range(_MAX_ITER):
         # add violated entries that are the lowest of their neighbourhood (one per dip, not whole regions)
-        viol = (X < -_FEAS_TOL) & (X <= np.minimum.reduceat(X[nbr.indices], nbr.indptr[:-1], axis=0))
+        viol = _violated_minima(nbr.indptr, nbr.indices, X, _FEAS_TOL)
         viol[Fi, Fj] = False
         ci, cj = np.nonzero(viol)
         if len(ci) > _MAX_ADD:
@@ -299,20 +306,95 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             raise _WorkingSetTooLarge(len(Fi))
         o = np.lexsort((Fi, Fj))  # by column: the system is G_WW * (delta_jl - 1/k), blockwise
         Fi, Fj = Fi[o], Fj[o]
-        G = green.rows(Fi)
-        G *= -1.0 / k
-        cuts = np.searchsorted(Fj, np.arange(k + 1))
-        for s, e in zip(cuts[:-1], cuts[1:], strict=True):
-            G[s:e, s:e] *= 1.0 - k
-        a = _spd_solve(G, -X0[Fi, Fj])
-        A = np.zeros((n, k))
-        A[Fi, Fj] = a
-        X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
-        neg = a < -1e-12 * max(float(np.abs(a).max()), 1e-300)
-        if not neg.any() and X.min() >= -_FEAS_TOL:
+        a = A_prev[Fi, Fj]
+        # decide on a loose solve; confirm an apparent optimum (or break a stall) on a tight one
+        for tol in (_CG_TOL,) if stalled else (_CG_TOL_LOOSE, _CG_TOL):
+            a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=tol)
+            A = np.zeros((n, k))
+            A[Fi, Fj] = a
+            X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
+            X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
+            neg = a < -_RELEASE_TOL * max(float(np.abs(a).max()), 1e-300)
+            if neg.any() or X.min() < -_FEAS_TOL:
+                break
+        else:
             return X, A
+        A_prev = A
+        stalled = len(ci) == 0 and not neg.any()
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
     raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
+
+
+@nb.njit(cache=True)
+def _violated_minima(indptr, indices, X, tol):
+    """Entries with X < -tol that are <= every entry of the same column in their row's stencil."""
+    n, k = X.shape
+    out = np.zeros((n, k), dtype=np.bool_)
+    for i in range(n):
+        for j in range(k):
+            x = X[i, j]
+            if x >= -tol:
+                continue
+            low = True
+            for t in range(indptr[i], indptr[i + 1]):
+                if X[indices[t], j] < x:
+                    low = False
+                    break
+            out[i, j] = low
+    return out
+
+
+def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float = 1e-13) -> np.ndarray:
+    """Solve ``(G_WW * (delta_jl - 1/k)) a = r`` for the working set (Fi, Fj) (sorted by column Fj).
+
+    Preconditioned CG: the preconditioner is the exact block diagonal by column, ``(1 - 1/k) G_{W_j W_j}`` (one
+    Cholesky each), the product goes through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W`` with V
+    the multipliers scattered to (elements x columns). On the armadillo's final working set (4.4k entries, 1.6k
+    elements) 19 iterations reach a relative residual of 1e-12 (the multipliers to 3e-11 of the direct solve) for
+    ~0.15 s, against 0.66 s for the dense Cholesky of the whole system; falls back to that if CG stalls.
+    """
+    E, p = np.unique(Fi, return_inverse=True)
+    GE = green.rows(E)
+    cuts = np.searchsorted(Fj, np.arange(k + 1))
+    blocks = [(s, e, p[s:e]) for s, e in zip(cuts[:-1], cuts[1:], strict=True) if e > s]
+    try:
+        facs = [sla.cho_factor(GE[np.ix_(q, q)] * (1.0 - 1.0 / k), check_finite=False) for _, _, q in blocks]
+    except np.linalg.LinAlgError:  # pragma: no cover - a block of a positive definite matrix
+        facs = None
+    V = np.zeros((len(E), k))
+
+    def matvec(v):
+        V[p, Fj] = v
+        Y = GE @ (V - V.mean(axis=1, keepdims=True))
+        V[p, Fj] = 0.0
+        return Y[p, Fj]
+
+    def precond(v):
+        out = np.empty_like(v)
+        for (s, e, _), f in zip(blocks, facs, strict=True):
+            out[s:e] = sla.cho_solve(f, v[s:e], check_finite=False)
+        return out
+
+    if facs is not None:
+        a = np.zeros_like(r) if warm is None else np.array(warm, dtype=float)
+        res = r - matvec(a) if a.any() else r.copy()
+        rn = float(np.linalg.norm(r))
+        z = precond(res)
+        d = z.copy()
+        rz = float(res @ z)
+        for _ in range(_CG_MAX_ITER):
+            if float(np.linalg.norm(res)) <= tol * rn:
+                return a
+            Kd = matvec(d)
+            step = rz / float(d @ Kd)
+            a += step * d
+            res -= step * Kd
+            z = precond(res)
+            rz_new = float(res @ z)
+            d = z + (rz_new / rz) * d
+            rz = rz_new
+    K = GE[np.ix_(p, p)] * ((Fj[:, None] == Fj[None, :]) - 1.0 / k)  # CG stalled: the dense system, directly
+    return _spd_solve(K, r)
 
 
 def _spd_solve(G: np.ndarray, r: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 """Entries of ``K^-1`` between chosen elements (Green's functions) without a full solve per element.
 
-``K = P^T L D L^T P`` (CHOLMOD's simplicial LDL^T through cvxopt, AMD ordering; L unit lower triangular). With
+``K = P^T L D L^T P`` (CHOLMOD's supernodal factor through cvxopt, AMD ordering, rescaled to unit L). With
 ``y_i = D^-1/2 L^-1 P e_i`` every entry is a dot product, ``(K^-1)_ij = y_i . y_j``, and ``y_i`` is non-zero only
 on the path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.3k of
 85k nodes for the BBW energy of the 86k-face armadillo. Two paths share exactly the ancestors of the two elements'
@@ -38,30 +38,38 @@ def _ldl(K: sp.spmatrix):
     K = sp.coo_matrix(K)
     n = K.shape[0]
     A = cvxopt.spmatrix(
-        cvxopt.matrix(K.data.astype(np.float64)),
-        cvxopt.matrix(K.row.astype(np.int64)),
-        cvxopt.matrix(K.col.astype(np.int64)),
+        cvxopt.matrix(np.asarray(K.data, dtype=np.float64)),
+        cvxopt.matrix(np.asarray(K.row, dtype=np.int64)),
+        cvxopt.matrix(np.asarray(K.col, dtype=np.int64)),
         (n, n),
     )
     saved = dict(cvxopt.cholmod.options)
-    cvxopt.cholmod.options.update({"supernodal": 0, "postorder": False})  # simplicial LDL^T, the given order
+    # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled
+    cvxopt.cholmod.options.update({"supernodal": 2, "postorder": False})
     try:
         perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
         F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
         cvxopt.cholmod.numeric(A, F)
-        Lc = cvxopt.cholmod.getfactor(F)  # packed: D on the diagonal, unit L below
+        Lc = cvxopt.cholmod.getfactor(F)
     except ArithmeticError:
         raise LieshapeError("matrix is not positive definite") from None
     finally:
         cvxopt.cholmod.options.clear()
         cvxopt.cholmod.options.update(saved)
     colptr, rowind, values = (np.asarray(a).ravel() for a in Lc.CCS)
-    L = sp.csc_matrix((values.astype(np.float64), rowind.astype(np.int64), colptr.astype(np.int64)), shape=(n, n))
+    L = sp.csc_matrix(
+        (np.asarray(values, dtype=np.float64), np.asarray(rowind, dtype=np.int64), np.asarray(colptr, dtype=np.int64)),
+        shape=(n, n),
+    )
+    L.eliminate_zeros()  # the supernodes' padding
     if not L.has_sorted_indices:
         L.sort_indices()
-    d = L.data[L.indptr[:-1]]
-    if not np.array_equal(L.indices[L.indptr[:-1]], np.arange(n)) or not np.all(d > 0):
+    root = L.data[L.indptr[:-1]]
+    if not np.array_equal(L.indices[L.indptr[:-1]], np.arange(n)) or not np.all(root > 0):
         raise LieshapeError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
+    L.data /= np.repeat(root, np.diff(L.indptr))  # unit lower triangular ...
+    d = root**2
+    L.data[L.indptr[:-1]] = d  # ... packed with d on the diagonal
     return L, d, perm
 
 
@@ -198,19 +206,33 @@ def _gather(G, q, out):
 @nb.njit(cache=True)
 def _solve_inplace(indptr, indices, data, d, X):
     n, r = X.shape
+    acc = np.empty(r)
     for j in range(n):  # forward: (I + S) y = b, column-oriented (the diagonal, first in each column, is d)
-        for t in range(indptr[j] + 1, indptr[j + 1]):
-            i = indices[t]
-            for c in range(r):
-                X[i, c] -= data[t] * X[j, c]
-    for j in range(n):
+        nz = False
         for c in range(r):
-            X[j, c] /= d[j]
-    for j in range(n - 1, -1, -1):  # backward: (I + S)^T x = y
+            acc[c] = X[j, c]
+            nz = nz or acc[c] != 0.0
+        if not nz:  # right-hand sides supported on a few rows leave most of the forward pass at zero
+            continue
         for t in range(indptr[j] + 1, indptr[j + 1]):
             i = indices[t]
+            v = data[t]
             for c in range(r):
-                X[j, c] -= data[t] * X[i, c]
+                X[i, c] -= v * acc[c]
+    for j in range(n):
+        inv = 1.0 / d[j]
+        for c in range(r):
+            X[j, c] *= inv
+    for j in range(n - 1, -1, -1):  # backward: (I + S)^T x = y
+        for c in range(r):
+            acc[c] = 0.0
+        for t in range(indptr[j] + 1, indptr[j + 1]):
+            i = indices[t]
+            v = data[t]
+            for c in range(r):
+                acc[c] += v * X[i, c]
+        for c in range(r):
+            X[j, c] -= acc[c]
 
 
 class GreenFunctions:
@@ -229,6 +251,7 @@ class GreenFunctions:
         L = self._L
         self._parent, self._depth, self._post, self._first = _etree(L.indptr, L.indices, self.n)
         self._sdiag = 1.0 / np.sqrt(self._d)
+        self._indices32 = L.indices.astype(np.int32)  # less memory traffic in the solves
         self.ids = np.zeros(0, dtype=np.int64)  # elements held, in order of arrival
         self._slot = np.full(self.n, -1, dtype=np.int64)
         self._offsets = np.zeros(0, dtype=np.int64)
@@ -242,7 +265,7 @@ class GreenFunctions:
         B = np.asarray(B, dtype=np.float64)
         X = np.ascontiguousarray((B if B.ndim == 2 else B[:, None])[self._perm])
         L = self._L
-        _solve_inplace(L.indptr, L.indices, L.data, self._d, X)
+        _solve_inplace(L.indptr, self._indices32, L.data, self._d, X)
         X = X[self._pinv]
         return X if B.ndim == 2 else X[:, 0]
 
@@ -283,10 +306,15 @@ class GreenFunctions:
         vals = np.empty(len(nodes))
         _path_solves(L.indptr, L.indices, L.data, self._parent, self._depth, self._sdiag, q, offsets, nodes, vals)
         n_old = len(self.ids)
-        self._offsets = np.concatenate([self._offsets, offsets + len(self._nodes)])
+        used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
+        if used + len(nodes) > len(self._nodes):  # geometric growth: appending stays linear overall
+            cap = max(used + len(nodes), 2 * len(self._nodes))
+            self._nodes = np.concatenate([self._nodes[:used], np.empty(cap - used, dtype=np.int64)])
+            self._vals = np.concatenate([self._vals[:used], np.empty(cap - used)])
+        self._nodes[used : used + len(nodes)] = nodes
+        self._vals[used : used + len(nodes)] = vals
+        self._offsets = np.concatenate([self._offsets, offsets + used])
         self._lengths = np.concatenate([self._lengths, lengths])
-        self._nodes = np.concatenate([self._nodes, nodes])
-        self._vals = np.concatenate([self._vals, vals])
         self.ids = np.concatenate([self.ids, new])
         self._slot[new] = np.arange(n_old, len(self.ids))
         m = len(self.ids)
@@ -305,7 +333,9 @@ class GreenFunctions:
         post_sorted = self._post[q][order]
         is_new = (order >= n_old).astype(np.int64)
         new_rank = np.where(is_new > 0, order - n_old, -1)
-        rows = np.unique(new_nodes)
+        touched = np.zeros(self.n, dtype=bool)
+        touched[new_nodes] = True
+        rows = np.flatnonzero(touched)  # the tree nodes on the new paths (np.unique would sort ~0.5M ids)
         lo = np.searchsorted(post_sorted, self._first[rows], side="left")
         hi = np.searchsorted(post_sorted, self._post[rows], side="right")
         key = lo * (m + 1) + hi
