@@ -344,6 +344,18 @@ def _violated_minima(indptr, indices, X, tol):
     return out
 
 
+@nb.njit(cache=True)
+def _block(G, q, scale):
+    """scale * G[q][:, q] (Fortran order, ready for an in-place Cholesky)."""
+    m = q.shape[0]
+    out = np.empty((m, m)).T
+    for b in range(m):
+        gb = G[q[b]]
+        for a in range(m):
+            out[a, b] = scale * gb[q[a]]  # G symmetric: G[q[a], q[b]] == G[q[b], q[a]]
+    return out
+
+
 def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float = 1e-13) -> np.ndarray:
     """Solve ``(G_WW * (delta_jl - 1/k)) a = r`` for the working set (Fi, Fj) (sorted by column Fj).
 
@@ -358,7 +370,9 @@ def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float 
     cuts = np.searchsorted(Fj, np.arange(k + 1))
     blocks = [(s, e, p[s:e]) for s, e in zip(cuts[:-1], cuts[1:], strict=True) if e > s]
     try:
-        facs = [sla.cho_factor(GE[np.ix_(q, q)] * (1.0 - 1.0 / k), check_finite=False) for _, _, q in blocks]
+        facs = [
+            sla.cho_factor(_block(GE, q, 1.0 - 1.0 / k), overwrite_a=True, check_finite=False) for _, _, q in blocks
+        ]
     except np.linalg.LinAlgError:  # pragma: no cover - a block of a positive definite matrix
         facs = None
     V = np.zeros((len(E), k))
