@@ -415,3 +415,32 @@ def test_cleanup_refuses_large_violations():
         wmod._clean(X)
     Y = wmod._clean(np.array([[0.5 + 1e-9, 0.5], [1.0, -1e-9]]))
     assert Y.min() == 0.0 and np.abs(Y.sum(axis=1) - 1).max() < 1e-15
+
+
+def test_working_set_system_by_cg_matches_the_dense_solve(monkeypatch):
+    """The preconditioned CG of the dual working-set system gives the dense Cholesky's multipliers."""
+    from lieshape.meshes.green import GreenFunctions
+
+    V, F = MESHES["cylinder"]()
+    P = wmod._Problem(V, F, three_patches(V, F))
+    X, A = wmod._solve_active_set(P.Qff, P.B)
+    Fi, Fj = np.nonzero(A.T > 0)[::-1]  # the final working set, sorted by column
+    assert len(Fi) > 50 and len(np.unique(Fj)) > 1
+    green = GreenFunctions(P.Qff)
+    X0 = green.solve(-P.B)
+    r = -X0[Fi, Fj]
+    a_cg = wmod._working_set_multipliers(green, Fi, Fj, r, P.k)
+    K = green.rows(Fi) * ((Fj[:, None] == Fj[None, :]) - 1.0 / P.k)
+    a_ref = np.linalg.solve(K, r)
+    assert np.abs(a_cg - a_ref).max() <= 1e-8 * np.abs(a_ref).max()
+    monkeypatch.setattr(wmod, "_CG_MAX_ITER", 0)  # CG "stalls": the dense fallback
+    assert np.abs(wmod._working_set_multipliers(green, Fi, Fj, r, P.k) - a_ref).max() <= 1e-8 * np.abs(a_ref).max()
+
+
+def test_dual_active_set_with_dense_solves_reaches_the_same_optimum(monkeypatch):
+    V, F = MESHES["cylinder"]()
+    hs = three_patches(V, F)
+    W = bbw_dual(V, F, hs, solver="dual-active-set")
+    monkeypatch.setattr(wmod, "_CG_MAX_ITER", 0)
+    monkeypatch.setattr(wmod, "_CG_TOL_LOOSE", 1e-13)
+    assert np.abs(bbw_dual(V, F, hs, solver="dual-active-set") - W).max() < 1e-9

@@ -28,22 +28,25 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     give (summing over j) ``lambda = mean_j alpha_j``, so ``X = X0 + Q_ff^-1 (alpha - mean_j alpha)``: a
     bound-constrained problem in the bound multipliers alone. They are non-zero only on a thin band of elements along
     the free boundaries (where a weight reaches 0): deep inside a zero region ``alpha = lambda = 0``. The solver
-    keeps a working set of entries where ``x_ij = 0`` is enforced and solves the dense system for their multipliers,
-    ``(G_WW * (delta_jl - 1/k)) alpha = -X0_W`` with the Green's functions ``G = Q_ff^-1`` between working-set
-    elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of the LDL^T
-    factor, ~0.35 ms per element at 85k instead of a 5 ms full solve). Each iteration
+    keeps a working set W of entries where ``x_ij = 0`` is enforced; their multipliers solve
+    ``K a = -X0_W`` with ``K = G_WW * (delta_jl - 1/k)`` and the Green's functions ``G = Q_ff^-1`` between
+    working-set elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of
+    the LDL^T factor, ~0.6 ms per element at 85k instead of a 5 ms full solve). K is never formed: conjugate
+    gradients with its exact per-column blocks ``(1 - 1/k) G_{W_j W_j}`` as the preconditioner (one small Cholesky
+    each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
+    1e-13, to 1e-8 only while the iteration is still deciding what to add and release (an apparent optimum is
+    re-solved to 1e-13 before it is accepted; the dense Cholesky of K is the fallback if CG stalls). Each iteration
     adds the violated entries (``x_ij < -1e-10``) that are the lowest of their neighbourhood in the stencil of Q
     (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
-    handles, or handles whose weights are feasible almost everywhere); its cost is a dense Cholesky of the working
-    set per iteration (~25-30 iterations; 0.66 s at 4.4k entries on one core), and with many handles the band
-    covers (elements x handles) and the dense system does not fit.
-    Measured on one core: armadillo 86k faces, feet + hands + head: 15.6 s (was 21.8 s with one full solve per
-    Green's function; 26 iterations, final band 1.6k elements / 4.4k entries; the dense Cholesky factors are 7.7 s
-    of it); bar 102.5k faces with 5 patches of 20 faces: 47 s (8k entries).
+    handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
+    (elements x handles) and the per-column blocks do not fit.
+    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 4.4-4.6 s (26
+    iterations, final band 1.6k elements / 4.4k entries; 21.8 s with one full solve per Green's function and a
+    dense Cholesky of K per iteration); bar 102.5k faces with 5 cross-section rings 0.7 s.
     Tried and measured slower: more entries per iteration (whole frontiers, or every entry below half its region's
     minimum: 45-54 iterations, 150-280 s), keeping released entries in the factor, never releasing before the set
-    is feasible (66 iterations, 8 refactorisations).
+    is feasible (66 iterations, 8 refactorisations), a looser deciding tolerance (1e-6: 5.5 s).
 ``"primal-active-set"``
     The sparse reduced space (:mod:`lieshape.deform._bbw_primal`): a support pattern fixes the zero entries, the
     partition of unity eliminates one reference column per element, and the remaining entries solve one sparse
@@ -98,7 +101,7 @@ _FEAS_TOL = 1e-10  # active-set: an entry with x < -_FEAS_TOL is a violated boun
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
 _CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum
-_CG_TOL_LOOSE = 1e-8  # ... and in the iterations that only decide what to add and release
+_CG_TOL_LOOSE = 1e-8  # ... and in the first phase, which only decides what to add and release
 _CG_MAX_ITER = 300
 _RELEASE_TOL = 1e-10  # active-set: a multiplier below -_RELEASE_TOL * max|a| leaves the working set
 _GREEN_CACHE = 6000  # active-set: Green's-function rows kept (elements); 6000^2 float64 = 288 MB at most
@@ -291,11 +294,17 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
     Fi = np.zeros(0, dtype=np.int64)  # working set: entries (Fi, Fj) where x = 0 is enforced
     Fj = np.zeros(0, dtype=np.int64)
     X = X0
-    A_prev = np.zeros((n, k))  # the last multipliers: the start of the next iterative solve
-    stalled = False
+    A = np.zeros((n, k))
+    # Two phases. "loose" solves the working-set system to _CG_TOL_LOOSE and acts only on violations beyond
+    # ten times that solve's own error (the residual, which is what X shows on the working set before it is set to 0):
+    # acting on smaller ones adds spurious entries (217 instead of 31 iterations on the 102.5k bar with 5 patches).
+    # Once it has nothing left to do, the same working set is solved to _CG_TOL and the iteration goes on "tight",
+    # with full-accuracy solves and _FEAS_TOL; only a tight solve ends it.
+    tight = False
+    feas_tol = _FEAS_TOL
     for _ in range(_MAX_ITER):
         # add violated entries that are the lowest of their neighbourhood (one per dip, not whole regions)
-        viol = _violated_minima(nbr.indptr, nbr.indices, X, _FEAS_TOL)
+        viol = _violated_minima(nbr.indptr, nbr.indices, X, feas_tol)
         viol[Fi, Fj] = False
         ci, cj = np.nonzero(viol)
         if len(ci) > _MAX_ADD:
@@ -306,21 +315,21 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             raise _WorkingSetTooLarge(len(Fi))
         o = np.lexsort((Fi, Fj))  # by column: the system is G_WW * (delta_jl - 1/k), blockwise
         Fi, Fj = Fi[o], Fj[o]
-        a = A_prev[Fi, Fj]
-        # decide on a loose solve; confirm an apparent optimum (or break a stall) on a tight one
-        for tol in (_CG_TOL,) if stalled else (_CG_TOL_LOOSE, _CG_TOL):
-            a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=tol)
+        a = A[Fi, Fj]
+        while True:
+            a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=_CG_TOL if tight else _CG_TOL_LOOSE)
             A = np.zeros((n, k))
             A[Fi, Fj] = a
             X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
+            err = float(np.abs(X[Fi, Fj]).max())
             X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
+            feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, 10.0 * err)
             neg = a < -_RELEASE_TOL * max(float(np.abs(a).max()), 1e-300)
-            if neg.any() or X.min() < -_FEAS_TOL:
+            if neg.any() or X.min() < -feas_tol:
                 break
-        else:
-            return X, A
-        A_prev = A
-        stalled = len(ci) == 0 and not neg.any()
+            if tight:
+                return X, A
+            tight = True  # the same working set again, to full accuracy
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
     raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
 

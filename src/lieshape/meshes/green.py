@@ -2,12 +2,14 @@
 
 ``K = P^T L D L^T P`` (CHOLMOD's supernodal factor through cvxopt, AMD ordering, rescaled to unit L). With
 ``y_i = D^-1/2 L^-1 P e_i`` every entry is a dot product, ``(K^-1)_ij = y_i . y_j``, and ``y_i`` is non-zero only
-on the path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.3k of
+on the path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.7k of
 85k nodes for the BBW energy of the 86k-face armadillo. Two paths share exactly the ancestors of the two elements'
 lowest common ancestor, so with each path stored from the root down (position t = depth t) the dot product runs
-over a common prefix whose length a binary search finds. Measured (one core, 85k elements, 1.6k elements):
-0.57 ms per element for the path solve and the products against all held elements, against 5.3 ms per full solve
-(cholespy) that the column-by-column route needs.
+over the common part of the two paths: the held elements are sorted by postorder (a subtree's elements are then
+contiguous), tree nodes carrying the same range of held elements are grouped, and each group adds one dense
+product. Path solves go 16 at a time, over the union of their paths. Measured (one core, the 86k-face armadillo's
+BBW energy, 1.8k elements arriving in 23 batches): 0.3 ms per element for the path solves and 0.3 ms for the
+products, against 5.3 ms per full solve (cholespy) on the column-by-column route.
 
 ``GreenFunctions(K).rows(E)`` returns the dense ``(K^-1)_EE`` and keeps the paths of every element it has seen, so
 a growing set costs only its new elements; ``solve(B)`` is the plain two-sided solve with the same factor.
