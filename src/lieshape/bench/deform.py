@@ -32,11 +32,16 @@ def bar_case():
 
 
 def five_handle_cases():
-    """Weights-only cases with 5 handles: the 102.5k bar with 5 cross-section rings (ends, z = 1, 2, 3), and the 86k
-    armadillo with both feet, the head and both hands."""
+    """Weights-only cases with 5 handles: the 102.5k bar with 5 cross-section rings (ends, z = 1, 2, 3) and with 5
+    patches of 20 faces along one side (zero regions around each patch in every other weight: the hard case), and the
+    86k armadillo with both feet, the head and both hands."""
     V, F = shapes.bar(segments=(500, 25, 25))
-    z = V[F].mean(axis=1)[:, 2]
+    C = V[F].mean(axis=1)
+    z = C[:, 2]
     yield "bar100k_5rings", V, F, [np.flatnonzero(np.abs(z - c) < 0.004) for c in (0.002, 1.0, 2.0, 3.0, 3.998)]
+    lo, hi = C.min(axis=0), C.max(axis=0)
+    centres = [np.array([hi[0], (lo[1] + hi[1]) / 2, lo[2] + t * (hi[2] - lo[2])]) for t in (0.0, 0.25, 0.5, 0.75, 1.0)]
+    yield "bar100k_5patches", V, F, [np.argsort(np.linalg.norm(C - c, axis=1))[:20] for c in centres]
     case = armadillo_case()
     if case is not None:
         _, V, F, (left, right, head), _ = case
