@@ -26,7 +26,7 @@ def test_rows_match_dense_inverse_and_grow_incrementally():
     E1 = rng.choice(K.shape[0], 40, replace=False)
     E2 = np.concatenate([E1[:10], rng.choice(K.shape[0], 60, replace=False)])  # overlaps the first request
     scale = np.abs(Kinv).max()
-    for E in (E1, E2, np.concatenate([E2, E2[:7]])):  # repeats allowed
+    for E in (E1, E2, np.concatenate([E2, E2[:7]]), np.concatenate([E1, E2[-5:]])):  # repeats; E1 comes back
         G = g.rows(E)
         assert G.shape == (len(E), len(E))
         assert np.abs(G - Kinv[np.ix_(E, E)]).max() <= 1e-9 * scale

@@ -260,7 +260,8 @@ class GreenFunctions:
         self._lengths = np.zeros(0, dtype=np.int64)
         self._nodes = np.zeros(0, dtype=np.int64)
         self._vals = np.zeros(0)
-        self._G = np.zeros((0, 0))  # capacity grows geometrically; [:len(ids), :len(ids)] is valid
+        self._G = np.zeros((0, 0))  # by slot; capacity grows geometrically
+        self._current = np.zeros(self.n, dtype=bool)  # the elements of the last request
 
     def solve(self, B: np.ndarray) -> np.ndarray:
         """K^-1 B for B (n,) or (n, r)."""
@@ -272,13 +273,24 @@ class GreenFunctions:
         return X if B.ndim == 2 else X[:, 0]
 
     def rows(self, E: np.ndarray) -> np.ndarray:
-        """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed; only unseen elements are computed)."""
+        """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed).
+
+        Paths are computed once per element; products only between the elements that were not in the previous
+        request and this request's elements (pairs of elements that stayed are known from before), so elements that
+        have left the request cost nothing until they come back.
+        """
         E = np.asarray(E, dtype=np.int64)
-        new = np.unique(E[self._slot[E] < 0])
+        Eu = np.unique(E)
+        new = Eu[self._slot[Eu] < 0]
         if len(new):
             if self.max_held is not None and len(self.ids) + len(new) > self.max_held:
-                self._keep(np.flatnonzero(np.isin(self.ids, E)))
+                self._keep(np.flatnonzero(np.isin(self.ids, Eu)))
             self._add(new)
+        fresh = Eu[~self._current[Eu]]  # new or back again: their products with this request are (re)computed
+        if len(fresh):
+            self._fill(fresh, Eu)
+        self._current[:] = False
+        self._current[Eu] = True
         out = np.empty((len(E), len(E)))
         _gather(self._G, self._slot[E], out)
         return out
@@ -321,33 +333,39 @@ class GreenFunctions:
         self._slot[new] = np.arange(n_old, len(self.ids))
         m = len(self.ids)
         if m > self._G.shape[0]:
-            G = np.empty((max(m, 2 * self._G.shape[0], 256),) * 2)
+            cap = max(m, 2 * self._G.shape[0], 256)
+            if self.max_held is not None:
+                cap = max(m, min(cap, self.max_held))
+            G = np.empty((cap, cap))
             G[:n_old, :n_old] = self._G[:n_old, :n_old]
             self._G = G
-        self._G[n_old:m, :m] = self._new_block(nodes, n_old)
-        self._G[:m, n_old:m] = self._G[n_old:m, :m].T
 
-    def _new_block(self, new_nodes: np.ndarray, n_old: int) -> np.ndarray:
-        """Rows n_old.. of the held Gram matrix: grouped by the tree nodes on the new elements' paths."""
-        m = len(self.ids)
-        q = self._pinv[self.ids]
-        order = np.argsort(self._post[q])  # held, by postorder: a subtree's elements are contiguous
+    def _fill(self, fresh: np.ndarray, E: np.ndarray) -> None:
+        """G[fresh, E] and G[E, fresh] (E sorted, fresh a subset): tree nodes grouped by the range of E they carry."""
+        m = len(E)
+        q = self._pinv[E]
+        order = np.argsort(self._post[q])  # E by postorder: a subtree's elements are contiguous
         post_sorted = self._post[q][order]
-        is_new = (order >= n_old).astype(np.int64)
-        new_rank = np.where(is_new > 0, order - n_old, -1)
+        is_fresh = np.zeros(m, dtype=np.int64)
+        is_fresh[np.searchsorted(E, fresh)] = 1
+        is_new = is_fresh[order]
+        rank = np.cumsum(is_new) - 1
+        new_rank = np.where(is_new > 0, rank, -1)
+        fresh_sorted = E[order][is_new > 0]  # the row order of `out`
         touched = np.zeros(self.n, dtype=bool)
-        touched[new_nodes] = True
-        rows = np.flatnonzero(touched)  # the tree nodes on the new paths (np.unique would sort ~0.5M ids)
+        for o, n in zip(self._offsets[self._slot[fresh]], self._lengths[self._slot[fresh]], strict=True):
+            touched[self._nodes[o : o + n]] = True
+        rows = np.flatnonzero(touched)  # the tree nodes on the fresh paths
         lo = np.searchsorted(post_sorted, self._first[rows], side="left")
         hi = np.searchsorted(post_sorted, self._post[rows], side="right")
         key = lo * (m + 1) + hi
         o = np.argsort(key, kind="stable")
         rows, key, lo, hi = rows[o], key[o], lo[o], hi[o]
         starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
-        out = np.zeros((m - n_old, m))
+        out = np.zeros((len(fresh), m))
         _products(
             self._vals,
-            self._offsets[order],
+            self._offsets[self._slot[E[order]]],
             self._depth,
             rows,
             np.r_[starts, len(rows)],
@@ -357,6 +375,6 @@ class GreenFunctions:
             new_rank,
             out,
         )
-        res = np.empty_like(out)
-        res[:, order] = out
-        return res
+        sf, se = self._slot[fresh_sorted], self._slot[E[order]]
+        self._G[np.ix_(sf, se)] = out
+        self._G[np.ix_(se, sf)] = out.T
