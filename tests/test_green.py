@@ -59,3 +59,17 @@ def test_indefinite_matrix_is_refused():
     K = sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 1.0]]))
     with pytest.raises(LieshapeError, match="positive definite"):
         GreenFunctions(K)
+
+
+def test_forest_and_edge_cases():
+    """Two disconnected blocks (an elimination forest): zero Green's functions across them; tiny and empty requests."""
+    K1, K2 = _biharmonic((6, 2, 2)), _biharmonic((5, 2, 2))
+    K = sp.block_diag([K1, K2], format="csr")
+    Kinv = np.linalg.inv(K.toarray())
+    g = GreenFunctions(K)
+    E = np.array([0, 3, K1.shape[0] + 1, K1.shape[0] + 7, 5])
+    assert np.abs(g.rows(E) - Kinv[np.ix_(E, E)]).max() <= 1e-9 * np.abs(Kinv).max()
+    assert g.rows(np.zeros(0, dtype=np.int64)).shape == (0, 0)
+    one = GreenFunctions(sp.csr_matrix(np.array([[4.0]])))
+    assert one.rows(np.array([0, 0])) == pytest.approx(np.full((2, 2), 0.25))
+    assert one.solve(np.array([2.0])) == pytest.approx([0.5])
