@@ -206,6 +206,19 @@ def _gather(G, q, out):
 
 
 @nb.njit(cache=True)
+def _scatter_symmetric(G, rows, cols, block):
+    """G[rows[a], cols[b]] = G[cols[b], rows[a]] = block[a, b] (numpy's transposed fancy write took 25 ms a call)."""
+    for a in range(rows.shape[0]):
+        ga = G[rows[a]]
+        for b in range(cols.shape[0]):
+            ga[cols[b]] = block[a, b]
+    for b in range(cols.shape[0]):
+        gb = G[cols[b]]
+        for a in range(rows.shape[0]):
+            gb[rows[a]] = block[a, b]
+
+
+@nb.njit(cache=True)
 def _solve_inplace(indptr, indices, data, d, X):
     n, r = X.shape
     acc = np.empty(r)
@@ -375,6 +388,4 @@ class GreenFunctions:
             new_rank,
             out,
         )
-        sf, se = self._slot[fresh_sorted], self._slot[E[order]]
-        self._G[np.ix_(sf, se)] = out
-        self._G[np.ix_(se, sf)] = out.T
+        _scatter_symmetric(self._G, self._slot[fresh_sorted], self._slot[E[order]], out)
