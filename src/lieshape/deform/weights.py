@@ -104,6 +104,7 @@ _MAX_ITER = 2000
 _CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum
 _CG_TOL_LOOSE = 1e-8  # ... and in the first phase, which only decides what to add and release
 _CG_MAX_ITER = 300
+_LOOSE_MARGIN = 10.0  # active-set, first phase: act on violations beyond this multiple of the solve's own error
 _RELEASE_TOL = 1e-10  # active-set: a multiplier below -_RELEASE_TOL * max|a| leaves the working set
 _GREEN_CACHE = 6000  # active-set: Green's-function rows kept (elements); 6000^2 float64 = 288 MB at most
 
@@ -324,7 +325,7 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
             err = float(np.abs(X[Fi, Fj]).max())
             X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
-            feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, 10.0 * err)
+            feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, _LOOSE_MARGIN * err)
             neg = a < -_RELEASE_TOL * max(float(np.abs(a).max()), 1e-300)
             if neg.any() or X.min() < -feas_tol:
                 break
