@@ -298,8 +298,8 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
     X = X0
     A = np.zeros((n, k))
     # Two phases. "loose" solves the working-set system to _CG_TOL_LOOSE and acts only on violations beyond
-    # ten times that solve's own error (the residual, which is what X shows on the working set before it is set to 0):
-    # acting on smaller ones adds spurious entries (217 instead of 31 iterations on the 102.5k bar with 5 patches).
+    # _LOOSE_MARGIN times that solve's own error (its residual: what X shows on the working set before it is set to
+    # 0); acting on smaller ones adds spurious entries (217 instead of ~38 solves on the 102.5k bar with 5 patches).
     # Once it has nothing left to do, the same working set is solved to _CG_TOL and the iteration goes on "tight",
     # with full-accuracy solves and _FEAS_TOL; only a tight solve ends it.
     tight = False
