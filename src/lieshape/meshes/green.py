@@ -166,8 +166,9 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
 
 @nb.njit(cache=True)
 def _products(vals, col_off, depth, rows, g_start, g_lo, g_hi, is_new, new_rank, out):
-    """out[new_rank[c], b] += sum_r y_c[r] y_b[r] over groups of tree nodes ``rows[g_start[g]:g_start[g+1]]``
-    whose paths carry exactly the held columns ``g_lo[g] .. g_hi[g]-1`` (sorted by postorder)."""
+    """out[new_rank[c], b] += sum_r y_c[r] y_b[r], for the request's elements c, b sorted by postorder, over groups
+    of tree nodes ``rows[g_start[g]:g_start[g+1]]`` that lie on the paths of exactly the elements
+    ``g_lo[g] .. g_hi[g]-1``; only the rows of the fresh elements (``is_new``) are formed."""
     for g in range(g_lo.shape[0]):
         r0, r1, lo, hi = g_start[g], g_start[g + 1], g_lo[g], g_hi[g]
         nn = 0
