@@ -73,3 +73,20 @@ def test_forest_and_edge_cases():
     one = GreenFunctions(sp.csr_matrix(np.array([[4.0]])))
     assert one.rows(np.array([0, 0])) == pytest.approx(np.full((2, 2), 0.25))
     assert one.solve(np.array([2.0])) == pytest.approx([0.5])
+
+
+def test_dense_top_block_by_blas_matches(monkeypatch):
+    """The dense top block of the factor (solved by one triangular BLAS call per batch) changes nothing."""
+    import lieshape.meshes.green as gm
+
+    K = _biharmonic()
+    Kinv = np.linalg.inv(K.toarray())
+    E = np.random.default_rng(3).choice(K.shape[0], 50, replace=False)
+    monkeypatch.setattr(gm, "_MIN_TOP", 1)
+    g = GreenFunctions(K)
+    assert 1 <= K.shape[0] - g._j0 < K.shape[0]  # a top block, and columns below it
+    assert np.abs(g.rows(E) - Kinv[np.ix_(E, E)]).max() <= 1e-9 * np.abs(Kinv).max()
+    monkeypatch.setattr(gm, "_MIN_TOP", 10**9)
+    g = GreenFunctions(K)
+    assert g._j0 == K.shape[0]
+    assert np.abs(g.rows(E) - Kinv[np.ix_(E, E)]).max() <= 1e-9 * np.abs(Kinv).max()

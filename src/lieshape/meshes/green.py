@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
@@ -26,6 +27,7 @@ from ..errors import LieshapeError
 __all__ = ["GreenFunctions"]
 
 _BATCH = 16  # path solves per sweep
+_MIN_TOP = 64  # a dense top block at least this large goes to BLAS
 
 
 def _ldl(K: sp.spmatrix):
@@ -121,11 +123,13 @@ def _etree(indptr, indices, n):
 
 
 @nb.njit(cache=True)
-def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_nodes, out_vals):
-    """y = D^-1/2 L^-1 e_q along q's path, written root first: out[offsets[s] + depth[j]] for each node j.
+def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_nodes, out_vals, j0, XT, entry):
+    """y = D^-1/2 L^-1 e_q along q's path, written root first: out[offsets[s] + depth[j]] for each node j < j0.
 
     Columns go in batches of _BATCH (the caller sorts them by postorder, so a batch shares most of its path); each
-    batch walks the union of its paths once with a _BATCH-wide work row per node."""
+    batch walks the union of its paths once with a _BATCH-wide work row per node. The dense top block (nodes
+    >= j0, a chain up to the root) is left to the caller: its right-hand sides go to ``XT[:, s]`` and the node at
+    which column s enters it to ``entry[s]`` (-1: the path ends below it, in another tree)."""
     n = parent.shape[0]
     nb_ = _BATCH
     x = np.zeros((n, nb_))
@@ -137,7 +141,7 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
         for s in range(s0, s1):
             j = nodes[s]
             x[j, s - s0] = 1.0
-            while j != -1 and not mark[j]:
+            while j != -1 and j < j0 and not mark[j]:
                 mark[j] = True
                 union[nu] = j
                 nu += 1
@@ -156,12 +160,30 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
             j = nodes[s]
             o = offsets[s]
             c = s - s0
-            while j != -1:
+            while j != -1 and j < j0:
                 out_nodes[o + depth[j]] = j
                 out_vals[o + depth[j]] = x[j, c] * sdiag[j]
                 j = parent[j]
+            entry[s] = j
+            for r in range(j0, n):
+                XT[r - j0, s] = x[r, c]
+                x[r, c] = 0.0
         for t in range(nu):
             x[u[t]] = 0.0
+
+
+@nb.njit(cache=True)
+def _write_top(YT, j0, depth, offsets, entry, out_nodes, out_vals):
+    """The dense top block's part of each path (nodes entry[s] .. n-1, a chain), root first."""
+    n = j0 + YT.shape[0]
+    for s in range(entry.shape[0]):
+        e = entry[s]
+        if e < 0:
+            continue
+        o = offsets[s]
+        for j in range(e, n):
+            out_nodes[o + depth[j]] = j
+            out_vals[o + depth[j]] = YT[j - j0, s]
 
 
 @nb.njit(cache=True)
@@ -268,6 +290,15 @@ class GreenFunctions:
         self._parent, self._depth, self._post, self._first = _etree(L.indptr, L.indices, self.n)
         self._sdiag = 1.0 / np.sqrt(self._d)
         self._indices32 = L.indices.astype(np.int32)  # less memory traffic in the solves
+        counts = np.diff(L.indptr)  # the dense top block: trailing columns full below the diagonal (a chain)
+        full = counts == self.n - np.arange(self.n)
+        top = int(np.argmin(full[::-1])) if not full.all() else self.n
+        self._j0 = self.n - top if top >= _MIN_TOP else self.n
+        T = self.n - self._j0
+        self._Ltop = np.zeros((T, T))
+        for c, j in enumerate(range(self._j0, self.n)):  # unit lower triangular, column by column
+            self._Ltop[c, c] = 1.0
+            self._Ltop[c + 1 :, c] = L.data[L.indptr[j] + 1 : L.indptr[j + 1]]
         self.ids = np.zeros(0, dtype=np.int64)  # elements held, in order of arrival
         self._slot = np.full(self.n, -1, dtype=np.int64)
         self._offsets = np.zeros(0, dtype=np.int64)
@@ -332,7 +363,28 @@ class GreenFunctions:
         np.cumsum(lengths[:-1], out=offsets[1:])
         nodes = np.empty(int(lengths.sum()), dtype=np.int64)
         vals = np.empty(len(nodes))
-        _path_solves(L.indptr, L.indices, L.data, self._parent, self._depth, self._sdiag, q, offsets, nodes, vals)
+        T = self.n - self._j0
+        XT = np.zeros((T, len(new)))
+        entry = np.empty(len(new), dtype=np.int64)
+        _path_solves(
+            L.indptr,
+            L.indices,
+            L.data,
+            self._parent,
+            self._depth,
+            self._sdiag,
+            q,
+            offsets,
+            nodes,
+            vals,
+            self._j0,
+            XT,
+            entry,
+        )
+        if T:  # the dense top block by one BLAS triangular solve for the whole batch
+            YT = sla.solve_triangular(self._Ltop, XT, lower=True, unit_diagonal=True, check_finite=False)
+            YT *= self._sdiag[self._j0 :, None]
+            _write_top(YT, self._j0, self._depth, offsets, entry, nodes, vals)
         n_old = len(self.ids)
         used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
         if used + len(nodes) > len(self._nodes):  # geometric growth: appending stays linear overall
