@@ -7,7 +7,9 @@ on the path from ``P(i)`` to the root of the elimination tree (the ancestors in 
 lowest common ancestor, so with each path stored from the root down (position t = depth t) the dot product runs
 over the common part of the two paths: the held elements are sorted by postorder (a subtree's elements are then
 contiguous), tree nodes carrying the same range of held elements are grouped, and each group adds one dense
-product. Path solves go 16 at a time, over the union of their paths. Measured (one core, the 86k-face armadillo's
+product. Path solves go 16 at a time, over the union of their paths, in numba below the factor's dense top block
+(trailing columns full below the diagonal: a chain to the root, 570 nodes on the armadillo, 2.6k on a 34k-tet
+bunny), and by one BLAS triangular solve per batch inside it. Measured (one core, the 86k-face armadillo's
 BBW energy, 1.8k elements arriving in 23 batches): 0.3 ms per element for the path solves and 0.3 ms for the
 products, against 5.3 ms per full solve (cholespy) on the column-by-column route.
 
