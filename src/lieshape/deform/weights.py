@@ -41,10 +41,10 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
     handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
     (elements x handles) and the per-column blocks do not fit.
-    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 4.1-4.6 s (27
+    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 4.1-4.7 s (27
     solves, final band 1.6k elements / 4.4k entries; 21.8 s with one full solve per Green's function and a dense
     Cholesky of K per iteration); bar 102.5k faces with 5 cross-section rings 0.76 s, with 5 patches of 20 faces
-    18.7 s (37 solves, band 2.5-3.3k elements / 7k entries, 5.6k elements' paths; 82 s before).
+    18.5-21 s (38 solves, band 2.5-3.3k elements / 7k entries, 5.6k elements' paths; 82 s before).
     Tried and measured slower: more entries per iteration (whole frontiers, or every entry below half its region's
     minimum: 45-54 iterations, 150-280 s), keeping released entries in the factor, never releasing before the set
     is feasible (66 iterations, 8 refactorisations), a looser deciding tolerance (1e-6: 5.5 s).
