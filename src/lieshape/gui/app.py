@@ -75,6 +75,8 @@ class GuiApp:
         self.up = up
         self.weights = weights
         self._scene_lock = threading.RLock()
+        self._handlers = 0  # GUI callbacks running now (wait_idle waits for them: they submit the jobs)
+        self._handlers_cond = threading.Condition()
         self._parts: list = []
         self._gizmos: dict[int, object] = {}
         self._parts_key = None
@@ -114,9 +116,15 @@ class GuiApp:
         return f"http://{shown}:{self.port}/"
 
     def wait_idle(self, timeout: float = 60.0) -> bool:
-        """Block until both workers are idle (for scripts and tests)."""
+        """Block until no GUI callback is running and both workers are idle (for scripts and tests).
+
+        The callbacks first: one that has changed the session but not yet submitted its job would otherwise leave
+        the workers idle for a moment (an undo followed at once by this call saw the old vertices)."""
         end = time.monotonic() + timeout
-        ok = self.worker.wait_idle(timeout)
+        with self._handlers_cond:
+            if not self._handlers_cond.wait_for(lambda: self._handlers == 0, timeout):
+                return False
+        ok = self.worker.wait_idle(max(end - time.monotonic(), 0.0))
         return ok and self.side_worker.wait_idle(max(end - time.monotonic(), 0.0)) and self.worker.wait_idle(0.1)
 
     def serve_forever(self) -> None:
@@ -164,10 +172,16 @@ class GuiApp:
         def deco(fn):
             @functools.wraps(fn)
             def wrapper(event=None):
+                with self._handlers_cond:
+                    self._handlers += 1
                 try:
                     return fn(event)
                 except Exception as exc:  # noqa: BLE001
                     self._error(what, exc, getattr(event, "client", None))
+                finally:
+                    with self._handlers_cond:
+                        self._handlers -= 1
+                        self._handlers_cond.notify_all()
 
             return wrapper
 
