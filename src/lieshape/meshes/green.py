@@ -125,7 +125,7 @@ def _etree(indptr, indices, n):
 
 
 @nb.njit(cache=True)
-def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_nodes, out_vals, j0, XT, entry):
+def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_vals, j0, XT, entry):
     """y = D^-1/2 L^-1 e_q along q's path, written root first: out[offsets[s] + depth[j]] for each node j < j0.
 
     Columns go in batches of _BATCH (the caller sorts them by postorder, so a batch shares most of its path); each
@@ -163,7 +163,6 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
             o = offsets[s]
             c = s - s0
             while j != -1 and j < j0:
-                out_nodes[o + depth[j]] = j
                 out_vals[o + depth[j]] = x[j, c] * sdiag[j]
                 j = parent[j]
             entry[s] = j
@@ -175,7 +174,7 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
 
 
 @nb.njit(cache=True)
-def _write_top(YT, j0, depth, offsets, entry, out_nodes, out_vals):
+def _write_top(YT, j0, depth, offsets, entry, out_vals):
     """The dense top block's part of each path (nodes entry[s] .. n-1, a chain), root first."""
     n = j0 + YT.shape[0]
     for s in range(entry.shape[0]):
@@ -184,8 +183,19 @@ def _write_top(YT, j0, depth, offsets, entry, out_nodes, out_vals):
             continue
         o = offsets[s]
         for j in range(e, n):
-            out_nodes[o + depth[j]] = j
             out_vals[o + depth[j]] = YT[j - j0, s]
+
+
+@nb.njit(cache=True)
+def _on_paths(parent, starts, n):
+    """Mask of the tree nodes on the paths from ``starts`` to their roots."""
+    mark = np.zeros(n, np.bool_)
+    for q in starts:
+        j = q
+        while j != -1 and not mark[j]:
+            mark[j] = True
+            j = parent[j]
+    return mark
 
 
 @nb.njit(cache=True)
@@ -279,7 +289,7 @@ class GreenFunctions:
     """Factor K (n x n, symmetric positive definite) once; ``rows(E)`` -> dense ``(K^-1)_EE``; ``solve(B)``.
 
     ``max_held``: when more elements than this would be held, those not in the current request are forgotten
-    (their paths and Gram entries; memory is ~8 (max_held^2 + 2 max_held * path length) bytes).
+    (their paths and Gram entries; memory is ~8 (max_held^2 + max_held * path length) bytes).
     """
 
     def __init__(self, K: sp.spmatrix, *, max_held: int | None = None):
@@ -305,8 +315,7 @@ class GreenFunctions:
         self._slot = np.full(self.n, -1, dtype=np.int64)
         self._offsets = np.zeros(0, dtype=np.int64)
         self._lengths = np.zeros(0, dtype=np.int64)
-        self._nodes = np.zeros(0, dtype=np.int64)
-        self._vals = np.zeros(0)
+        self._vals = np.zeros(0)  # the paths' values, root first (position t: the ancestor at depth t)
         self._G = np.zeros((0, 0))  # by slot; capacity grows geometrically
         self._current = np.zeros(self.n, dtype=bool)  # the elements of the last request
 
@@ -346,7 +355,7 @@ class GreenFunctions:
         """Forget every held element but ``self.ids[slots]``."""
         segs = [np.arange(o, o + n) for o, n in zip(self._offsets[slots], self._lengths[slots], strict=True)]
         flat = np.concatenate(segs) if segs else np.zeros(0, dtype=np.int64)
-        self._nodes, self._vals = self._nodes[flat], self._vals[flat]
+        self._vals = self._vals[flat]
         self._lengths = self._lengths[slots]
         self._offsets = np.zeros(len(slots), dtype=np.int64)
         np.cumsum(self._lengths[:-1], out=self._offsets[1:])
@@ -363,8 +372,7 @@ class GreenFunctions:
         lengths = self._depth[q] + 1
         offsets = np.zeros(len(new), dtype=np.int64)
         np.cumsum(lengths[:-1], out=offsets[1:])
-        nodes = np.empty(int(lengths.sum()), dtype=np.int64)
-        vals = np.empty(len(nodes))
+        vals = np.empty(int(lengths.sum()))
         T = self.n - self._j0
         XT = np.zeros((T, len(new)))
         entry = np.empty(len(new), dtype=np.int64)
@@ -377,7 +385,6 @@ class GreenFunctions:
             self._sdiag,
             q,
             offsets,
-            nodes,
             vals,
             self._j0,
             XT,
@@ -386,15 +393,13 @@ class GreenFunctions:
         if T:  # the dense top block by one BLAS triangular solve for the whole batch
             YT = sla.solve_triangular(self._Ltop, XT, lower=True, unit_diagonal=True, check_finite=False)
             YT *= self._sdiag[self._j0 :, None]
-            _write_top(YT, self._j0, self._depth, offsets, entry, nodes, vals)
+            _write_top(YT, self._j0, self._depth, offsets, entry, vals)
         n_old = len(self.ids)
         used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
-        if used + len(nodes) > len(self._nodes):  # geometric growth: appending stays linear overall
-            cap = max(used + len(nodes), 2 * len(self._nodes))
-            self._nodes = np.concatenate([self._nodes[:used], np.empty(cap - used, dtype=np.int64)])
+        if used + len(vals) > len(self._vals):  # geometric growth: appending stays linear overall
+            cap = max(used + len(vals), 2 * len(self._vals))
             self._vals = np.concatenate([self._vals[:used], np.empty(cap - used)])
-        self._nodes[used : used + len(nodes)] = nodes
-        self._vals[used : used + len(nodes)] = vals
+        self._vals[used : used + len(vals)] = vals
         self._offsets = np.concatenate([self._offsets, offsets + used])
         self._lengths = np.concatenate([self._lengths, lengths])
         self.ids = np.concatenate([self.ids, new])
@@ -420,20 +425,18 @@ class GreenFunctions:
         rank = np.cumsum(is_new) - 1
         new_rank = np.where(is_new > 0, rank, -1)
         fresh_sorted = E[order][is_new > 0]  # the row order of `out`
-        touched = np.zeros(self.n, dtype=bool)
-        for o, n in zip(self._offsets[self._slot[fresh]], self._lengths[self._slot[fresh]], strict=True):
-            touched[self._nodes[o : o + n]] = True
-        rows = np.flatnonzero(touched)  # the tree nodes on the fresh paths
+        rows = np.flatnonzero(_on_paths(self._parent, self._pinv[fresh], self.n))  # the tree nodes on fresh paths
         lo = np.searchsorted(post_sorted, self._first[rows], side="left")
         hi = np.searchsorted(post_sorted, self._post[rows], side="right")
         key = lo * (m + 1) + hi
         o = np.argsort(key, kind="stable")
         rows, key, lo, hi = rows[o], key[o], lo[o], hi[o]
         starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        slots = self._slot[E[order]]
         out = np.zeros((len(fresh), m))
         _products(
             self._vals,
-            self._offsets[self._slot[E[order]]],
+            self._offsets[slots],
             self._depth,
             rows,
             np.r_[starts, len(rows)],
@@ -443,4 +446,4 @@ class GreenFunctions:
             new_rank,
             out,
         )
-        _scatter_symmetric(self._G, self._slot[fresh_sorted], self._slot[E[order]], out)
+        _scatter_symmetric(self._G, self._slot[fresh_sorted], slots, out)
