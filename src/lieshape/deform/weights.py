@@ -89,7 +89,7 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
-from ..meshes.green import GreenFunctions
+from ..meshes.green import GreenFunctions, submatrix
 from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
@@ -355,18 +355,6 @@ def _violated_minima(indptr, indices, X, tol):
     return out
 
 
-@nb.njit(cache=True)
-def _block(G, q, scale):
-    """scale * G[q][:, q] (Fortran order, ready for an in-place Cholesky)."""
-    m = q.shape[0]
-    out = np.empty((m, m)).T
-    for b in range(m):
-        gb = G[q[b]]
-        for a in range(m):
-            out[a, b] = scale * gb[q[a]]  # G symmetric: G[q[a], q[b]] == G[q[b], q[a]]
-    return out
-
-
 def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float = 1e-13) -> np.ndarray:
     """Solve ``(G_WW * (delta_jl - 1/k)) a = r`` for the working set (Fi, Fj) (sorted by column Fj).
 
@@ -382,7 +370,8 @@ def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float 
     blocks = [(s, e, p[s:e]) for s, e in zip(cuts[:-1], cuts[1:], strict=True) if e > s]
     try:
         facs = [
-            sla.cho_factor(_block(GE, q, 1.0 - 1.0 / k), overwrite_a=True, check_finite=False) for _, _, q in blocks
+            sla.cho_factor(submatrix(GE, q, 1.0 - 1.0 / k).T, overwrite_a=True, check_finite=False)  # F-order, in place
+            for _, _, q in blocks
         ]
     except np.linalg.LinAlgError:  # pragma: no cover - a block of a positive definite matrix
         facs = None
@@ -418,7 +407,7 @@ def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float 
             rz_new = float(res @ z)
             d = z + (rz_new / rz) * d
             rz = rz_new
-    K = GE[np.ix_(p, p)] * ((Fj[:, None] == Fj[None, :]) - 1.0 / k)  # CG stalled: the dense system, directly
+    K = submatrix(GE, p) * ((Fj[:, None] == Fj[None, :]) - 1.0 / k)  # CG stalled: the dense system, directly
     return _spd_solve(K, r)
 
 

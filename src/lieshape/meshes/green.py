@@ -26,7 +26,7 @@ import scipy.sparse as sp
 
 from ..errors import LieshapeError
 
-__all__ = ["GreenFunctions"]
+__all__ = ["GreenFunctions", "submatrix"]
 
 _BATCH = 16  # path solves per sweep
 _MIN_TOP = 64  # a dense top block at least this large goes to BLAS
@@ -232,12 +232,16 @@ def _products(vals, col_off, depth, rows, g_start, g_lo, g_hi, is_new, new_rank,
 
 
 @nb.njit(cache=True)
-def _gather(G, q, out):
-    for a in range(q.shape[0]):
+def submatrix(G, q, scale=1.0):
+    """``scale * G[q][:, q]`` (repeats allowed); for symmetric G its transpose is the Fortran-ordered copy."""
+    m = q.shape[0]
+    out = np.empty((m, m))
+    for a in range(m):
         ga = G[q[a]]
         oa = out[a]
-        for b in range(q.shape[0]):
-            oa[b] = ga[q[b]]
+        for b in range(m):
+            oa[b] = scale * ga[q[b]]
+    return out
 
 
 @nb.njit(cache=True)
@@ -347,9 +351,7 @@ class GreenFunctions:
             self._fill(fresh, Eu)
         self._current[:] = False
         self._current[Eu] = True
-        out = np.empty((len(E), len(E)))
-        _gather(self._G, self._slot[E], out)
-        return out
+        return submatrix(self._G, self._slot[E])
 
     def _keep(self, slots: np.ndarray) -> None:
         """Forget every held element but ``self.ids[slots]``."""
