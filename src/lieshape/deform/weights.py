@@ -36,7 +36,7 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
     1e-13, to 1e-8 only while the iteration is still deciding what to add and release (an apparent optimum is
     re-solved to 1e-13 before it is accepted; the dense Cholesky of K is the fallback if CG stalls). Each iteration
-    adds the violated entries (``x_ij < -1e-10``) that are the lowest of their neighbourhood in the stencil of Q
+    adds the violated entries (``x_ij < -1e-8``) that are the lowest of their neighbourhood in the stencil of Q
     (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
     handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
@@ -98,7 +98,7 @@ SOLVERS = ("active-set", "dual-active-set", "primal-active-set", "clarabel", "os
 CLEANUP_TOL = 1e-6
 _DUAL_MAX_HANDLES = 8  # "active-set": more handles than this go to the primal solver (crossover measured at ~8)
 _DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (dense 2 GB) hands over to the primal solver
-_FEAS_TOL = 1e-10  # active-set: an entry with x < -_FEAS_TOL is a violated bound
+_FEAS_TOL = 1e-8  # active-set: an entry with x < -_FEAS_TOL is a violated bound (the returned weights' accuracy)
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
 _CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum
