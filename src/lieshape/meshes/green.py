@@ -30,6 +30,7 @@ __all__ = ["GreenFunctions", "submatrix"]
 
 _BATCH = 16  # path solves per sweep
 _MIN_TOP = 64  # a dense top block at least this large goes to BLAS
+_MIN_BLAS = 128  # a supernode's panel (rows below x columns used) at least this large goes to BLAS in the solves
 
 
 def _ldl(K: sp.spmatrix):
@@ -67,16 +68,25 @@ def _ldl(K: sp.spmatrix):
         (np.asarray(values, dtype=np.float64), np.asarray(rowind, dtype=np.int64), np.asarray(colptr, dtype=np.int64)),
         shape=(n, n),
     )
-    L.eliminate_zeros()  # the supernodes' padding
+    # the supernodes' explicit zeros stay: the structure is CHOLMOD's relaxed supernodes (wide dense blocks)
     if not L.has_sorted_indices:
         L.sort_indices()
     root = L.data[L.indptr[:-1]]
     if not np.array_equal(L.indices[L.indptr[:-1]], np.arange(n)) or not np.all(root > 0):
         raise LieshapeError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
-    L.data /= np.repeat(root, np.diff(L.indptr))  # unit lower triangular ...
-    d = root**2
-    L.data[L.indptr[:-1]] = d  # ... packed with d on the diagonal
-    return L, d, perm
+    _unit_scale(L.indptr, L.data)  # unit lower triangular, packed with d on the diagonal
+    return L, L.data[L.indptr[:-1]].copy(), perm
+
+
+@nb.njit(cache=True)
+def _unit_scale(indptr, data):
+    """Column j of a Cholesky factor divided by its diagonal r_j, which becomes d_j = r_j^2."""
+    for j in range(indptr.shape[0] - 1):
+        r = data[indptr[j]]
+        inv = 1.0 / r
+        for t in range(indptr[j] + 1, indptr[j + 1]):
+            data[t] *= inv
+        data[indptr[j]] = r * r
 
 
 @nb.njit(cache=True)
@@ -125,39 +135,180 @@ def _etree(indptr, indices, n):
 
 
 @nb.njit(cache=True)
-def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, out_vals, j0, XT, entry):
+def _supernodes(indptr, indices, data, j0):
+    """Supernodes of the columns below j0: runs of columns j, j+1, ... whose structures nest (column j = {j} +
+    column j+1), cut at j0. Returns boundaries ``sn`` and, per supernode s (columns c0..c1-1, w = c1 - c0), its rows
+    below the block ``R_idx[R_off[s]:R_off[s+1]]``, the dense block below as a row-major (|R|, w) panel
+    ``P[P_off[s]:]`` and the unit lower diagonal block as a row-major (w, w) ``D[D_off[s]:]``."""
+    cnt = indptr[1:] - indptr[:-1]
+    sn = np.empty(j0 + 1, np.int64)
+    ns = 0
+    sn[0] = 0
+    for j in range(1, j0):
+        p = j - 1
+        if not (cnt[p] >= 2 and indices[indptr[p] + 1] == j and cnt[p] == cnt[j] + 1):
+            ns += 1
+            sn[ns] = j
+    if j0 > 0:
+        ns += 1
+        sn[ns] = j0
+    sn = sn[: ns + 1].copy()
+    R_off = np.zeros(ns + 1, np.int64)
+    P_off = np.zeros(ns + 1, np.int64)
+    D_off = np.zeros(ns + 1, np.int64)
+    for s in range(ns):
+        c0, c1 = sn[s], sn[s + 1]
+        w = c1 - c0
+        nr = cnt[c1 - 1] - 1
+        R_off[s + 1] = R_off[s] + nr
+        P_off[s + 1] = P_off[s] + nr * w
+        D_off[s + 1] = D_off[s] + w * w
+    R_idx = np.empty(R_off[ns], np.int64)
+    P = np.empty(P_off[ns])
+    D = np.zeros(D_off[ns])
+    for s in range(ns):
+        c0, c1 = sn[s], sn[s + 1]
+        w = c1 - c0
+        nr = R_off[s + 1] - R_off[s]
+        last = c1 - 1
+        for t in range(nr):
+            R_idx[R_off[s] + t] = indices[indptr[last] + 1 + t]
+        for c in range(c0, c1):
+            b = indptr[c] + (c1 - c)  # first entry below the block in column c
+            for t in range(nr):
+                P[P_off[s] + t * w + (c - c0)] = data[b + t]
+            for r in range(c + 1, c1):
+                D[D_off[s] + (r - c0) * w + (c - c0)] = data[indptr[c] + (r - c)]
+    return sn, R_off, R_idx, P_off, P, D_off, D
+
+
+@nb.njit(cache=True)
+def _sn_forward(sn, R_off, R_idx, P_off, P, D_off, D, x, todo, entry):
+    """x <- (I + S)^-1 x on the supernodes ``todo`` (increasing), each from its column ``entry`` on (-1: its first
+    column whose row of x is non-zero; skipped if none). Rows >= j0 only receive updates."""
+    r = x.shape[1]
+    acc = np.empty(r)
+    for q in range(todo.shape[0]):
+        s = todo[q]
+        c0, c1 = sn[s], sn[s + 1]
+        w = c1 - c0
+        e = entry[q]
+        if e < 0:
+            e = c1
+            for c in range(c0, c1):
+                for k in range(r):
+                    if x[c, k] != 0.0:
+                        e = c
+                        break
+                if e < c1:
+                    break
+            if e == c1:
+                continue
+        Ds = D[D_off[s] :]
+        for c in range(e, c1):
+            xc = x[c]
+            for rr in range(c + 1, c1):
+                v = Ds[(rr - c0) * w + (c - c0)]
+                xr = x[rr]
+                for k in range(r):
+                    xr[k] -= v * xc[k]
+        nr = R_off[s + 1] - R_off[s]
+        Ps = P[P_off[s] :]
+        if nr * (c1 - e) >= _MIN_BLAS:  # x[R] -= panel[:, e:] x[e:c1] by BLAS
+            Pe = Ps[: nr * w].reshape((nr, w))
+            U = np.dot(Pe if e == c0 else np.ascontiguousarray(Pe[:, e - c0 :]), x[e:c1])
+            for t in range(nr):
+                xr = x[R_idx[R_off[s] + t]]
+                for k in range(r):
+                    xr[k] -= U[t, k]
+            continue
+        for t in range(nr):
+            for k in range(r):
+                acc[k] = 0.0
+            base = t * w - c0
+            for c in range(e, c1):
+                v = Ps[base + c]
+                xc = x[c]
+                for k in range(r):
+                    acc[k] += v * xc[k]
+            xr = x[R_idx[R_off[s] + t]]
+            for k in range(r):
+                xr[k] -= acc[k]
+
+
+@nb.njit(cache=True)
+def _sn_backward(sn, R_off, R_idx, P_off, P, D_off, D, x):
+    """x <- (I + S)^-T x on every supernode, top down (rows >= j0 must be final already)."""
+    r = x.shape[1]
+    for s in range(sn.shape[0] - 2, -1, -1):
+        c0, c1 = sn[s], sn[s + 1]
+        w = c1 - c0
+        nr = R_off[s + 1] - R_off[s]
+        Ps = P[P_off[s] :]
+        if nr * w >= _MIN_BLAS:  # x[c0:c1] -= panel^T x[R] by BLAS
+            xR = np.empty((nr, r))
+            for t in range(nr):
+                xR[t] = x[R_idx[R_off[s] + t]]
+            x[c0:c1] -= np.dot(Ps[: nr * w].reshape((nr, w)).T, xR)
+        else:
+            for t in range(nr):
+                xr = x[R_idx[R_off[s] + t]]
+                base = t * w - c0
+                for c in range(c0, c1):
+                    v = Ps[base + c]
+                    xc = x[c]
+                    for k in range(r):
+                        xc[k] -= v * xr[k]
+        Ds = D[D_off[s] :]
+        for c in range(c1 - 1, c0 - 1, -1):
+            xc = x[c]
+            for rr in range(c + 1, c1):
+                v = Ds[(rr - c0) * w + (c - c0)]
+                xr = x[rr]
+                for k in range(r):
+                    xc[k] -= v * xr[k]
+
+
+@nb.njit(cache=True)
+def _path_solves(
+    sn, R_off, R_idx, P_off, P, D_off, D, sn_of, parent, depth, sdiag, nodes, offsets, out_vals, XT, entry
+):
     """y = D^-1/2 L^-1 e_q along q's path, written root first: out[offsets[s] + depth[j]] for each node j < j0.
 
     Columns go in batches of _BATCH (the caller sorts them by postorder, so a batch shares most of its path); each
-    batch walks the union of its paths once with a _BATCH-wide work row per node. The dense top block (nodes
-    >= j0, a chain up to the root) is left to the caller: its right-hand sides go to ``XT[:, s]`` and the node at
-    which column s enters it to ``entry[s]`` (-1: the path ends below it, in another tree)."""
+    batch runs the supernodes on the union of its paths once, each from the lowest column at which a path enters it.
+    The dense top block (nodes >= j0, a chain up to the root) is left to the caller: its right-hand sides go to
+    ``XT[:, s]`` and the node at which column s enters it to ``entry[s]`` (-1: the path ends below it, in another
+    tree)."""
     n = parent.shape[0]
+    j0 = sn[sn.shape[0] - 1] if sn.shape[0] > 1 else 0
+    ns = sn.shape[0] - 1
     nb_ = _BATCH
     x = np.zeros((n, nb_))
-    mark = np.zeros(n, np.bool_)
-    union = np.empty(n, np.int64)
+    low = np.full(ns, -1, np.int64)  # per supernode on the union: the lowest column entered
+    union = np.empty(ns, np.int64)
     for s0 in range(0, nodes.shape[0], nb_):
         s1 = min(s0 + nb_, nodes.shape[0])
         nu = 0
         for s in range(s0, s1):
             j = nodes[s]
             x[j, s - s0] = 1.0
-            while j != -1 and j < j0 and not mark[j]:
-                mark[j] = True
-                union[nu] = j
-                nu += 1
-                j = parent[j]
+            while j != -1 and j < j0:
+                t = sn_of[j]
+                if low[t] == -1:
+                    union[nu] = t
+                    nu += 1
+                    low[t] = j
+                elif low[t] <= j:
+                    break  # the rest of this path is on the union already, entered lower
+                else:
+                    low[t] = j
+                j = R_idx[R_off[t]] if R_off[t + 1] > R_off[t] else -1
         u = np.sort(union[:nu])
-        for t in range(nu):
-            j = u[t]
-            mark[j] = False
-            xj = x[j]
-            for p in range(indptr[j] + 1, indptr[j + 1]):  # the diagonal (d) comes first in each column
-                xr = x[indices[p]]
-                v = data[p]
-                for c in range(nb_):
-                    xr[c] -= v * xj[c]
+        ent = np.empty(nu, np.int64)
+        for q in range(nu):
+            ent[q] = low[u[q]]
+        _sn_forward(sn, R_off, R_idx, P_off, P, D_off, D, x, u, ent)
         for s in range(s0, s1):
             j = nodes[s]
             o = offsets[s]
@@ -169,8 +320,11 @@ def _path_solves(indptr, indices, data, parent, depth, sdiag, nodes, offsets, ou
             for r in range(j0, n):
                 XT[r - j0, s] = x[r, c]
                 x[r, c] = 0.0
-        for t in range(nu):
-            x[u[t]] = 0.0
+        for q in range(nu):
+            t = u[q]
+            for j in range(ent[q], sn[t + 1]):
+                x[j] = 0.0
+            low[t] = -1
 
 
 @nb.njit(cache=True)
@@ -257,38 +411,6 @@ def _scatter_symmetric(G, rows, cols, block):
             gb[rows[a]] = block[a, b]
 
 
-@nb.njit(cache=True)
-def _solve_inplace(indptr, indices, data, d, X):
-    n, r = X.shape
-    acc = np.empty(r)
-    for j in range(n):  # forward: (I + S) y = b, column-oriented (the diagonal, first in each column, is d)
-        nz = False
-        for c in range(r):
-            acc[c] = X[j, c]
-            nz = nz or acc[c] != 0.0
-        if not nz:  # right-hand sides supported on a few rows leave most of the forward pass at zero
-            continue
-        for t in range(indptr[j] + 1, indptr[j + 1]):
-            i = indices[t]
-            v = data[t]
-            for c in range(r):
-                X[i, c] -= v * acc[c]
-    for j in range(n):
-        inv = 1.0 / d[j]
-        for c in range(r):
-            X[j, c] *= inv
-    for j in range(n - 1, -1, -1):  # backward: (I + S)^T x = y
-        for c in range(r):
-            acc[c] = 0.0
-        for t in range(indptr[j] + 1, indptr[j + 1]):
-            i = indices[t]
-            v = data[t]
-            for c in range(r):
-                acc[c] += v * X[i, c]
-        for c in range(r):
-            X[j, c] -= acc[c]
-
-
 class GreenFunctions:
     """Factor K (n x n, symmetric positive definite) once; ``rows(E)`` -> dense ``(K^-1)_EE``; ``solve(B)``.
 
@@ -299,13 +421,11 @@ class GreenFunctions:
     def __init__(self, K: sp.spmatrix, *, max_held: int | None = None):
         self.n = K.shape[0]
         self.max_held = max_held
-        self._L, self._d, self._perm = _ldl(K)
+        L, self._d, self._perm = _ldl(K)
         self._pinv = np.empty(self.n, dtype=np.int64)
         self._pinv[self._perm] = np.arange(self.n)
-        L = self._L
         self._parent, self._depth, self._post, self._first = _etree(L.indptr, L.indices, self.n)
         self._sdiag = 1.0 / np.sqrt(self._d)
-        self._indices32 = L.indices.astype(np.int32)  # less memory traffic in the solves
         counts = np.diff(L.indptr)  # the dense top block: trailing columns full below the diagonal (a chain)
         full = counts == self.n - np.arange(self.n)
         top = int(np.argmin(full[::-1])) if not full.all() else self.n
@@ -315,6 +435,8 @@ class GreenFunctions:
         for c, j in enumerate(range(self._j0, self.n)):  # unit lower triangular, column by column
             self._Ltop[c, c] = 1.0
             self._Ltop[c + 1 :, c] = L.data[L.indptr[j] + 1 : L.indptr[j + 1]]
+        self._sn = _supernodes(L.indptr, L.indices, L.data, self._j0)  # the factor below j0, by supernode
+        self._sn_of = np.repeat(np.arange(len(self._sn[0]) - 1), np.diff(self._sn[0]))
         self.ids = np.zeros(0, dtype=np.int64)  # elements held, in order of arrival
         self._slot = np.full(self.n, -1, dtype=np.int64)
         self._offsets = np.zeros(0, dtype=np.int64)
@@ -327,8 +449,16 @@ class GreenFunctions:
         """K^-1 B for B (n,) or (n, r)."""
         B = np.asarray(B, dtype=np.float64)
         X = np.ascontiguousarray((B if B.ndim == 2 else B[:, None])[self._perm])
-        L = self._L
-        _solve_inplace(L.indptr, self._indices32, L.data, self._d, X)
+        j0, ns = self._j0, len(self._sn[0]) - 1
+        _sn_forward(*self._sn, X, np.arange(ns), np.full(ns, -1))  # right-hand sides on a few rows skip most of it
+        if j0 < self.n:
+            X[j0:] = sla.solve_triangular(self._Ltop, X[j0:], lower=True, unit_diagonal=True, check_finite=False)
+        X /= self._d[:, None]
+        if j0 < self.n:
+            X[j0:] = sla.solve_triangular(
+                self._Ltop, X[j0:], lower=True, trans=1, unit_diagonal=True, check_finite=False
+            )
+        _sn_backward(*self._sn, X)
         X = X[self._pinv]
         return X if B.ndim == 2 else X[:, 0]
 
@@ -368,7 +498,6 @@ class GreenFunctions:
         self._slot[self.ids] = np.arange(m)
 
     def _add(self, new: np.ndarray) -> None:
-        L = self._L
         new = new[np.argsort(self._post[self._pinv[new]])]  # batches of the path solve share their paths
         q = self._pinv[new]
         lengths = self._depth[q] + 1
@@ -378,20 +507,7 @@ class GreenFunctions:
         T = self.n - self._j0
         XT = np.zeros((T, len(new)))
         entry = np.empty(len(new), dtype=np.int64)
-        _path_solves(
-            L.indptr,
-            L.indices,
-            L.data,
-            self._parent,
-            self._depth,
-            self._sdiag,
-            q,
-            offsets,
-            vals,
-            self._j0,
-            XT,
-            entry,
-        )
+        _path_solves(*self._sn, self._sn_of, self._parent, self._depth, self._sdiag, q, offsets, vals, XT, entry)
         if T:  # the dense top block by one BLAS triangular solve for the whole batch
             YT = sla.solve_triangular(self._Ltop, XT, lower=True, unit_diagonal=True, check_finite=False)
             YT *= self._sdiag[self._j0 :, None]
@@ -399,8 +515,9 @@ class GreenFunctions:
         n_old = len(self.ids)
         used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
         if used + len(vals) > len(self._vals):  # geometric growth: appending stays linear overall
-            cap = max(used + len(vals), 2 * len(self._vals))
-            self._vals = np.concatenate([self._vals[:used], np.empty(cap - used)])
+            grown = np.empty(max(used + len(vals), 2 * len(self._vals)))
+            grown[:used] = self._vals[:used]
+            self._vals = grown
         self._vals[used : used + len(vals)] = vals
         self._offsets = np.concatenate([self._offsets, offsets + used])
         self._lengths = np.concatenate([self._lengths, lengths])
@@ -408,9 +525,9 @@ class GreenFunctions:
         self._slot[new] = np.arange(n_old, len(self.ids))
         m = len(self.ids)
         if m > self._G.shape[0]:
-            cap = max(m, 2 * self._G.shape[0], 256)
-            if self.max_held is not None:
-                cap = max(m, min(cap, self.max_held))
+            # with max_held, one allocation of that size (pages are committed as they are written); else
+            # geometric growth
+            cap = max(m, 2 * self._G.shape[0], 256) if self.max_held is None else max(m, self.max_held)
             G = np.empty((cap, cap))
             G[:n_old, :n_old] = self._G[:n_old, :n_old]
             self._G = G
