@@ -30,6 +30,7 @@ __all__ = ["GreenFunctions", "submatrix"]
 
 _BATCH = 16  # path solves per sweep
 _MIN_TOP = 64  # a dense top block at least this large goes to BLAS
+_MERGE = 0.8  # a group of tree nodes joins the group above while its range is >= this fraction of that one's
 _MIN_BLAS = 128  # a supernode's panel (rows below x columns used) at least this large goes to BLAS in the solves
 
 
@@ -353,9 +354,54 @@ def _on_paths(parent, starts, n):
 
 
 @nb.njit(cache=True)
-def _products(vals, col_off, depth, rows, g_start, g_lo, g_hi, is_new, new_rank, out):
+def _merge_groups(parent, rows, g_start, g_lo, g_hi, ratio):
+    """Chains of tree nodes carrying the same range of held elements (groups) are merged into the group above
+    while their range is at least ``ratio`` of that group's (the rows then carry zeros outside their own range):
+    fewer, larger products. Returns the row order, merged group starts and the merged groups' ranges."""
+    ng = g_lo.shape[0]
+    n = parent.shape[0]
+    grp = np.full(n, -1, np.int64)
+    for g in range(ng):
+        for t in range(g_start[g], g_start[g + 1]):
+            grp[rows[t]] = g
+    up = np.full(ng, -1, np.int64)  # the group above each group
+    for g in range(ng):
+        top = rows[g_start[g]]
+        for t in range(g_start[g], g_start[g + 1]):
+            top = max(top, rows[t])  # ancestors come later in the factor's order
+        if parent[top] >= 0:
+            up[g] = grp[parent[top]]
+    width = g_hi - g_lo
+    target = np.arange(ng)
+    for g in np.argsort(-width, kind="mergesort"):  # wider (higher) groups first
+        a = up[g]
+        if a >= 0:
+            a = target[a]
+            if width[g] >= ratio * width[a]:
+                target[g] = a
+    order = np.argsort(target, kind="mergesort")
+    row_order = np.empty(rows.shape[0], np.int64)
+    starts = np.empty(ng + 1, np.int64)
+    tg = np.empty(ng, np.int64)
+    k = 0
+    m = 0
+    for i in range(ng):
+        g = order[i]
+        if i == 0 or target[g] != target[order[i - 1]]:
+            starts[m] = k
+            tg[m] = target[g]
+            m += 1
+        for t in range(g_start[g], g_start[g + 1]):
+            row_order[k] = t
+            k += 1
+    starts[m] = k
+    return row_order, starts[: m + 1].copy(), g_lo[tg[:m]].copy(), g_hi[tg[:m]].copy()
+
+
+@nb.njit(cache=True)
+def _products(vals, col_off, depth, rows, row_lo, row_hi, g_start, g_lo, g_hi, is_new, new_rank, out):
     """out[new_rank[c], b] += sum_r y_c[r] y_b[r], for the request's elements c, b sorted by postorder, over groups
-    of tree nodes ``rows[g_start[g]:g_start[g+1]]`` that lie on the paths of exactly the elements
+    of tree nodes ``rows[g_start[g]:g_start[g+1]]`` whose paths-ranges ``row_lo .. row_hi-1`` lie within the group's
     ``g_lo[g] .. g_hi[g]-1``; only the rows of the fresh elements (``is_new``) are formed."""
     for g in range(g_lo.shape[0]):
         r0, r1, lo, hi = g_start[g], g_start[g + 1], g_lo[g], g_hi[g]
@@ -364,16 +410,18 @@ def _products(vals, col_off, depth, rows, g_start, g_lo, g_hi, is_new, new_rank,
             nn += is_new[c]
         if nn == 0:
             continue
-        B = np.empty((r1 - r0, hi - lo))
-        BN = np.empty((r1 - r0, nn))
+        B = np.zeros((r1 - r0, hi - lo))
+        BN = np.zeros((r1 - r0, nn))
         for t in range(r1 - r0):
             dr = depth[rows[r0 + t]]
             m = 0
             for c in range(lo, hi):
-                v = vals[col_off[c] + dr]
-                B[t, c - lo] = v
+                if row_lo[r0 + t] <= c < row_hi[r0 + t]:
+                    v = vals[col_off[c] + dr]
+                    B[t, c - lo] = v
+                    if is_new[c]:
+                        BN[t, m] = v
                 if is_new[c]:
-                    BN[t, m] = v
                     m += 1
         P = np.dot(BN.T, B)
         m = 0
@@ -550,17 +598,20 @@ class GreenFunctions:
         key = lo * (m + 1) + hi
         o = np.argsort(key, kind="stable")
         rows, key, lo, hi = rows[o], key[o], lo[o], hi[o]
-        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        starts = np.r_[np.flatnonzero(np.r_[True, key[1:] != key[:-1]]), len(rows)]
+        ro, g_start, g_lo, g_hi = _merge_groups(self._parent, rows, starts, lo[starts[:-1]], hi[starts[:-1]], _MERGE)
         slots = self._slot[E[order]]
         out = np.zeros((len(fresh), m))
         _products(
             self._vals,
             self._offsets[slots],
             self._depth,
-            rows,
-            np.r_[starts, len(rows)],
-            lo[starts],
-            hi[starts],
+            rows[ro],
+            lo[ro],
+            hi[ro],
+            g_start,
+            g_lo,
+            g_hi,
             is_new,
             new_rank,
             out,
