@@ -410,20 +410,19 @@ def _products(vals, col_off, depth, rows, row_lo, row_hi, g_start, g_lo, g_hi, i
             nn += is_new[c]
         if nn == 0:
             continue
-        B = np.zeros((r1 - r0, hi - lo))
-        BN = np.zeros((r1 - r0, nn))
-        for t in range(r1 - r0):
-            dr = depth[rows[r0 + t]]
-            m = 0
-            for c in range(lo, hi):
+        BT = np.zeros((hi - lo, r1 - r0))  # by element: each path is read along its depths (the rows' order)
+        BNT = np.empty((nn, r1 - r0))
+        m = 0
+        for c in range(lo, hi):
+            bt = BT[c - lo]
+            o = col_off[c]
+            for t in range(r1 - r0):
                 if row_lo[r0 + t] <= c < row_hi[r0 + t]:
-                    v = vals[col_off[c] + dr]
-                    B[t, c - lo] = v
-                    if is_new[c]:
-                        BN[t, m] = v
-                if is_new[c]:
-                    m += 1
-        P = np.dot(BN.T, B)
+                    bt[t] = vals[o + depth[rows[r0 + t]]]
+            if is_new[c]:
+                BNT[m] = bt
+                m += 1
+        P = np.dot(BNT, BT.T)
         m = 0
         for c in range(lo, hi):
             if is_new[c]:
