@@ -1,21 +1,21 @@
 """Entries of ``K^-1`` between chosen elements (Green's functions) without a full solve per element.
 
-``K = P^T L D L^T P`` (CHOLMOD's supernodal factor through cvxopt, AMD ordering, rescaled to unit L). With
-``y_i = D^-1/2 L^-1 P e_i`` every entry is a dot product, ``(K^-1)_ij = y_i . y_j``, and ``y_i`` is non-zero only
-on the path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.5k of
-85k nodes for the BBW energy of the 86k-face armadillo, ~3.3k of 102k on the 102.5k-face bar. Two paths share
-exactly the ancestors of the two elements' lowest common ancestor, so with each path stored from the root down
-(position t = depth t) the dot product runs over the common part of the two paths: the held elements are sorted by
-postorder (a subtree's elements are then contiguous), tree nodes carrying the same range of held elements are
-grouped, and each group adds one dense product; chains whose range is at least 0.8 of the one above join its product (zero-padded), so a few large
-products replace many thin ones. Solves run by supernode: CHOLMOD's relaxed supernodes (its padding kept) give
-runs of columns sharing their rows below, stored as dense panels, so every column of a supernode meets the same
-rows of x once and panels of >= 128 entries go to BLAS. Path solves go 16 at a time, over the union of their
-paths (each supernode from the lowest column a path enters it at), and the factor's dense top block (trailing
-columns full below the diagonal: a chain to the root, 585 nodes on the armadillo, 712 on the bar) by one
-BLAS triangular solve per batch. Measured on one core, the 102.5k-face bar's BBW energy, 2.5k elements at once:
-0.1-0.2 ms per element each for its path, its products and storing them (first-touch pages of the held Gram
-matrix); a two-sided solve with 5 right-hand sides ~38 ms.
+``K = P^T L D L^T P`` (CHOLMOD's supernodal factor through cvxopt, AMD ordering, rescaled to unit L). With ``y_i =
+D^-1/2 L^-1 P e_i`` every entry is a dot product, ``(K^-1)_ij = y_i . y_j``, and ``y_i`` is non-zero only on the
+path from ``P(i)`` to the root of the elimination tree (the ancestors in ``L``'s column structure): ~1.5k of 85k
+nodes for the BBW energy of the 86k-face armadillo, ~3.3k of 102k on the 102.5k-face bar. Two paths share exactly
+the ancestors of the two elements' lowest common ancestor, so with each path stored from the root down (position t =
+depth t) the dot product runs over the common part of the two paths: the held elements are sorted by postorder (a
+subtree's elements are then contiguous), tree nodes carrying the same range of held elements are grouped, and each
+group adds one dense product; chains whose range is at least 0.8 of the one above join its product (zero-padded), so
+a few large products replace many thin ones. Solves run by supernode: CHOLMOD's relaxed supernodes (its padding
+kept) give runs of columns sharing their rows below, stored as dense panels, so every column of a supernode meets
+the same rows of x once and panels of >= 128 entries go to BLAS. Path solves go 16 at a time, over the union of
+their paths (each supernode from the lowest column a path enters it at), and the factor's dense top block (trailing
+columns full below the diagonal: a chain to the root, 585 nodes on the armadillo, 712 on the bar) by one BLAS
+triangular solve per batch. Measured on one core, the 102.5k-face bar's BBW energy, 2.5k elements at once: 0.1-0.2
+ms per element each for its path, its products and storing them (first-touch pages of the held Gram matrix); a
+two-sided solve with 5 right-hand sides ~38 ms.
 
 ``GreenFunctions(K).rows(E)`` returns the dense ``(K^-1)_EE`` and keeps the paths of every element it has seen, so
 a growing set costs only its new elements; ``solve(B)`` is the plain two-sided solve with the same factor.
