@@ -31,7 +31,7 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     keeps a working set W of entries where ``x_ij = 0`` is enforced; their multipliers solve
     ``K a = -X0_W`` with ``K = G_WW * (delta_jl - 1/k)`` and the Green's functions ``G = Q_ff^-1`` between
     working-set elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of
-    the LDL^T factor, ~0.6 ms per element at 85k instead of a 5 ms full solve). K is never formed: conjugate
+    the LDL^T factor, ~0.4 ms per element at 100k instead of a 5 ms full solve). K is never formed: conjugate
     gradients with its exact per-column blocks ``(1 - 1/k) G_{W_j W_j}`` as the preconditioner (one small Cholesky
     each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
     1e-13, to 1e-8 only while the iteration is still deciding what to add and release (an apparent optimum is
@@ -41,13 +41,21 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
     handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
     (elements x handles) and the per-column blocks do not fit.
-    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 4.1-4.7 s (27
-    solves, final band 1.6k elements / 4.4k entries; 21.8 s with one full solve per Green's function and a dense
-    Cholesky of K per iteration); bar 102.5k faces with 5 cross-section rings 0.76 s, with 5 patches of 20 faces
-    18.5-21 s (38 solves, band 2.5-3.3k elements / 7k entries, 5.6k elements' paths; 82 s before).
+    The weights are feasible to ``_FEAS_TOL = 1e-8``: on the bar with 5 patches, going on to 1e-10 took 11 more
+    solves (19 s instead of 12 s at the time) and moved no weight by more than 1.5e-7.
+    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 2.1-2.4 s (20
+    solves, final band 1.2k elements / 2.7k entries; 21.8 s with one full solve per Green's function and a dense
+    Cholesky of K per iteration, 4.1-4.7 s at 1e-10 with column-by-column path solves); bar 102.5k faces with 5
+    cross-section rings 0.78 s, with 5 patches of 20 faces 8.5-9.4 s (27 solves, band 2.8k elements / 5.6k entries;
+    82 s, then 18.5-21 s before).
     Tried and measured slower: more entries per iteration (whole frontiers, or every entry below half its region's
     minimum: 45-54 iterations, 150-280 s), keeping released entries in the factor, never releasing before the set
-    is feasible (66 iterations, 8 refactorisations), a looser deciding tolerance (1e-6: 5.5 s).
+    is feasible (66 iterations, 8 refactorisations), a looser deciding tolerance (1e-6: 5.5 s; on the 5-patch bar
+    CG to 1e-7 / 1e-6 while deciding: 35 / 33 solves instead of 27), a coarse-mesh start (BBW on a 24.6k-face bar,
+    its zero regions prolonged by nearest centroid: 971 of 8.4k guessed entries right, 24 solves, 40 s), and
+    returning a loose solve once it hid nothing (the working set's 1e-10 error makes the stationarity residual
+    1.6e-4: the KKT check refuses it). Even the final working set given at the start costs 2.9-3.5 s there (its
+    2.5k elements' Green's functions and two solves).
 ``"primal-active-set"``
     The sparse reduced space (:mod:`lieshape.deform._bbw_primal`): a support pattern fixes the zero entries, the
     partition of unity eliminates one reference column per element, and the remaining entries solve one sparse

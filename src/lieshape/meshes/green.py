@@ -250,11 +250,15 @@ def _sn_backward(sn, R_off, R_idx, P_off, P, D_off, D, x):
         w = c1 - c0
         nr = R_off[s + 1] - R_off[s]
         Ps = P[P_off[s] :]
-        if nr * w >= _MIN_BLAS:  # x[c0:c1] -= panel^T x[R] by BLAS
-            xR = np.empty((nr, r))
+        if nr * w >= _MIN_BLAS:  # x[c0:c1] -= (x[R]^T panel)^T by BLAS
+            xRT = np.empty((r, nr))
             for t in range(nr):
-                xR[t] = x[R_idx[R_off[s] + t]]
-            x[c0:c1] -= np.dot(Ps[: nr * w].reshape((nr, w)).T, xR)
+                for k in range(r):
+                    xRT[k, t] = x[R_idx[R_off[s] + t], k]
+            U = np.dot(xRT, Ps[: nr * w].reshape((nr, w)))
+            for c in range(w):
+                for k in range(r):
+                    x[c0 + c, k] -= U[k, c]
         else:
             for t in range(nr):
                 xr = x[R_idx[R_off[s] + t]]
@@ -376,28 +380,41 @@ def _merge_groups(parent, rows, g_start, g_lo, g_hi, ratio):
         if parent[top] >= 0:
             up[g] = grp[parent[top]]
     width = g_hi - g_lo
-    target = np.arange(ng)
-    for g in np.argsort(-width, kind="mergesort"):  # wider (higher) groups first
-        a = up[g]
-        if a >= 0:
-            a = target[a]
-            if width[g] >= ratio * width[a]:
-                target[g] = a
-    order = np.argsort(target, kind="mergesort")
+    target = np.full(ng, -1, np.int64)
+    stack = np.empty(ng, np.int64)
+    for g0 in range(ng):  # resolve each group's target after the group above it (no sort)
+        top = 0
+        g = g0
+        while g >= 0 and target[g] < 0:
+            stack[top] = g
+            top += 1
+            g = up[g]
+        while top > 0:
+            top -= 1
+            g = stack[top]
+            a = up[g]
+            target[g] = target[a] if a >= 0 and width[g] >= ratio * width[target[a]] else g
+    count = np.zeros(ng + 1, np.int64)  # groups by target: a counting sort
+    for g in range(ng):
+        count[target[g] + 1] += g_start[g + 1] - g_start[g]
+    for g in range(ng):
+        count[g + 1] += count[g]
     row_order = np.empty(rows.shape[0], np.int64)
+    fill = count[:ng].copy()
+    for g in range(ng):
+        a = target[g]
+        for t in range(g_start[g], g_start[g + 1]):
+            row_order[fill[a]] = t
+            fill[a] += 1
     starts = np.empty(ng + 1, np.int64)
     tg = np.empty(ng, np.int64)
-    k = 0
     m = 0
-    for i in range(ng):
-        g = order[i]
-        if i == 0 or target[g] != target[order[i - 1]]:
-            starts[m] = k
-            tg[m] = target[g]
+    for a in range(ng):
+        if count[a + 1] > count[a]:
+            starts[m] = count[a]
+            tg[m] = a
             m += 1
-        for t in range(g_start[g], g_start[g + 1]):
-            row_order[k] = t
-            k += 1
+    k = rows.shape[0]
     starts[m] = k
     return row_order, starts[: m + 1].copy(), g_lo[tg[:m]].copy(), g_hi[tg[:m]].copy()
 
