@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+import lieshape.meshes.green as gm
 from lieshape.errors import LieshapeError
 from lieshape.meshes.dual_laplacian import dual_laplacian
 from lieshape.meshes.green import GreenFunctions
@@ -49,6 +50,9 @@ def test_solve_matches_scipy():
     rng = np.random.default_rng(1)
     B = rng.normal(size=(K.shape[0], 3))
     g = GreenFunctions(K)
+    sn = g._sn  # supernodes: panels of both kinds (BLAS and loops) occur here, so both are checked
+    blas = np.diff(sn[1]) * np.diff(sn[0]) >= gm._MIN_BLAS
+    assert blas.any() and (~blas & (np.diff(sn[1]) > 0)).any()
     X = g.solve(B)
     ref = np.linalg.solve(K.toarray(), B)
     assert np.abs(X - ref).max() <= 1e-8 * np.abs(ref).max()
@@ -77,8 +81,6 @@ def test_forest_and_edge_cases():
 
 def test_dense_top_block_by_blas_matches(monkeypatch):
     """The dense top block of the factor (solved by one triangular BLAS call per batch) changes nothing."""
-    import lieshape.meshes.green as gm
-
     K = _biharmonic()
     Kinv = np.linalg.inv(K.toarray())
     E = np.random.default_rng(3).choice(K.shape[0], 50, replace=False)
