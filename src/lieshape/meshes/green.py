@@ -414,8 +414,7 @@ def _merge_groups(parent, rows, g_start, g_lo, g_hi, ratio):
             starts[m] = count[a]
             tg[m] = a
             m += 1
-    k = rows.shape[0]
-    starts[m] = k
+    starts[m] = rows.shape[0]
     return row_order, starts[: m + 1].copy(), g_lo[tg[:m]].copy(), g_hi[tg[:m]].copy()
 
 
@@ -510,7 +509,7 @@ class GreenFunctions:
         self._offsets = np.zeros(0, dtype=np.int64)
         self._lengths = np.zeros(0, dtype=np.int64)
         self._vals = np.zeros(0)  # the paths' values, root first (position t: the ancestor at depth t)
-        self._G = np.zeros((0, 0))  # by slot; capacity grows geometrically
+        self._G = np.zeros((0, 0))  # by slot; allocated at max_held when given, else grown geometrically
         self._current = np.zeros(self.n, dtype=bool)  # the elements of the last request
 
     def solve(self, B: np.ndarray) -> np.ndarray:
