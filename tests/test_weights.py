@@ -444,3 +444,20 @@ def test_dual_active_set_with_dense_solves_reaches_the_same_optimum(monkeypatch)
     monkeypatch.setattr(wmod, "_CG_MAX_ITER", 0)
     monkeypatch.setattr(wmod, "_CG_TOL_LOOSE", 1e-13)
     assert np.abs(bbw_dual(V, F, hs, solver="dual-active-set") - W).max() < 1e-9
+
+
+def test_dual_active_set_rows_sum_to_one_beyond_the_solves_accuracy():
+    """The solves' rows sum to 1 only to the conditioning of Q_ff (1e-9 here, 1.3e-7 on a 100k-face bar, which failed
+    the KKT check with two patch handles); the dual solver's X sums to 1 to rounding."""
+    from lieshape.meshes.green import GreenFunctions
+
+    V, F = bar(segments=(60, 6, 6))
+    C = V[F].mean(axis=1)
+    hi = C.max(axis=0)
+    P = wmod._Problem(V, F, [patch(C, [hi[0], 0.5, 0.0], 3), patch(C, [hi[0], 0.5, 1.0], 3)])
+    X0 = GreenFunctions(P.Qff).solve(-P.B)
+    assert np.abs(X0.sum(axis=1) - 1).max() > 1e-11  # what the solves give
+    X, A = wmod._solve_active_set(P.Qff, P.B)
+    assert (A > 0).sum() > 20
+    assert np.abs(X.sum(axis=1) - 1).max() < 1e-13
+    wmod._check_kkt(P.Qff, P.B, X, A, tol=1e-9)

@@ -297,6 +297,7 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
         green = GreenFunctions(Qff, max_held=_GREEN_CACHE)
     if X0 is None:
         X0 = green.solve(-B)
+    X0 = _unit_rows(X0)
     if X0.min() >= -_FEAS_TOL:
         return X0, np.zeros_like(X0)  # the unbounded optimum is feasible, hence optimal
     nbr = Qff.tocsr()  # neighbourhoods (the stencil of Q, diagonal included) for the local-minimum test
@@ -330,7 +331,8 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=_CG_TOL if tight else _CG_TOL_LOOSE)
             A = np.zeros((n, k))
             A[Fi, Fj] = a
-            X = X0 + green.solve(A - A.mean(axis=1, keepdims=True))
+            Y = green.solve(A - A.mean(axis=1, keepdims=True))
+            X = X0 + (Y - Y.mean(axis=1, keepdims=True))  # rows sum to exactly 1 (see _unit_rows)
             err = float(np.abs(X[Fi, Fj]).max())
             X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
             feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, _LOOSE_MARGIN * err)
@@ -342,6 +344,15 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             tight = True  # the same working set again, to full accuracy
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
     raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
+
+
+def _unit_rows(X: np.ndarray) -> np.ndarray:
+    """X with each row shifted (equally over its k entries) to sum to exactly 1.
+
+    The solves' rows sum to 1 (or 0) only to the conditioning of Q_ff: on a 100k-face bar their residual is 1e-15
+    but the row sums are off by up to 1.3e-7 (iterative refinement does not reduce it), which alone failed the KKT
+    check with two handles. The exact solution's rows sum to 1, so the shift moves X towards it."""
+    return X + (1.0 - X.sum(axis=1, keepdims=True)) / X.shape[1]
 
 
 @nb.njit(cache=True)
