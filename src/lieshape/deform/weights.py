@@ -41,8 +41,11 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
     handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
     (elements x handles) and the per-column blocks do not fit.
-    The weights are feasible to ``_FEAS_TOL = 1e-8``: on the bar with 5 patches, going on to 1e-10 took 11 more
-    solves (19 s instead of 12 s at the time) and moved no weight by more than 1.5e-7.
+    The weights are feasible to ``_FEAS_TOL = 1e-7``, the accuracy the solves themselves have at 100k elements (their
+    rows sum to 1 only to 1.3e-7 there, see :func:`_unit_rows`). On the bar with 5 patches the last 6 of 27 solves
+    at 1e-8 only chased violations between 1.5e-7 and 1e-8 (8.6 s -> 5.3 s at 1e-7); the weights moved by at most
+    1.1e-6 and the biharmonic energy by 1.8e-8 of itself (armadillo, 5 handles: 2.3 -> 1.6 s, 3.1e-7, 3.8e-8).
+    Earlier 1e-10 -> 1e-8 had cut 11 solves and moved no weight by more than 1.5e-7.
     Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 2.1-2.4 s (20
     solves, final band 1.2k elements / 2.7k entries; 21.8 s with one full solve per Green's function and a dense
     Cholesky of K per iteration, 4.1-4.7 s at 1e-10 with column-by-column path solves); bar 102.5k faces with 5
@@ -106,7 +109,7 @@ SOLVERS = ("active-set", "dual-active-set", "primal-active-set", "clarabel", "os
 CLEANUP_TOL = 1e-6
 _DUAL_MAX_HANDLES = 8  # "active-set": more handles than this go to the primal solver (crossover measured at ~8)
 _DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (dense 2 GB) hands over to the primal solver
-_FEAS_TOL = 1e-8  # active-set: an entry with x < -_FEAS_TOL is a violated bound (the returned weights' accuracy)
+_FEAS_TOL = 1e-7  # active-set: an entry with x < -_FEAS_TOL is a violated bound (the returned weights' accuracy)
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
 _CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum

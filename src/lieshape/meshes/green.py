@@ -554,7 +554,7 @@ class GreenFunctions:
         """Forget every held element but ``self.ids[slots]``."""
         segs = [np.arange(o, o + n) for o, n in zip(self._offsets[slots], self._lengths[slots], strict=True)]
         flat = np.concatenate(segs) if segs else np.zeros(0, dtype=np.int64)
-        self._vals = self._vals[flat]
+        self._vals[: len(flat)] = self._vals[flat]  # compacted in place: the buffer keeps its capacity
         self._lengths = self._lengths[slots]
         self._offsets = np.zeros(len(slots), dtype=np.int64)
         np.cumsum(self._lengths[:-1], out=self._offsets[1:])
@@ -570,7 +570,16 @@ class GreenFunctions:
         lengths = self._depth[q] + 1
         offsets = np.zeros(len(new), dtype=np.int64)
         np.cumsum(lengths[:-1], out=offsets[1:])
-        vals = np.empty(int(lengths.sum()))
+        used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
+        total = int(lengths.sum())
+        if used + total > len(self._vals):
+            # with max_held, one allocation for max_held paths of the greatest depth (pages are committed as they
+            # are written: growing by copies cost 0.3 s of page faults on the 100k bar); else geometric growth
+            cap = 2 * len(self._vals) if self.max_held is None else self.max_held * (int(self._depth.max()) + 1)
+            grown = np.empty(max(used + total, cap))
+            grown[:used] = self._vals[:used]
+            self._vals = grown
+        vals = self._vals[used : used + total]  # the path solves write in place
         T = self.n - self._j0
         XT = np.zeros((T, len(new)))
         entry = np.empty(len(new), dtype=np.int64)
@@ -580,12 +589,6 @@ class GreenFunctions:
             YT *= self._sdiag[self._j0 :, None]
             _write_top(YT, self._j0, self._depth, offsets, entry, vals)
         n_old = len(self.ids)
-        used = int(self._offsets[-1] + self._lengths[-1]) if len(self._offsets) else 0
-        if used + len(vals) > len(self._vals):  # geometric growth: appending stays linear overall
-            grown = np.empty(max(used + len(vals), 2 * len(self._vals)))
-            grown[:used] = self._vals[:used]
-            self._vals = grown
-        self._vals[used : used + len(vals)] = vals
         self._offsets = np.concatenate([self._offsets, offsets + used])
         self._lengths = np.concatenate([self._lengths, lengths])
         self.ids = np.concatenate([self.ids, new])
