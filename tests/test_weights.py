@@ -460,4 +460,4 @@ def test_dual_active_set_rows_sum_to_one_beyond_the_solves_accuracy():
     X, A = wmod._solve_active_set(P.Qff, P.B)
     assert (A > 0).sum() > 20
     assert np.abs(X.sum(axis=1) - 1).max() < 1e-13
-    wmod._check_kkt(P.Qff, P.B, X, A, tol=1e-9)
+    wmod._check_kkt(P.Qff, P.B, X, A)
