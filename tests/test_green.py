@@ -59,6 +59,20 @@ def test_solve_matches_scipy():
     assert np.allclose(g.solve(B[:, 0]), X[:, 0])
 
 
+@pytest.mark.parametrize("order", ["amd", "reversed"])
+def test_ldl_factors_in_the_order_it_returns(order):
+    """K[perm][:, perm] = (I + S) D (I + S)^T for the returned perm, also for a perm that fills more than AMD
+    (CHOLMOD, left to itself, factors in its own AMD order then, and the given perm is silently wrong)."""
+    K = _biharmonic()
+    p = None if order == "amd" else np.arange(K.shape[0])[::-1].copy()
+    L, d, perm = gm._ldl(K, perm=p)
+    if p is not None:
+        assert np.array_equal(perm, p)
+    U = sp.tril(L, -1) + sp.eye(K.shape[0])
+    ref = K[perm][:, perm].toarray()
+    assert np.abs((U @ sp.diags(d) @ U.T).toarray() - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
 def test_indefinite_matrix_is_refused():
     K = sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 1.0]]))
     with pytest.raises(LieshapeError, match="positive definite"):

@@ -38,9 +38,9 @@ _MERGE = 0.8  # a group of tree nodes joins the group above while its range is >
 _MIN_BLAS = 128  # a supernode's panel (rows below x columns used) at least this large goes to BLAS in the solves
 
 
-def _ldl(K: sp.spmatrix):
+def _ldl(K: sp.spmatrix, perm: np.ndarray | None = None):
     """(L, d, perm): ``K[perm][:, perm] = (I + S) diag(d) (I + S)^T`` with S the strictly lower part of L (CSC, rows
-    sorted, d on its diagonal, first in each column)."""
+    sorted, d on its diagonal, first in each column); perm is AMD's unless given."""
     try:
         import cvxopt
         import cvxopt.amd
@@ -56,10 +56,14 @@ def _ldl(K: sp.spmatrix):
         (n, n),
     )
     saved = dict(cvxopt.cholmod.options)
-    # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled
-    cvxopt.cholmod.options.update({"supernodal": 2, "postorder": False})
+    # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled.
+    # nmethods=1: CHOLMOD uses p as given; by default it also tries its own AMD and keeps whichever fills less,
+    # which silently breaks perm (a METIS order of the 100k bar came back factored in another order)
+    cvxopt.cholmod.options.update({"supernodal": 2, "postorder": False, "nmethods": 1})
     try:
-        perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
+        if perm is None:
+            perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
+        perm = np.asarray(perm, dtype="l")  # the C long buffer cvxopt.matrix takes
         F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
         cvxopt.cholmod.numeric(A, F)
         Lc = cvxopt.cholmod.getfactor(F)
