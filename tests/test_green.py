@@ -106,3 +106,19 @@ def test_dense_top_block_by_blas_matches(monkeypatch):
     g = GreenFunctions(K)
     assert g._j0 == K.shape[0]
     assert np.abs(g.rows(E) - Kinv[np.ix_(E, E)]).max() <= 1e-9 * np.abs(Kinv).max()
+
+
+def test_lower_triangle_gram_and_its_product():
+    """rows(E, lower=True) is the lower triangle of rows(E); the symmetric product reads nothing else."""
+    K = _biharmonic()
+    g = GreenFunctions(K)
+    E = np.sort(np.random.default_rng(3).choice(K.shape[0], 70, replace=False))
+    G = g.rows(E)
+    Gl = g.rows(E, lower=True)
+    assert np.array_equal(Gl, np.tril(G))
+    VT = np.random.default_rng(4).normal(size=(5, len(E)))
+    out = np.empty_like(VT)
+    gm.lower_symmetric_product(Gl, VT, out)
+    assert np.abs(out - VT @ G).max() <= 1e-12 * np.abs(VT @ G).max()
+    q = np.array([2, 5, 6, 30])  # ascending: the lower triangle of a block of a lower-only matrix
+    assert np.array_equal(gm.submatrix(Gl, q, 2.0, True), np.tril(2.0 * G[np.ix_(q, q)]))

@@ -100,7 +100,7 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
-from ..meshes.green import GreenFunctions, submatrix
+from ..meshes.green import GreenFunctions, lower_symmetric_product, submatrix
 from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
@@ -387,23 +387,24 @@ def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float 
     ~0.15 s, against 0.66 s for the dense Cholesky of the whole system; falls back to that if CG stalls.
     """
     E, p = np.unique(Fi, return_inverse=True)
-    GE = green.rows(E)
+    GE = green.rows(E, lower=True)  # the products and the block factors read its lower triangle only
     cuts = np.searchsorted(Fj, np.arange(k + 1))
-    blocks = [(s, e, p[s:e]) for s, e in zip(cuts[:-1], cuts[1:], strict=True) if e > s]
+    blocks = [(s, e, p[s:e]) for s, e in zip(cuts[:-1], cuts[1:], strict=True) if e > s]  # q ascending (Fi sorted)
     try:
-        facs = [
-            sla.cho_factor(submatrix(GE, q, 1.0 - 1.0 / k).T, overwrite_a=True, check_finite=False)  # F-order, in place
+        facs = [  # the transposed lower triangle is the F-ordered upper one cho_factor reads, factored in place
+            sla.cho_factor(submatrix(GE, q, 1.0 - 1.0 / k, True).T, overwrite_a=True, check_finite=False)
             for _, _, q in blocks
         ]
     except np.linalg.LinAlgError:  # pragma: no cover - a block of a positive definite matrix
         facs = None
-    V = np.zeros((len(E), k))
+    VT = np.zeros((k, len(E)))  # multipliers by (column, element)
+    YT = np.empty((k, len(E)))
 
     def matvec(v):
-        V[p, Fj] = v
-        Y = GE @ (V - V.mean(axis=1, keepdims=True))
-        V[p, Fj] = 0.0
-        return Y[p, Fj]
+        VT[Fj, p] = v
+        lower_symmetric_product(GE, VT - VT.mean(axis=0), YT)
+        VT[Fj, p] = 0.0
+        return YT[Fj, p]
 
     def precond(v):
         out = np.empty_like(v)
@@ -429,7 +430,8 @@ def _working_set_multipliers(green, Fi, Fj, r, k: int, *, warm=None, tol: float 
             rz_new = float(res @ z)
             d = z + (rz_new / rz) * d
             rz = rz_new
-    K = submatrix(GE, p) * ((Fj[:, None] == Fj[None, :]) - 1.0 / k)  # CG stalled: the dense system, directly
+    GE += np.tril(GE, -1).T  # CG stalled: the dense system, directly
+    K = submatrix(GE, p) * ((Fj[:, None] == Fj[None, :]) - 1.0 / k)
     return _spd_solve(K, r)
 
 

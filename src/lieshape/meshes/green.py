@@ -30,7 +30,7 @@ import scipy.sparse as sp
 
 from ..errors import LieshapeError
 
-__all__ = ["GreenFunctions", "submatrix"]
+__all__ = ["GreenFunctions", "lower_symmetric_product", "submatrix"]
 
 _BATCH = 16  # path solves per sweep
 _MIN_TOP = 64  # a dense top block at least this large goes to BLAS
@@ -457,16 +457,39 @@ def _products(vals, col_off, depth, rows, row_lo, row_hi, g_start, g_lo, g_hi, i
 
 
 @nb.njit(cache=True)
-def submatrix(G, q, scale=1.0):
-    """``scale * G[q][:, q]`` (repeats allowed); for symmetric G its transpose is the Fortran-ordered copy."""
+def submatrix(G, q, scale=1.0, lower=False):
+    """``scale * G[q][:, q]`` (repeats allowed); for symmetric G its transpose is the Fortran-ordered copy.
+
+    ``lower``: only the lower triangle (b <= a) is formed, the rest is zero; it reads ``G[q[a], q[b]]`` for b <= a
+    only, so from a G whose lower triangle alone is valid it needs q ascending."""
     m = q.shape[0]
-    out = np.empty((m, m))
+    out = np.zeros((m, m)) if lower else np.empty((m, m))
     for a in range(m):
         ga = G[q[a]]
         oa = out[a]
-        for b in range(m):
+        for b in range(a + 1 if lower else m):
             oa[b] = scale * ga[q[b]]
     return out
+
+
+@nb.njit(cache=True, fastmath=True)
+def lower_symmetric_product(G, VT, out):
+    """``out[c] = G @ VT[c]`` for each row c of VT (k, m), G (m, m) symmetric of which only the lower triangle is
+    read: half the memory traffic of a dense product, which is what it costs (4.0 vs 6.9 ms at m = 2400, k = 5)."""
+    k, m = VT.shape
+    out[:] = 0.0
+    for i in range(m):
+        gi = G[i]
+        for c in range(k):
+            v = VT[c]
+            y = out[c]
+            vi = v[i]
+            acc = 0.0
+            for j in range(i):
+                g = gi[j]
+                acc += g * v[j]
+                y[j] += g * vi
+            y[i] += acc + gi[i] * vi
 
 
 @nb.njit(cache=True)
@@ -533,8 +556,9 @@ class GreenFunctions:
         X = X[self._pinv]
         return X if B.ndim == 2 else X[:, 0]
 
-    def rows(self, E: np.ndarray) -> np.ndarray:
-        """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed).
+    def rows(self, E: np.ndarray, *, lower: bool = False) -> np.ndarray:
+        """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed); ``lower``: its lower triangle only (the
+        rest zero), half the copying.
 
         Paths are computed once per element; products only between the elements that were not in the previous
         request and this request's elements (pairs of elements that stayed are known from before), so elements that
@@ -552,7 +576,7 @@ class GreenFunctions:
             self._fill(fresh, Eu)
         self._current[:] = False
         self._current[Eu] = True
-        return submatrix(self._G, self._slot[E])
+        return submatrix(self._G, self._slot[E], 1.0, lower)
 
     def _keep(self, slots: np.ndarray) -> None:
         """Forget every held element but ``self.ids[slots]``."""
