@@ -23,6 +23,8 @@ a growing set costs only its new elements; ``solve(B)`` is the plain two-sided s
 
 from __future__ import annotations
 
+import mmap
+
 import numba as nb
 import numpy as np
 import scipy.linalg as sla
@@ -85,6 +87,22 @@ def _ldl(K: sp.spmatrix, perm: np.ndarray | None = None):
         raise LieshapeError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
     _unit_scale(L.indptr, L.data)  # unit lower triangular, packed with d on the diagonal
     return L, L.data[L.indptr[:-1]].copy(), perm
+
+
+def _huge_empty(shape) -> np.ndarray:
+    """np.empty(shape) of float64 in anonymous memory advised to use transparent huge pages where the kernel has
+    them. The held Gram and paths are written a row (48 KB apart) at a time: first touches through 4 KB pages cost
+    0.41 s for a 3200 x 3200 corner of the 6000 x 6000 Gram, 0.04 s through huge pages (scatter into fresh rows
+    49 -> 11 ms)."""
+    n = int(np.prod(shape)) * 8
+    if n < (4 << 20) or not hasattr(mmap, "MADV_HUGEPAGE"):
+        return np.empty(shape)
+    m = mmap.mmap(-1, n)
+    try:
+        m.madvise(mmap.MADV_HUGEPAGE)
+    except OSError:  # pragma: no cover - kernels without THP
+        pass
+    return np.frombuffer(m, dtype=np.float64).reshape(shape)
 
 
 @nb.njit(cache=True)
@@ -604,7 +622,7 @@ class GreenFunctions:
             # with max_held, one allocation for max_held paths of the greatest depth (pages are committed as they
             # are written: growing by copies cost 0.3 s of page faults on the 100k bar); else geometric growth
             cap = 2 * len(self._vals) if self.max_held is None else self.max_held * (int(self._depth.max()) + 1)
-            grown = np.empty(max(used + total, cap))
+            grown = _huge_empty((max(used + total, cap),))
             grown[:used] = self._vals[:used]
             self._vals = grown
         vals = self._vals[used : used + total]  # the path solves write in place
@@ -626,7 +644,7 @@ class GreenFunctions:
             # with max_held, one allocation of that size (pages are committed as they are written); else
             # geometric growth
             cap = max(m, 2 * self._G.shape[0], 256) if self.max_held is None else max(m, self.max_held)
-            G = np.empty((cap, cap))
+            G = _huge_empty((cap, cap))
             G[:n_old, :n_old] = self._G[:n_old, :n_old]
             self._G = G
 
