@@ -57,6 +57,10 @@ def test_solve_matches_scipy():
     ref = np.linalg.solve(K.toarray(), B)
     assert np.abs(X - ref).max() <= 1e-8 * np.abs(ref).max()
     assert np.allclose(g.solve(B[:, 0]), X[:, 0])
+    rows = np.array([40, 3, 17, 90])  # a right-hand side on a few rows only
+    Bs = np.zeros_like(B)
+    Bs[rows] = B[rows]
+    assert np.abs(g.solve_rows(rows, B[rows]) - np.linalg.solve(K.toarray(), Bs)).max() <= 1e-8 * np.abs(ref).max()
 
 
 @pytest.mark.parametrize("order", ["amd", "reversed"])

@@ -332,10 +332,12 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
         a = A[Fi, Fj]
         while True:
             a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=_CG_TOL if tight else _CG_TOL_LOOSE)
+            E, p = np.unique(Fi, return_inverse=True)
+            AE = np.zeros((len(E), k))  # the multipliers' rows (the rest of A is zero)
+            AE[p, Fj] = a
+            X = _shifted(X0, green.solve_rows(E, AE - AE.mean(axis=1, keepdims=True)))
             A = np.zeros((n, k))
-            A[Fi, Fj] = a
-            Y = green.solve(A - A.mean(axis=1, keepdims=True))
-            X = X0 + (Y - Y.mean(axis=1, keepdims=True))  # rows sum to exactly 1 (see _unit_rows)
+            A[E] = AE
             err = float(np.abs(X[Fi, Fj]).max())
             X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
             feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, _LOOSE_MARGIN * err)
@@ -356,6 +358,21 @@ def _unit_rows(X: np.ndarray) -> np.ndarray:
     but the row sums are off by up to 1.3e-7 (iterative refinement does not reduce it), which alone failed the KKT
     check with two handles. The exact solution's rows sum to 1, so the shift moves X towards it."""
     return X + (1.0 - X.sum(axis=1, keepdims=True)) / X.shape[1]
+
+
+@nb.njit(cache=True)
+def _shifted(X0, Y):
+    """X0 + Y - mean_j Y in one pass: Y's rows sum to 0 only to the solves' accuracy (see _unit_rows)."""
+    n, k = Y.shape
+    X = np.empty((n, k))
+    for i in range(n):
+        m = 0.0
+        for j in range(k):
+            m += Y[i, j]
+        m /= k
+        for j in range(k):
+            X[i, j] = X0[i, j] + Y[i, j] - m
+    return X
 
 
 @nb.njit(cache=True)

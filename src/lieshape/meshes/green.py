@@ -560,7 +560,18 @@ class GreenFunctions:
     def solve(self, B: np.ndarray) -> np.ndarray:
         """K^-1 B for B (n,) or (n, r)."""
         B = np.asarray(B, dtype=np.float64)
-        X = np.ascontiguousarray((B if B.ndim == 2 else B[:, None])[self._perm])
+        X = self._solve_permuted(np.ascontiguousarray((B if B.ndim == 2 else B[:, None])[self._perm]))
+        return X if B.ndim == 2 else X[:, 0]
+
+    def solve_rows(self, rows: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """K^-1 B for the (n, r) B that is zero but on ``rows`` (distinct), where it is ``B`` (len(rows), r)."""
+        B = np.asarray(B, dtype=np.float64)
+        X = np.zeros((self.n, B.shape[1]))
+        X[self._pinv[rows]] = B
+        return self._solve_permuted(X)
+
+    def _solve_permuted(self, X: np.ndarray) -> np.ndarray:
+        """K^-1 B from X = B[perm] (C-contiguous (n, r), overwritten)."""
         j0, ns = self._j0, len(self._sn[0]) - 1
         _sn_forward(*self._sn, X, np.arange(ns), np.full(ns, -1))  # right-hand sides on a few rows skip most of it
         if j0 < self.n:
@@ -571,8 +582,7 @@ class GreenFunctions:
                 self._Ltop, X[j0:], lower=True, trans=1, unit_diagonal=True, check_finite=False
             )
         _sn_backward(*self._sn, X)
-        X = X[self._pinv]
-        return X if B.ndim == 2 else X[:, 0]
+        return X[self._pinv]
 
     def rows(self, E: np.ndarray, *, lower: bool = False) -> np.ndarray:
         """Dense ``(K^-1)[E][:, E]`` for element indices E (repeats allowed); ``lower``: its lower triangle only (the
