@@ -34,9 +34,9 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     the LDL^T factor, ~0.4 ms per element at 100k instead of a 5 ms full solve). K is never formed: conjugate
     gradients with its exact per-column blocks ``(1 - 1/k) G_{W_j W_j}`` as the preconditioner (one small Cholesky
     each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
-    1e-13, to 1e-8 only while the iteration is still deciding what to add and release (an apparent optimum is
+    1e-13, to 1e-7 only while the iteration is still deciding what to add and release (an apparent optimum is
     re-solved to 1e-13 before it is accepted; the dense Cholesky of K is the fallback if CG stalls). Each iteration
-    adds the violated entries (``x_ij < -1e-8``) that are the lowest of their neighbourhood in the stencil of Q
+    adds the violated entries (``x_ij < -1e-7``) that are the lowest of their neighbourhood in the stencil of Q
     (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
     neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
     handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
@@ -113,7 +113,7 @@ _FEAS_TOL = 1e-7  # active-set: an entry with x < -_FEAS_TOL is a violated bound
 _MAX_ADD = 1024  # active-set: at most this many bound entries join the working set per iteration
 _MAX_ITER = 2000
 _CG_TOL = 1e-13  # active-set: relative residual of the working-set system at the optimum
-_CG_TOL_LOOSE = 1e-8  # ... and in the first phase, which only decides what to add and release
+_CG_TOL_LOOSE = 1e-7  # ... and in the first phase, which only decides what to add and release
 _CG_MAX_ITER = 300
 _LOOSE_MARGIN = 10.0  # active-set, first phase: act on violations beyond this multiple of the solve's own error
 _RELEASE_TOL = 1e-10  # active-set: a multiplier below -_RELEASE_TOL * max|a| leaves the working set
