@@ -62,49 +62,9 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     regions prolonged by nearest centroid: 971 of 8.4k guessed entries right, 24 solves, 40 s), returning a loose
     solve once it hid nothing (the working set's 1e-10 error makes the stationarity residual 1.6e-4: the KKT check
     refuses it), adding every violated entry once the violations are below 3e-7 (at 1e-8: 12-23 s instead of
-    8.7 s, the tail releases what it added), and a METIS nested-dissection order (pymetis; 25 % less fill and paths 2.4x shorter on the bar, but
-    0.6 s to compute: no net gain). Even the final working set given at the start costs 2.9-3.5 s (at 1e-8, before
-    the speed-ups) there.
-``"primal-active-set"`` if its dense working set outgrows ``_DUAL_MAX_ENTRIES = 16000`` entries), else
-    ``"primal-active-set"``. Crossover measured on a 2.5k-face bar with single-face handles: 8 handles 4.4 s dual
-    vs 5.6 s primal, 12 handles 56 s vs 12 s, 16 handles 265 s vs 14 s.
-``"dual-active-set"``
-    The KKT conditions of the coupled QP,
-    ``Q_ff x_j + b_j + lambda - alpha_j = 0``, ``alpha >= 0``, ``x >= 0``, ``alpha * x = 0``, ``sum_j x_j = 1``,
-    give (summing over j) ``lambda = mean_j alpha_j``, so ``X = X0 + Q_ff^-1 (alpha - mean_j alpha)``: a
-    bound-constrained problem in the bound multipliers alone. They are non-zero only on a thin band of elements along
-    the free boundaries (where a weight reaches 0): deep inside a zero region ``alpha = lambda = 0``. The solver
-    keeps a working set W of entries where ``x_ij = 0`` is enforced; their multipliers solve
-    ``K a = -X0_W`` with ``K = G_WW * (delta_jl - 1/k)`` and the Green's functions ``G = Q_ff^-1`` between
-    working-set elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of
-    the LDL^T factor, ~0.4 ms per element at 100k instead of a 5 ms full solve). K is never formed: conjugate
-    gradients with its exact per-column blocks ``(1 - 1/k) G_{W_j W_j}`` as the preconditioner (one small Cholesky
-    each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
-    1e-13, to 1e-7 only while the iteration is still deciding what to add and release (an apparent optimum is
-    re-solved to 1e-13 before it is accepted; the dense Cholesky of K is the fallback if CG stalls). Each iteration
-    adds the violated entries (``x_ij < -1e-7``) that are the lowest of their neighbourhood in the stencil of Q
-    (one per dip, not whole regions) and releases the entries whose multiplier came out negative, until there are
-    neither. That is a KKT point of the convex coupled QP, hence its optimum. Fast while the band is small (few
-    handles, or handles whose weights are feasible almost everywhere); with many handles the band covers
-    (elements x handles) and the per-column blocks do not fit.
-    The weights are feasible to ``_FEAS_TOL = 1e-7``, the accuracy the solves themselves have at 100k elements (their
-    rows sum to 1 only to 1.3e-7 there, see :func:`_unit_rows`). On the bar with 5 patches the last 6 of 27 solves
-    at 1e-8 only chased violations between 1.5e-7 and 1e-8 (8.6 s -> 5.3 s at 1e-7); the weights moved by at most
-    1.1e-6 and the biharmonic energy by 1.8e-8 of itself (armadillo, 5 handles: 2.3 -> 1.6 s, 3.1e-7, 3.8e-8).
-    Earlier 1e-10 -> 1e-8 had cut 11 solves and moved no weight by more than 1.5e-7.
-    Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 2.1-2.4 s (20
-    solves, final band 1.2k elements / 2.7k entries; 21.8 s with one full solve per Green's function and a dense
-    Cholesky of K per iteration, 4.1-4.7 s at 1e-10 with column-by-column path solves); bar 102.5k faces with 5
-    cross-section rings 0.78 s, with 5 patches of 20 faces 8.5-9.4 s (27 solves, band 2.8k elements / 5.6k entries;
-    82 s, then 18.5-21 s before).
-    Tried and measured slower: more entries per iteration (whole frontiers, or every entry below half its region's
-    minimum: 45-54 iterations, 150-280 s), keeping released entries in the factor, never releasing before the set
-    is feasible (66 iterations, 8 refactorisations), a looser deciding tolerance (1e-6: 5.5 s; on the 5-patch bar
-    CG to 1e-7 / 1e-6 while deciding: 35 / 33 solves instead of 27), a coarse-mesh start (BBW on a 24.6k-face bar,
-    its zero regions prolonged by nearest centroid: 971 of 8.4k guessed entries right, 24 solves, 40 s), and
-    returning a loose solve once it hid nothing (the working set's 1e-10 error makes the stationarity residual
-    1.6e-4: the KKT check refuses it). Even the final working set given at the start costs 2.9-3.5 s there (its
-    2.5k elements' Green's functions and two solves).
+    8.7 s, the tail releases what it added), and a METIS nested-dissection order (pymetis; 25 % less fill and
+    paths 2.4x shorter on the bar, but 0.6 s to compute: no net gain). Even the final working set given at the start
+    costs 2.9-3.5 s there (at 1e-8, before the speed-ups).
 ``"primal-active-set"``
     The sparse reduced space (:mod:`lieshape.deform._bbw_primal`): a support pattern fixes the zero entries, the
     partition of unity eliminates one reference column per element, and the remaining entries solve one sparse
