@@ -461,3 +461,34 @@ def test_dual_active_set_rows_sum_to_one_beyond_the_solves_accuracy():
     assert (A > 0).sum() > 20
     assert np.abs(X.sum(axis=1) - 1).max() < 1e-13
     wmod._check_kkt(P.Qff, P.B, X, A)
+
+
+@pytest.mark.parametrize("refactor", [10.0, 0.0])
+def test_column_factors_follow_the_working_set(monkeypatch, refactor):
+    """The preconditioner's per-column Cholesky factors, updated (entries deleted by rank-1 updates, appended by a
+    Schur complement) or refactored as the working set changes, factor (1 - 1/k) G_{W_j W_j} in their own order."""
+    from lieshape.meshes.green import GreenFunctions
+
+    monkeypatch.setattr(wmod, "_REFACTOR", refactor)  # 10: always updated in place; 0: always afresh
+    V, F = MESHES["bar"]()
+    P = wmod._Problem(V, F, three_patches(V, F))
+    g = GreenFunctions(P.Qff)
+    Ginv = np.linalg.inv(P.Qff.toarray())
+    n, k = P.Qff.shape[0], P.k
+    rng = np.random.default_rng(5)
+    cf = wmod._ColumnFactors(k)
+    W = set()
+    for it in range(5):
+        W = {w for w in W if rng.random() > 0.15}  # some leave ...
+        while len(W) < 30 + 8 * it:  # ... and more join
+            W.add((int(rng.integers(n)), int(rng.integers(k))))
+        Fi, Fj = np.array(sorted(W, key=lambda w: (w[1], w[0]))).T
+        E = np.unique(Fi)
+        blocks = cf.factors(g.rows(E, lower=True), E, Fi, Fj)
+        assert sum(e - s for s, e, _, _ in blocks) == len(Fi)
+        for s, e, order, U in blocks:
+            ids = Fi[s:e][order]
+            assert sorted(ids) == sorted(Fi[s:e])
+            B = (1 - 1 / k) * Ginv[np.ix_(ids, ids)]
+            R = np.triu(U)
+            assert np.abs(R.T @ R - B).max() <= 1e-10 * np.abs(B).max()
