@@ -314,9 +314,25 @@ def test_survey_arap_metrics(name):
 
 
 @needs_survey
-def test_survey_paths_and_errors(tmp_path):
+def test_survey_paths_and_errors(tmp_path, monkeypatch):
     assert survey_dir(DATA) == survey_dir(SURVEY) == SURVEY
+    monkeypatch.setenv("LIESHAPE_DATA", str(DATA))
+    assert survey_dir() == SURVEY  # the default folder (this once failed: its argument shadowed io.data.data_dir)
+    assert np.array_equal(load_survey("bar")["V"], load_survey("bar", DATA)["V"])
     with pytest.raises(LieshapeError, match="unknown survey model"):
         load_survey("horse", DATA)
     with pytest.raises(LieshapeError, match="no such file"):
         load_survey("bar", tmp_path)
+
+
+@needs_survey
+def test_the_deformation_scenarios_include_the_survey_cases(monkeypatch):
+    """The comparison (``lieshape compare deform``) runs the survey's cactus, bar and cylinder when the data is there:
+    a loader error once dropped them silently."""
+    from lieshape.deform.scenarios import all_scenarios, survey
+
+    monkeypatch.setenv("LIESHAPE_DATA", str(DATA))
+    names = [c[0] for c in all_scenarios()]
+    assert {"survey cactus", "survey bar", "survey cylinder"} <= set(names)
+    monkeypatch.setenv("LIESHAPE_DATA", "/nonexistent")
+    assert survey("bar") is None  # missing data: skipped, not an error

@@ -32,13 +32,13 @@ def capsule_fold(rings: int = 48):
 
 
 def survey(name: str):
-    """A survey case, or None when ../shared/data/survey is missing."""
-    from .survey import load_survey
+    """A survey case, or None when its files are missing from ../shared/data/survey (any other problem raises)."""
+    from .survey import load_survey, survey_dir
 
-    try:
-        s = load_survey(name)
-    except Exception:  # data missing
+    d = survey_dir()
+    if not all((d / f"{name}.{ext}").is_file() for ext in ("off", "sel", "def")):
         return None
+    s = load_survey(name)
     V, F = s["V"], s["F"]
     status = np.full(len(V), 1)
     status[s["fixed"]] = 0

@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.data import data_dir as _data_root
 
 SURVEY_MODELS = ("bar", "cactus", "cylinder")
 FIXED, FREE, HANDLE = 0, 1, 2
@@ -35,7 +36,7 @@ FIXED, FREE, HANDLE = 0, 1, 2
 
 def survey_dir(data_dir: str | os.PathLike | None = None) -> Path:
     """The folder holding the survey models: ``<data>/survey``, or ``data_dir`` itself if it holds them."""
-    root = Path(data_dir) if data_dir is not None else data_dir()
+    root = Path(data_dir) if data_dir is not None else _data_root()  # (the argument shadows io.data.data_dir)
     sub = root / "survey"
     return sub if sub.is_dir() or not (root / "bar.off").is_file() else root
 
