@@ -104,6 +104,7 @@ from scipy.sparse.csgraph import connected_components
 
 from ..errors import LieshapeError
 from ..io.arrays import atomic_write
+from ..io.progress import status
 from ..meshes.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
 from ..meshes.green import GreenFunctions, lower_symmetric_product, submatrix
@@ -275,13 +276,14 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     if X0.min() >= -_FEAS_TOL:
         return P.assemble(_clean(X0))  # the unbounded optimum is feasible, hence optimal
     X = None
-    if solver == "dual-active-set":
-        try:
-            X, A = _solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries)
-        except _WorkingSetTooLarge:
-            X = None
-    if X is None:
-        X, A = solve_primal(P.Qff, P.B, X0)
+    with status(f"BBW weights ({P.m} elements, {P.k} handles)", unit=" solves") as tick:
+        if solver == "dual-active-set":
+            try:
+                X, A = _solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries, log=tick)
+            except _WorkingSetTooLarge:
+                X = None
+        if X is None:
+            X, A = solve_primal(P.Qff, P.B, X0, log=tick)
     _check_kkt(P.Qff, P.B, X, A)
     return P.assemble(_clean(X))
 
@@ -299,9 +301,9 @@ class _WorkingSetTooLarge(Exception):
     """The dual working set outgrew ``max_entries`` (its dense system would not fit)."""
 
 
-def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, max_entries=None):
+def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, max_entries=None, log=None):
     """Dual active set: optimum X of min sum_j 1/2 x_j^T Qff x_j + b_j^T x_j, x >= 0, rows summing to 1, and its
-    bound multipliers A (see the module docstring)."""
+    bound multipliers A (see the module docstring); ``log(text)`` after each solve."""
     n, k = B.shape
     if green is None:
         green = GreenFunctions(Qff, max_held=_GREEN_CACHE)
@@ -348,6 +350,8 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
             A = np.zeros((n, k))
             A[E] = AE
             err = float(np.abs(X[Fi, Fj]).max())
+            if log is not None:
+                log(f"dual active set: {len(Fi)} entries held at 0")
             X[Fi, Fj] = 0.0  # held at zero (to the solve's tolerance)
             feas_tol = _FEAS_TOL if tight else max(_FEAS_TOL, _LOOSE_MARGIN * err)
             neg = a < -_RELEASE_TOL * max(float(np.abs(a).max()), 1e-300)
