@@ -436,29 +436,42 @@ class _ColumnFactors:
                 continue
             kept = np.isin(old, new, assume_unique=True)
             added = new[~np.isin(new, old, assume_unique=True)]
-            if U is None or (len(old) - kept.sum()) + len(added) > _REFACTOR * len(new):
+            self.U[j] = None  # until this column's factor is consistent again (an update may fail half-way)
+            ids = old
+            if U is not None and (len(old) - kept.sum()) + len(added) <= _REFACTOR * len(new):
+                try:
+                    U, ids = self._updated(U, old, kept, added, GE, E, scale)
+                except np.linalg.LinAlgError:  # pragma: no cover - a Schur complement lost definiteness to rounding
+                    U = None
+            else:
+                U = None
+            if U is None:
                 q = np.searchsorted(E, new)  # ascending: the lower triangle of the block from GE's
                 U = sla.cho_factor(submatrix(GE, q, scale, True).T, overwrite_a=True, check_finite=False)[0]
                 ids = new
-            else:
-                gone = np.flatnonzero(~kept)
-                if len(gone):
-                    _delete_from_factor(U, gone)
-                ids = old[kept]
-                U = _compacted(U, np.flatnonzero(kept), len(ids) + len(added))
-                if len(added):
-                    c, a = np.searchsorted(E, ids), np.searchsorted(E, added)
-                    n_c = len(ids)
-                    U12 = sla.solve_triangular(
-                        U[:n_c, :n_c], _symmetric_block(GE, c, a, scale), trans="T", check_finite=False
-                    )
-                    S = _symmetric_block(GE, a, a, scale) - U12.T @ U12
-                    U[:n_c, n_c:] = U12
-                    U[n_c:, n_c:] = sla.cholesky(S, lower=False, overwrite_a=True, check_finite=False)
-                    ids = np.concatenate([ids, added])
             self.ids[j], self.U[j] = ids, U
             out.append((s, e, np.searchsorted(new, ids), U))
         return out
+
+    @staticmethod
+    def _updated(U, old, kept, added, GE, E, scale):
+        """U (factor of the block on ``old``) with the entries not ``kept`` deleted and ``added`` appended."""
+        if kept.all() and not len(added):
+            return U, old
+        gone = np.flatnonzero(~kept)
+        if len(gone):
+            _delete_from_factor(U, gone)  # in place
+        ids = old[kept]
+        U = _compacted(U, np.flatnonzero(kept), len(ids) + len(added))
+        if len(added):
+            c, a = np.searchsorted(E, ids), np.searchsorted(E, added)
+            n_c = len(ids)
+            U12 = sla.solve_triangular(U[:n_c, :n_c], _symmetric_block(GE, c, a, scale), trans="T", check_finite=False)
+            S = _symmetric_block(GE, a, a, scale) - U12.T @ U12
+            U[:n_c, n_c:] = U12
+            U[n_c:, n_c:] = sla.cholesky(S, lower=False, overwrite_a=True, check_finite=False)
+            ids = np.concatenate([ids, added])
+        return U, ids
 
 
 @nb.njit(cache=True)
