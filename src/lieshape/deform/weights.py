@@ -48,9 +48,9 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     3.1e-7 and 3.8e-8). Earlier 1e-10 -> 1e-8 had cut 11 solves and moved no weight by more than 1.5e-7.
     Measured on one core (``lieshape bench deform``): armadillo 86k faces, feet + hands + head 1.30 s (17 solves;
     21.8 s with one full solve per Green's function and a dense Cholesky of K per iteration, then 4.1-4.7 s, 2.1-2.4 s
-    at 1e-8); bar 102.5k faces with 5 cross-section rings 0.67 s, with 5 patches of 20 faces 4.1-4.2 s (23 solves,
+    at 1e-8); bar 102.5k faces with 5 cross-section rings 0.67 s, with 5 patches of 20 faces 4.0-4.2 s (23 solves,
     band 2.4k elements / 3.7k entries; 82 s, then 18.5-21 s, 8.5-9.4 s at 1e-8). Tetrahedra (5 handles of 0.3 % of
-    the tets at the extremes of x, y and +z): armadillo 54.9k tets 2.1 s, hand 30k 1.0-1.1 s, bunny 34k 17.5 s (30
+    the tets at the extremes of x, y and +z): armadillo 54.9k tets 2.0 s, hand 30k 1.0-1.1 s, bunny 34k 16-17 s (30
     solves: in 3D the band is a surface, 4.5k elements, and grows by ~300 a solve).
     Where the 4.1 s of the 5-patch bar go: problem + factor 0.8 s, 23 solves for X 1.0 s (memory bound: the factor's
     90 MB read twice), path solves 0.65 s and products 0.5 s for the 3.1k elements ever held, CG products 0.45 s (the
