@@ -38,7 +38,8 @@ import scipy.sparse as sp
 from ..errors import LieshapeError
 from ..meshes.cholesky import SparseSolver
 
-FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped
+FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped (not the dual's _FEAS_TOL = 1e-7: at 1e-7 the
+# survey cactus with 12 handles took 55 iterations / 198 s instead of 24 / 44 s, entries just below 0 staying in)
 MULT_TOL = 1e-9  # an off-support entry with alpha < -MULT_TOL * max|alpha| is a candidate to add
 MAX_ITER = 500
 START_THRESHOLDS = (0.0, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)
