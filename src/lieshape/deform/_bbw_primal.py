@@ -36,7 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
-from ..meshes.cholesky import SparseSolver
+from ..meshes.cholesky import AmdCholesky
 
 FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped (not the dual's _FEAS_TOL = 1e-7: at 1e-7 the
 # survey cactus with 12 handles took 55 iterations / 198 s instead of 24 / 44 s, entries just below 0 staying in)
@@ -90,7 +90,7 @@ def face_optimum(Qff, B, S, ref) -> np.ndarray:
     """The minimiser with x = 0 off S and rows summing to one."""
     n, k = B.shape
     H, g, N, cS, rows_e, cols_e = reduced_system(Qff, B, S, ref)
-    y = SparseSolver(H).solve(-g) if H.shape[0] else np.zeros(0)
+    y = AmdCholesky(H).solve(-g) if H.shape[0] else np.zeros(0)  # factored once: AMD's cheaper order
     X = np.zeros((n, k))
     X[rows_e, cols_e] = cS + N @ y
     return X

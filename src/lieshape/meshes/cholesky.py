@@ -2,12 +2,16 @@
 
 Measured on this machine (50k-vertex Laplacian, 3 right-hand sides): cholespy factors in ~0.1 s and solves in
 ~2 ms; scipy's splu with COLAMD solves in ~18 ms (never use SuperLU's MMD_AT_PLUS_A: 14.5 s at 80k faces).
+:class:`AmdCholesky` is for matrices solved only once or twice: CHOLMOD in AMD order factors denser matrices ~3x
+faster than cholespy's nested dissection.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+
+from ..errors import LieshapeError
 
 
 class SparseSolver:
@@ -37,3 +41,55 @@ class SparseSolver:
             self._chol.solve(b, x)
             return x if B.ndim == 2 else x[:, 0]
         return self._lu.solve(B)
+
+
+def cvxopt_matrix(K: sp.spmatrix):
+    """The lower triangle of symmetric K as a cvxopt sparse matrix (what CHOLMOD and AMD read with uplo='L'), and
+    the imported cvxopt module. Built from column-sorted triplets: 0.14 s for 1.5M entries, 0.44 s from K's
+    unsorted triplets of both triangles."""
+    try:
+        import cvxopt
+        import cvxopt.amd
+        import cvxopt.cholmod
+    except ImportError:  # pragma: no cover - cvxopt is a dependency
+        raise LieshapeError("sparse Cholesky in AMD order needs cvxopt (pip install cvxopt)") from None
+    L = sp.tril(K, format="csc")
+    L.sort_indices()
+    K = L.tocoo()  # column-major, rows sorted
+    A = cvxopt.spmatrix(
+        cvxopt.matrix(np.asarray(K.data, dtype=np.float64)),
+        cvxopt.matrix(np.asarray(K.row, dtype=np.int64)),
+        cvxopt.matrix(np.asarray(K.col, dtype=np.int64)),
+        K.shape,
+    )
+    return A, cvxopt
+
+
+class AmdCholesky:
+    """Factor K (n x n, symmetric positive definite) by CHOLMOD's supernodal Cholesky in AMD order (cvxopt);
+    ``solve(B)``. For a matrix solved once or twice: the primal BBW solver's reduced Hessian (56k x 56k, 54 entries
+    a row on the survey cactus with 12 handles) factors in 1.05 s, against 3.2 s with cholespy (nested dissection).
+    """
+
+    def __init__(self, K: sp.spmatrix):
+        A, cvxopt = cvxopt_matrix(K)
+        self.n = A.size[0]
+        self._cholmod = cvxopt.cholmod
+        self._cvxopt = cvxopt
+        saved = dict(cvxopt.cholmod.options)
+        cvxopt.cholmod.options.update({"supernodal": 2, "nmethods": 1})  # nmethods=1: AMD's order, as given
+        try:
+            self._F = cvxopt.cholmod.symbolic(A, p=cvxopt.amd.order(A))
+            cvxopt.cholmod.numeric(A, self._F)
+        except ArithmeticError:
+            raise LieshapeError("matrix is not positive definite") from None
+        finally:
+            cvxopt.cholmod.options.clear()
+            cvxopt.cholmod.options.update(saved)
+
+    def solve(self, B: np.ndarray) -> np.ndarray:
+        B = np.asarray(B, dtype=np.float64)
+        X = self._cvxopt.matrix(np.asfortranarray(B.reshape(self.n, -1)))
+        self._cholmod.solve(self._F, X)
+        X = np.array(X)
+        return X if B.ndim == 2 else X[:, 0]

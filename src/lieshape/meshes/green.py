@@ -31,6 +31,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
+from .cholesky import cvxopt_matrix
 
 __all__ = ["GreenFunctions", "lower_symmetric_product", "submatrix"]
 
@@ -43,20 +44,8 @@ _MIN_BLAS = 128  # a supernode's panel (rows below x columns used) at least this
 def _ldl(K: sp.spmatrix, perm: np.ndarray | None = None):
     """(L, d, perm): ``K[perm][:, perm] = (I + S) diag(d) (I + S)^T`` with S the strictly lower part of L (CSC, rows
     sorted, d on its diagonal, first in each column); perm is AMD's unless given."""
-    try:
-        import cvxopt
-        import cvxopt.amd
-        import cvxopt.cholmod
-    except ImportError:  # pragma: no cover - cvxopt is a dependency
-        raise LieshapeError("the BBW solver needs cvxopt (pip install cvxopt)") from None
-    K = sp.coo_matrix(K)
+    A, cvxopt = cvxopt_matrix(K)
     n = K.shape[0]
-    A = cvxopt.spmatrix(
-        cvxopt.matrix(np.asarray(K.data, dtype=np.float64)),
-        cvxopt.matrix(np.asarray(K.row, dtype=np.int64)),
-        cvxopt.matrix(np.asarray(K.col, dtype=np.int64)),
-        (n, n),
-    )
     saved = dict(cvxopt.cholmod.options)
     # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled.
     # nmethods=1: CHOLMOD uses p as given; by default it also tries its own AMD and keeps whichever fills less,
