@@ -73,7 +73,9 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     column's support. Its cost is ~30-35 iterations of a factorisation whose size is the number of positive
     entries (~6.4 per row with 107 single-face handles on the 16.8k-face horse: 95k unknowns, ~5 s each).
     Measured on one core (107 markers): horse 16.8k faces ~200 s, camel 43.8k faces ~800 s; the dual solver runs
-    out of memory on both.
+    out of memory on both. That was with cholespy for H; in AMD order (:class:`lieshape.meshes.cholesky.AmdCholesky`)
+    it factors ~3x faster: survey cactus (10.5k faces, 12 handles) 43.6 -> 14.7 s, armadillo (86k, 12 handles)
+    ~20 -> ~7 s per iteration.
 ``"clarabel"``
     The same coupled QP, all ``(m - |handles|) k`` variables at once, handed to the Clarabel interior-point solver
     (``pip install clarabel``). Slow beyond a few thousand elements (the partition-of-unity rows couple the k
