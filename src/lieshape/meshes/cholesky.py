@@ -43,10 +43,14 @@ class SparseSolver:
         return self._lu.solve(B)
 
 
-def cvxopt_matrix(K: sp.spmatrix):
-    """The lower triangle of symmetric K as a cvxopt sparse matrix (what CHOLMOD and AMD read with uplo='L'), and
-    the imported cvxopt module. Built from column-sorted triplets: 0.14 s for 1.5M entries, 0.44 s from K's
-    unsorted triplets of both triangles."""
+def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
+    """CHOLMOD's supernodal Cholesky (cvxopt) of symmetric positive definite K in the order ``perm`` (AMD's when
+    None), used exactly as given: by default CHOLMOD also tries its own AMD and keeps whichever fills less, which
+    silently breaks perm (a METIS order of the 100k bar came back factored in another order). ``postorder=False``
+    keeps perm's column order in the factor. Returns (the factor, perm, cvxopt).
+
+    CHOLMOD reads K's lower triangle; it is handed over as column-sorted triplets (0.14 s for 1.5M entries, 0.44 s
+    from unsorted triplets of both triangles)."""
     try:
         import cvxopt
         import cvxopt.amd
@@ -55,14 +59,27 @@ def cvxopt_matrix(K: sp.spmatrix):
         raise LieshapeError("sparse Cholesky in AMD order needs cvxopt (pip install cvxopt)") from None
     L = sp.tril(K, format="csc")
     L.sort_indices()
-    K = L.tocoo()  # column-major, rows sorted
+    T = L.tocoo()  # column-major, rows sorted
     A = cvxopt.spmatrix(
-        cvxopt.matrix(np.asarray(K.data, dtype=np.float64)),
-        cvxopt.matrix(np.asarray(K.row, dtype=np.int64)),
-        cvxopt.matrix(np.asarray(K.col, dtype=np.int64)),
-        K.shape,
+        cvxopt.matrix(np.asarray(T.data, dtype=np.float64)),
+        cvxopt.matrix(np.asarray(T.row, dtype=np.int64)),
+        cvxopt.matrix(np.asarray(T.col, dtype=np.int64)),
+        T.shape,
     )
-    return A, cvxopt
+    saved = dict(cvxopt.cholmod.options)
+    cvxopt.cholmod.options.update({"supernodal": 2, "postorder": postorder, "nmethods": 1})
+    try:
+        if perm is None:
+            perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
+        perm = np.asarray(perm, dtype="l")  # the C long buffer cvxopt.matrix takes
+        F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
+        cvxopt.cholmod.numeric(A, F)
+    except ArithmeticError:
+        raise LieshapeError("matrix is not positive definite") from None
+    finally:
+        cvxopt.cholmod.options.clear()
+        cvxopt.cholmod.options.update(saved)
+    return F, perm, cvxopt
 
 
 class AmdCholesky:
@@ -72,24 +89,12 @@ class AmdCholesky:
     """
 
     def __init__(self, K: sp.spmatrix):
-        A, cvxopt = cvxopt_matrix(K)
-        self.n = A.size[0]
-        self._cholmod = cvxopt.cholmod
-        self._cvxopt = cvxopt
-        saved = dict(cvxopt.cholmod.options)
-        cvxopt.cholmod.options.update({"supernodal": 2, "nmethods": 1})  # nmethods=1: AMD's order, as given
-        try:
-            self._F = cvxopt.cholmod.symbolic(A, p=cvxopt.amd.order(A))
-            cvxopt.cholmod.numeric(A, self._F)
-        except ArithmeticError:
-            raise LieshapeError("matrix is not positive definite") from None
-        finally:
-            cvxopt.cholmod.options.clear()
-            cvxopt.cholmod.options.update(saved)
+        self.n = K.shape[0]
+        self._F, _, self._cvxopt = cholmod_factor(K)
 
     def solve(self, B: np.ndarray) -> np.ndarray:
         B = np.asarray(B, dtype=np.float64)
         X = self._cvxopt.matrix(np.asfortranarray(B.reshape(self.n, -1)))
-        self._cholmod.solve(self._F, X)
+        self._cvxopt.cholmod.solve(self._F, X)
         X = np.array(X)
         return X if B.ndim == 2 else X[:, 0]

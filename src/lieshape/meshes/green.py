@@ -31,7 +31,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
-from .cholesky import cvxopt_matrix
+from .cholesky import cholmod_factor
 
 __all__ = ["GreenFunctions", "lower_symmetric_product", "submatrix"]
 
@@ -44,25 +44,10 @@ _MIN_BLAS = 128  # a supernode's panel (rows below x columns used) at least this
 def _ldl(K: sp.spmatrix, perm: np.ndarray | None = None):
     """(L, d, perm): ``K[perm][:, perm] = (I + S) diag(d) (I + S)^T`` with S the strictly lower part of L (CSC, rows
     sorted, d on its diagonal, first in each column); perm is AMD's unless given."""
-    A, cvxopt = cvxopt_matrix(K)
     n = K.shape[0]
-    saved = dict(cvxopt.cholmod.options)
-    # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled.
-    # nmethods=1: CHOLMOD uses p as given; by default it also tries its own AMD and keeps whichever fills less,
-    # which silently breaks perm (a METIS order of the 100k bar came back factored in another order)
-    cvxopt.cholmod.options.update({"supernodal": 2, "postorder": False, "nmethods": 1})
-    try:
-        if perm is None:
-            perm = np.asarray(cvxopt.amd.order(A), dtype=np.int64).ravel()
-        perm = np.asarray(perm, dtype="l")  # the C long buffer cvxopt.matrix takes
-        F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
-        cvxopt.cholmod.numeric(A, F)
-        Lc = cvxopt.cholmod.getfactor(F)
-    except ArithmeticError:
-        raise LieshapeError("matrix is not positive definite") from None
-    finally:
-        cvxopt.cholmod.options.clear()
-        cvxopt.cholmod.options.update(saved)
+    # supernodal L L^T in the given order (2-4x faster to factor than simplicial at 85-100k), then unit-scaled
+    F, perm, cvxopt = cholmod_factor(K, perm, postorder=False)
+    Lc = cvxopt.cholmod.getfactor(F)
     colptr, rowind, values = (np.asarray(a).ravel() for a in Lc.CCS)
     L = sp.csc_matrix(
         (np.asarray(values, dtype=np.float64), np.asarray(rowind, dtype=np.int64), np.asarray(colptr, dtype=np.int64)),
