@@ -342,10 +342,10 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
         o = np.lexsort((Fi, Fj))  # by column: the system is G_WW * (delta_jl - 1/k), blockwise
         Fi, Fj = Fi[o], Fj[o]
         a = A[Fi, Fj]
+        E, p = np.unique(Fi, return_inverse=True)  # the working set's elements
         while True:
             tol = _CG_TOL if tight else _CG_TOL_LOOSE
             a = _working_set_multipliers(green, Fi, Fj, -X0[Fi, Fj], k, warm=a, tol=tol, factors=factors)
-            E, p = np.unique(Fi, return_inverse=True)
             AE = np.zeros((len(E), k))  # the multipliers' rows (the rest of A is zero)
             AE[p, Fj] = a
             X = _shifted(X0, green.solve_rows(E, AE - AE.mean(axis=1, keepdims=True)))
@@ -439,15 +439,13 @@ class _ColumnFactors:
             kept = np.isin(old, new, assume_unique=True)
             added = new[~np.isin(new, old, assume_unique=True)]
             self.U[j] = None  # until this column's factor is consistent again (an update may fail half-way)
-            ids = old
-            if U is not None and (len(old) - kept.sum()) + len(added) <= _REFACTOR * len(new):
+            afresh = U is None or (len(old) - kept.sum()) + len(added) > _REFACTOR * len(new)
+            if not afresh:
                 try:
                     U, ids = self._updated(U, old, kept, added, GE, E, scale)
                 except np.linalg.LinAlgError:  # pragma: no cover - a Schur complement lost definiteness to rounding
-                    U = None
-            else:
-                U = None
-            if U is None:
+                    afresh = True
+            if afresh:
                 q = np.searchsorted(E, new)  # ascending: the lower triangle of the block from GE's
                 U = sla.cho_factor(submatrix(GE, q, scale, True).T, overwrite_a=True, check_finite=False)[0]
                 ids = new
