@@ -14,7 +14,7 @@ igl = pytest.importorskip("igl")
 
 from lieshape.deform import metrics as M  # noqa: E402
 from lieshape.deform.arap import ArapDeformer, arap_deform  # noqa: E402
-from lieshape.deform.survey import SURVEY_MODELS, load_survey, survey_constraints, survey_dir  # noqa: E402
+from lieshape.bench.survey import SURVEY_MODELS, load_survey, survey_constraints, survey_dir  # noqa: E402
 
 DATA = data_dir()
 SURVEY = DATA / "survey"
@@ -329,7 +329,7 @@ def test_survey_paths_and_errors(tmp_path, monkeypatch):
 def test_the_deformation_scenarios_include_the_survey_cases(monkeypatch):
     """The comparison (``lieshape compare deform``) runs the survey's cactus, bar and cylinder when the data is there:
     a loader error once dropped them silently."""
-    from lieshape.deform.scenarios import all_scenarios, survey
+    from lieshape.bench.scenarios import all_scenarios, survey
 
     monkeypatch.setenv("LIESHAPE_DATA", str(DATA))
     names = [c[0] for c in all_scenarios()]

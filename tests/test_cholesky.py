@@ -1,11 +1,11 @@
-"""Sparse SPD solvers (lieshape.meshes.cholesky) against dense solves."""
+"""Sparse SPD solvers (lieshape.linalg.cholesky) against dense solves."""
 
 import numpy as np
 import pytest
 import scipy.sparse as sp
 
 from lieshape.errors import LieshapeError
-from lieshape.meshes.cholesky import AmdCholesky, SparseSolver
+from lieshape.linalg.cholesky import AmdCholesky, SparseSolver
 from lieshape.meshes.dual_laplacian import dual_laplacian
 from lieshape.shapes import bar
 

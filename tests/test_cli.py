@@ -215,7 +215,7 @@ def test_console_script_exit_code(tmp_path):
 
 
 def test_compare_report(tmp_path):
-    from lieshape.affine.compare import write_report
+    from lieshape.compare.affine import write_report
 
     report = write_report(tmp_path)
     text = report.read_text()

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-import lieshape.meshes.green as gm
+import lieshape.linalg.green as gm
 from lieshape.errors import LieshapeError
 from lieshape.meshes.dual_laplacian import dual_laplacian
-from lieshape.meshes.green import GreenFunctions
+from lieshape.linalg.green import GreenFunctions
 from lieshape.shapes import bar
 
 

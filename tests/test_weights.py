@@ -419,7 +419,7 @@ def test_cleanup_refuses_large_violations():
 
 def test_working_set_system_by_cg_matches_the_dense_solve(monkeypatch):
     """The preconditioned CG of the dual working-set system gives the dense Cholesky's multipliers."""
-    from lieshape.meshes.green import GreenFunctions
+    from lieshape.linalg.green import GreenFunctions
 
     V, F = MESHES["cylinder"]()
     P = wmod._Problem(V, F, three_patches(V, F))
@@ -449,7 +449,7 @@ def test_dual_active_set_with_dense_solves_reaches_the_same_optimum(monkeypatch)
 def test_dual_active_set_rows_sum_to_one_beyond_the_solves_accuracy():
     """The solves' rows sum to 1 only to the conditioning of Q_ff (1e-9 here, 1.3e-7 on a 100k-face bar, which failed
     the KKT check with two patch handles); the dual solver's X sums to 1 to rounding."""
-    from lieshape.meshes.green import GreenFunctions
+    from lieshape.linalg.green import GreenFunctions
 
     V, F = bar(segments=(60, 6, 6))
     C = V[F].mean(axis=1)
@@ -467,7 +467,7 @@ def test_dual_active_set_rows_sum_to_one_beyond_the_solves_accuracy():
 def test_column_factors_follow_the_working_set(monkeypatch, refactor):
     """The preconditioner's per-column Cholesky factors, updated (entries deleted by rank-1 updates, appended by a
     Schur complement) or refactored as the working set changes, factor (1 - 1/k) G_{W_j W_j} in their own order."""
-    from lieshape.meshes.green import GreenFunctions
+    from lieshape.linalg.green import GreenFunctions
 
     monkeypatch.setattr(wmod, "_REFACTOR", refactor)  # 10: always updated in place; 0: always afresh
     V, F = MESHES["bar"]()

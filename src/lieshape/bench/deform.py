@@ -19,14 +19,14 @@ from .affine import _best_of, _single_thread
 
 
 def armadillo_case():
-    from ..deform.scenarios import armadillo
+    from .scenarios import armadillo
 
     case = armadillo()
     return None if case is None else ("armadillo",) + case[1:]
 
 
 def bar_case():
-    from ..deform.scenarios import bar_twist
+    from .scenarios import bar_twist
 
     return ("bar100k",) + bar_twist(540, segments=(500, 25, 25), cap=0.004)[1:]
 

@@ -120,7 +120,7 @@ def cmd_spline(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from ..affine.compare import write_report
+    from ..compare.affine import write_report
 
     path = write_report(args.output, progress=True)
     print(f"wrote {path}")

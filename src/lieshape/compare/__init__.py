@@ -6,6 +6,8 @@ renders of the methods (``lieshape.render``) next to matplotlib plots of their m
 - ``deform``: the chapter 3 scenarios, lie / lie-refined against libigl's ARAP (10 iterations, same handles);
 - ``interpolate``: analytic twists and bends, max error against the true in-between per method and angle;
 - ``transfer``: horse to camel through markers, lie against Sumner's, per pose.
+
+``affine`` (``lieshape affine compare``) is the chapter 2 report: the planar examples, the grids and the spline.
 """
 
 from __future__ import annotations

@@ -43,7 +43,7 @@ def run_scenario(case, arap_iterations: int = 10) -> dict:
 
 
 def compare_deform(out, quick: bool = False) -> dict:
-    from ..deform.scenarios import all_scenarios
+    from ..bench.scenarios import all_scenarios
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)

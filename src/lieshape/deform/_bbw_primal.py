@@ -36,7 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
-from ..meshes.cholesky import AmdCholesky
+from ..linalg.cholesky import AmdCholesky
 
 FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped (not the dual's _FEAS_TOL = 1e-7: at 1e-7 the
 # survey cactus with 12 handles took 55 iterations / 198 s instead of 24 / 44 s, entries just below 0 staying in)

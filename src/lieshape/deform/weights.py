@@ -30,7 +30,7 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     the free boundaries (where a weight reaches 0): deep inside a zero region ``alpha = lambda = 0``. The solver
     keeps a working set W of entries where ``x_ij = 0`` is enforced; their multipliers solve
     ``K a = -X0_W`` with ``K = G_WW * (delta_jl - 1/k)`` and the Green's functions ``G = Q_ff^-1`` between
-    working-set elements (:class:`lieshape.meshes.green.GreenFunctions`: dot products of elimination-tree paths of
+    working-set elements (:class:`lieshape.linalg.green.GreenFunctions`: dot products of elimination-tree paths of
     the LDL^T factor, ~0.4 ms per element at 100k instead of a 5 ms full solve). K is never formed: conjugate
     gradients with its exact per-column blocks ``(1 - 1/k) G_{W_j W_j}`` as the preconditioner (one small Cholesky
     each) and products through the element Gram matrix, ``K a = (G_EE (V - mean_j V))_W``; ~20 iterations reach
@@ -73,7 +73,7 @@ of ``Q_ff``); its rows already sum to one (``Q 1 = 0``), and if it is >= 0 it is
     column's support. Its cost is ~30-35 iterations of a factorisation whose size is the number of positive
     entries (~6.4 per row with 107 single-face handles on the 16.8k-face horse: 95k unknowns, ~5 s each).
     Measured on one core (107 markers): horse 16.8k faces ~200 s, camel 43.8k faces ~800 s; the dual solver runs
-    out of memory on both. That was with cholespy for H; in AMD order (:class:`lieshape.meshes.cholesky.AmdCholesky`)
+    out of memory on both. That was with cholespy for H; in AMD order (:class:`lieshape.linalg.cholesky.AmdCholesky`)
     it factors ~3x faster: survey cactus (10.5k faces, 12 handles) 43.6 -> 14.7 s, armadillo (86k, 12 handles)
     ~20 -> ~7 s per iteration.
 ``"clarabel"``
@@ -107,9 +107,9 @@ from scipy.sparse.csgraph import connected_components
 from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..io.progress import status
-from ..meshes.cholesky import SparseSolver
+from ..linalg.cholesky import SparseSolver
 from ..meshes.dual_laplacian import dual_laplacian
-from ..meshes.green import GreenFunctions, lower_symmetric_product, submatrix
+from ..linalg.green import GreenFunctions, lower_symmetric_product, submatrix
 from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]

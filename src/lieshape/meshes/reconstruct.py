@@ -20,7 +20,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from ..errors import LieshapeError
-from .cholesky import SparseSolver
+from ..linalg.cholesky import SparseSolver
 
 
 def _gradient_blocks(X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -19,7 +19,7 @@ import scipy.sparse as sp
 
 from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
-from ..meshes.cholesky import SparseSolver
+from ..linalg.cholesky import SparseSolver
 from ..meshes.dual_laplacian import element_measures
 from ..meshes.reconstruct import _components
 from .correspondence import references, size_ratio

@@ -18,9 +18,9 @@ from matplotlib.patches import Polygon
 
 from ..elements import triangle_fourth_vertex
 from ..io.arrays import atomic_write
-from .interpolate import METHODS, element_map_between, interpolate_elements
-from .metrics import average_relative_acceleration, tetrahedron_grid, triangle_grid, volume_ratio
-from .reordering import reordering_sensitivity
+from ..affine.interpolate import METHODS, element_map_between, interpolate_elements
+from ..affine.metrics import average_relative_acceleration, tetrahedron_grid, triangle_grid, volume_ratio
+from ..affine.reordering import reordering_sensitivity
 
 COLOURS = {"lie": "#d4a017", "polar": "#1f77b4", "sumner": "#9467bd", "alexa": "#8c564b", "sam": "#d62728"}
 LABELS = {
@@ -282,8 +282,8 @@ def _spline_keyframes() -> np.ndarray:
 def _draw_spline(_, path: Path) -> None:
     plt = _pyplot()
 
-    from .lie import lie_path
-    from .spline import affine_spline
+    from ..affine.lie import lie_path
+    from ..affine.spline import affine_spline
 
     K = _spline_keyframes()
     u = np.linspace(0, len(K) - 1, 161)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import shapes
-from .handles import Motion
+from ..deform.handles import Motion
 
 
 def bar_twist(angle_deg: float, segments=(40, 5, 5), cap: float = 0.05):

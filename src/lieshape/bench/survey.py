@@ -13,7 +13,7 @@ Data folder: ``data_dir`` if given (the data root holding ``survey/``, or the su
 
 Example::
 
-    from lieshape.deform.survey import load_survey, survey_constraints
+    from lieshape.bench.survey import load_survey, survey_constraints
     from lieshape.deform.arap import arap_deform
     s = load_survey("cactus")
     b, bc = survey_constraints(s)             # fixed vertices at rest + handle vertices transformed
