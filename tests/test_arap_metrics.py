@@ -12,9 +12,9 @@ from lieshape.io.data import data_dir
 
 igl = pytest.importorskip("igl")
 
+from lieshape.bench.survey import SURVEY_MODELS, load_survey, survey_constraints, survey_dir  # noqa: E402
 from lieshape.deform import metrics as M  # noqa: E402
 from lieshape.deform.arap import ArapDeformer, arap_deform  # noqa: E402
-from lieshape.bench.survey import SURVEY_MODELS, load_survey, survey_constraints, survey_dir  # noqa: E402
 
 DATA = data_dir()
 SURVEY = DATA / "survey"

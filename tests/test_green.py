@@ -6,8 +6,8 @@ import scipy.sparse as sp
 
 import lieshape.linalg.green as gm
 from lieshape.errors import LieshapeError
-from lieshape.meshes.dual_laplacian import dual_laplacian
 from lieshape.linalg.green import GreenFunctions
+from lieshape.meshes.dual_laplacian import dual_laplacian
 from lieshape.shapes import bar
 
 

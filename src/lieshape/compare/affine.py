@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.patches import Polygon
 
-from ..elements import triangle_fourth_vertex
-from ..io.arrays import atomic_write
 from ..affine.interpolate import METHODS, element_map_between, interpolate_elements
 from ..affine.metrics import average_relative_acceleration, tetrahedron_grid, triangle_grid, volume_ratio
 from ..affine.reordering import reordering_sensitivity
+from ..elements import triangle_fourth_vertex
+from ..io.arrays import atomic_write
 
 COLOURS = {"lie": "#d4a017", "polar": "#1f77b4", "sumner": "#9467bd", "alexa": "#8c564b", "sam": "#d62728"}
 LABELS = {

@@ -108,8 +108,8 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..io.progress import status
 from ..linalg.cholesky import SparseSolver
-from ..meshes.dual_laplacian import dual_laplacian
 from ..linalg.green import GreenFunctions, lower_symmetric_product, submatrix
+from ..meshes.dual_laplacian import dual_laplacian
 from ._bbw_primal import solve_primal
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
