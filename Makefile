@@ -18,10 +18,14 @@ $(NODE_STAMP): package.json package-lock.json
 	npm ci --no-audit --no-fund
 	touch $(NODE_STAMP)
 
+# Debian packages (chromium for the browser tests, EGL for off-screen pictures): installed when missing, as root
+# or through sudo; otherwise one line says what to install (tools/system-packages.txt lists them)
 demo: $(STAMP) $(NODE_STAMP)
+	@bash tools/system-packages.sh demo
 	$(BIN)/python examples/demo_tour.py demo-output
 
 test: $(STAMP) $(NODE_STAMP)
+	@bash tools/system-packages.sh test
 	$(BIN)/python -m pytest
 
 bench: $(STAMP)
