@@ -1,8 +1,24 @@
-"""Suite-wide checks: every .glb file a test writes passes the Khronos glTF validator (no errors)."""
+"""Suite-wide checks: every .glb file a test writes passes the Khronos glTF validator (no errors); tests marked
+``data`` find the real meshes they need (``@pytest.mark.data("survey/bar.off")``, paths under ``io.data.data_dir()``):
+missing data skips the test, and fails it under CI (``CI`` set), where ../shared/data is always laid out."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
+
+
+def pytest_runtest_setup(item):
+    from lieshape.io.data import data_dir
+
+    for mark in item.iter_markers("data"):
+        missing = [data_dir() / p for p in mark.args or (".",) if not (data_dir() / p).exists()]
+        if missing:
+            what = f"test data not found: {', '.join(map(str, missing))} (set LIESHAPE_DATA)"
+            if os.environ.get("CI"):
+                pytest.fail(what + "; CI must have ../shared/data", pytrace=False)
+            pytest.skip(what)
 
 
 @pytest.fixture(autouse=True)

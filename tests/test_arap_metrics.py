@@ -289,7 +289,7 @@ def test_arap_input_errors():
 
 # --------------------------------------------------------------------------------------------------- survey
 
-needs_survey = pytest.mark.skipif(not (SURVEY / "bar.off").is_file(), reason=f"survey data not found in {SURVEY}")
+needs_survey = pytest.mark.data("survey/bar.off", "survey/cactus.off", "survey/cylinder.off")
 
 
 @needs_survey

@@ -26,7 +26,7 @@ from lieshape.io.meshes import (
 from lieshape.io.sequences import natural_key, read_sequence
 
 DATA = data_dir()
-needs_data = pytest.mark.skipif(not DATA.is_dir(), reason=f"mesh data not found at {DATA} (set LIESHAPE_DATA)")
+needs_data = pytest.mark.data("meshes", "sumner", "tets", "skinning-cylinder")
 
 
 # ------------------------------------------------------------------------------------------------ small meshes

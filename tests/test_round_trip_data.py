@@ -17,8 +17,8 @@ FILES = sorted(
 REPAIR = {"camel_ref.obj"}  # ships with 14 duplicate faces (see io.meshes); repaired, as a user would with --repair
 
 
-@pytest.mark.skipif(not FILES, reason=f"no meshes under {DATA}")
-@pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(DATA)))
+@pytest.mark.data("meshes", "sumner", "tets", "survey", "skinning-cylinder")
+@pytest.mark.parametrize("path", FILES or [DATA], ids=lambda p: str(p.relative_to(DATA)))
 def test_encode_reconstruct_round_trip(path):
     import warnings
 

@@ -109,21 +109,6 @@ def test_rotation_criterion_sees_turns_about_the_normal():
         assert error(shape, "bend", 1.5, "seg-rotation") < bound
 
 
-def test_report():
-    """Print the error table (pytest -s); the assertions are in the tests above."""
-    variants = ("seg", "seg-rotation", "seg-chain", "lie", "lie-unwrap")
-    rows = [(s, d, k) for s, d, k, *_ in CASES]
-    print("\nmax vertex error over t in", TIMES, "in % of the bbox diagonal")
-    print(f"{'case':22s} {'L,B':>5s} " + " ".join(f"{v:>12s}" for v in variants))
-    for s, d, k in rows:
-        seg = interpolator(s, d, k, "seg")
-        cells = []
-        for v in variants:
-            tet_normal = v == "seg-rotation" and s == "tet_bar"  # tets already use the rotation test
-            cells.append(f"{'=' if tet_normal else f'{error(s, d, k, v):.3f}':>12s}")
-        print(f"{s + ' ' + d + f' {k:g}pi':22s} {f'{seg.n_large},{seg.segments.n_base}':>5s} " + " ".join(cells))
-
-
 def test_no_large_deformation_is_alg5():
     V, F, V1 = problem("cylinder", "twist", 0.5)
     seg, lie = interpolator("cylinder", "twist", 0.5, "seg"), interpolator("cylinder", "twist", 0.5, "lie")

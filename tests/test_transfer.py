@@ -30,7 +30,7 @@ from lieshape.transfer.frame_relative import MODES, FrameRelative, reference_cor
 
 ROT = so3_exp(np.array([0.3, -1.2, 0.7]))
 SUMNER = data_dir() / "sumner"
-needs_sumner = pytest.mark.skipif(not (SUMNER / "horse_camel.cons").is_file(), reason=f"no Sumner data in {SUMNER}")
+needs_sumner = pytest.mark.data("sumner/horse_camel.cons", "sumner/horse-gallop", "sumner/camel_ref.obj")
 
 
 def similarity(X):

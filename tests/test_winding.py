@@ -154,6 +154,7 @@ def test_fused_kernel_matches_the_numpy_reference(maker):
         )
 
 
+@pytest.mark.data("meshes/armadillo-86k.obj")
 def test_real_mesh_twisted_one_and_a_half_turns():
     # the armadillo (86k faces) twisted by 3 pi about its vertical axis: its faces have every orientation, so the
     # rotations must come from directions perpendicular to the axis (an edge off the cross-section turns by up to a
@@ -161,10 +162,7 @@ def test_real_mesh_twisted_one_and_a_half_turns():
     from lieshape.io.data import data_dir
     from lieshape.io.meshes import read_mesh
 
-    path = data_dir() / "meshes" / "armadillo-86k.obj"
-    if not path.is_file():
-        pytest.skip(f"{path} not found")
-    V, F = read_mesh(path)
+    V, F = read_mesh(data_dir() / "meshes" / "armadillo-86k.obj")
     V = V - V.mean(axis=0)
     diag = np.linalg.norm(np.ptp(V, axis=0))
     interp = WindingInterpolation(V, shapes.twist(V, 3 * np.pi, axis="y"), F)
@@ -190,6 +188,7 @@ def test_a_few_garbage_elements_do_not_cost_the_windings():
         assert np.linalg.norm(path(t)[clean] - shapes.twist(V, 3 * np.pi * t)[clean], axis=1).max() < 0.015 * diag
 
 
+@pytest.mark.data("sumner/horse-poses/horse_ref.obj", "sumner/horse-poses/horse-10.obj")
 def test_large_pose_change_folds_no_face_on_the_way():
     # horse_ref -> horse-10 (Sumner's poses): the second-order term's twist model does not apply there (corners would
     # "turn" by up to 9 rad); before it was bounded, the smallest face shrank to 64 % of its area at t = 0.1 and 17 %
@@ -199,8 +198,6 @@ def test_large_pose_change_folds_no_face_on_the_way():
     from lieshape.io.meshes import read_mesh
 
     folder = data_dir() / "sumner" / "horse-poses"
-    if not (folder / "horse-10.obj").is_file():
-        pytest.skip(f"{folder} not found")
     V0, F = read_mesh(folder / "horse_ref.obj")
     V1, _ = read_mesh(folder / "horse-10.obj")
     path = WindingInterpolation(V0, V1, F)
