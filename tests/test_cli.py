@@ -214,22 +214,6 @@ def test_console_script_exit_code(tmp_path):
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
 
 
-def test_compare_report(tmp_path):
-    from lieshape.compare.affine import write_report
-
-    report = write_report(tmp_path)
-    text = report.read_text()
-    for name in ("planar.png", "sweep.png", "metrics.png"):
-        assert (tmp_path / name).stat().st_size > 10_000
-        assert name in text
-    data = json.loads((tmp_path / "report.json").read_text())
-    ex5 = data["planar"]["5 large rotation + large shear"]
-    assert ex5["lie"]["exists"] and not ex5["sam"]["exists"] and not ex5["alexa"]["exists"]
-    assert data["planar"]["2 rotation only"]["lie"]["ara"] < 1e-6  # steady for a single component (Lemma 2.4.1)
-    assert all(row["lie"]["exists"] for row in data["sweep"])
-    assert not data["sweep"][-1]["sam"]["exists"]
-
-
 def test_outputs_get_the_usual_permissions(tmp_path):
     import os
     import stat

@@ -10,6 +10,8 @@ import pytest
 
 from lieshape.cli.main import main
 
+pytestmark = pytest.mark.slow  # whole comparison reports with renders
+
 
 def _png_ok(path):
     from PIL import Image

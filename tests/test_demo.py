@@ -6,6 +6,7 @@ skipped with LIESHAPE_SKIP_BROWSER=1)."""
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -18,6 +19,8 @@ import pytest
 from PIL import Image
 
 from test_gltf import validate
+
+pytestmark = pytest.mark.slow  # the whole quick tour in a subprocess, then Chromium
 
 ROOT = Path(__file__).resolve().parents[1]
 TOUR = ROOT / "examples" / "demo_tour.py"
@@ -94,6 +97,22 @@ def test_demo_tour_quick(tour):
     assert sorted(h for h, _ in refs.players) == sorted(r for r in local if r.endswith(".glb"))
     for _, script in refs.players:
         assert (out / script).is_file()
+
+
+def test_the_tours_affine_compare_report(tour):
+    """``lieshape affine compare`` as the tour runs it (``compare.affine.write_report``, thesis ch. 2): its pictures
+    and report, Lemma 2.4.1's steadiness for one component, and where SAM and Alexa do not exist."""
+    out, _ = tour
+    text = (out / "report.md").read_text()
+    for name in ("planar.png", "sweep.png", "metrics.png"):
+        assert (out / name).stat().st_size > 10_000
+        assert name in text
+    data = json.loads((out / "report.json").read_text())
+    ex5 = data["planar"]["5 large rotation + large shear"]
+    assert ex5["lie"]["exists"] and not ex5["sam"]["exists"] and not ex5["alexa"]["exists"]
+    assert data["planar"]["2 rotation only"]["lie"]["ara"] < 1e-6  # steady for a single component (Lemma 2.4.1)
+    assert all(row["lie"]["exists"] for row in data["sweep"])
+    assert not data["sweep"][-1]["sam"]["exists"]
 
 
 def test_demo_page_player_draws_every_animation(tour):

@@ -20,6 +20,8 @@ import pytest
 
 from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, open_app, wait_for  # noqa: F401 (shared)
 
+pytestmark = pytest.mark.slow  # the app driven in headless Chromium
+
 W, H = 1280, 800
 TIMEOUT = 90.0  # seconds for any one state to be reached (software WebGL is slow)
 
