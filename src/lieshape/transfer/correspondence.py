@@ -153,8 +153,8 @@ def marker_correspondence(
 
     ``weights``: ``"biharmonic"`` (default: unconstrained, one factorisation for all markers; the weights overshoot
     [0, 1]) or ``"bbw"`` (bounded biharmonic, the thesis; the coupled QP grows with the number of markers).
-    Measured on a coarse -> fine cylinder (11 markers, bend by 90 degrees): max error 0.86 % of the bounding-box
-    diagonal with either; BBW took 30 s there, biharmonic 0.1 s.
+    Both match equally well on a coarse -> fine cylinder (11 markers, bent by 90 degrees: 0.86 % of the
+    bounding-box diagonal at most); the bounded solve costs far more, so it is not the default.
     """
     from ..deform import weights as dual_weights
 
