@@ -22,7 +22,8 @@ from lieshape.groups import Element  # noqa: E402
 from lieshape.groups.se3 import so3_exp  # noqa: E402
 from lieshape.meshes import MeshTangent, PoissonReconstructor, encode_mesh, mesh_log  # noqa: E402
 from lieshape.meshes import fast_frames as ff  # noqa: E402
-from lieshape.meshes.interpolate import MeshInterpolation, reconstruct_at  # noqa: E402
+from lieshape.meshes.base import reconstruct_at  # noqa: E402
+from lieshape.meshes.interpolate import MeshInterpolation  # noqa: E402
 
 TOL = 1e-12
 TIMES = np.array([-1.5, -0.25, 0.0, 1e-7, 0.3, 0.5, 0.999, 1.0, 1.7, 3.0])

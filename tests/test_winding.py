@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 from lieshape import shapes
 from lieshape.groups import SE3
 from lieshape.groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
-from lieshape.meshes.interpolate import interpolation
+from lieshape.meshes.methods import interpolation
 from lieshape.meshes.winding import WindingInterpolation, least_swing_rotations
 
 RNG = np.random.default_rng(7)

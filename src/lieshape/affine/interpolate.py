@@ -1,8 +1,8 @@
 """One call for every affine interpolation method: the Lie-group method and the baselines (thesis sec. 2.6).
 
-Methods: ``lie`` (eq. 2.2 / 2.4, always defined), ``polar`` (Shoemake & Duff 1992), ``sumner`` (Sumner et al.
-2005), ``alexa`` (Alexa 2002) and ``sam`` (Rossignac & Vinacua 2011). A method that cannot interpolate a map returns
-NaN for it and ``ok = False``; nothing raises for that.
+Methods (``registry.AFFINE_INTERPOLATION``): ``lie`` (eq. 2.2 / 2.4, always defined), ``polar`` (Shoemake & Duff
+1992), ``sumner`` (Sumner et al. 2005), ``alexa`` (Alexa 2002) and ``sam`` (Rossignac & Vinacua 2011). A method that
+cannot interpolate a map returns NaN for it and ``ok = False``; nothing raises for that.
 """
 
 from __future__ import annotations
@@ -11,23 +11,23 @@ import numpy as np
 
 from ..elements import check_affine, element_maps, encode, triangle_fourth_vertex
 from ..errors import LieshapeError
+from ..registry import AFFINE_INTERPOLATION
 from .lie import interpolate_elements as lie_interpolate_elements
 from .lie import lie_path
 
-METHODS = ("lie", "polar", "sumner", "alexa", "sam")
+METHODS = AFFINE_INTERPOLATION.names
 
 
 def _method(name: str):
+    AFFINE_INTERPOLATION.check(name)
     if name == "lie":
         from . import fast
 
         if not fast.available():
             return lie_path
         return lambda T0, T1, t: (fast.lie_path_fast(T0, T1, t), np.ones(len(T0), dtype=bool))
-    from .baselines import BASELINES
+    from .baselines import BASELINES  # scipy.linalg: not loaded for the command line's start-up
 
-    if name not in BASELINES:
-        raise LieshapeError(f"unknown method {name!r}; choose one of {', '.join(METHODS)}")
     return BASELINES[name]
 
 

@@ -77,7 +77,7 @@ def _time_frames(interp, t: float, n: int) -> dict:
     """Per-frame times (ms) of the numpy path and of FastFrames, by piece."""
     from ..elements import decode
     from ..meshes import fast_frames
-    from ..meshes.interpolate import reconstruct_at
+    from ..meshes.base import reconstruct_at
 
     def numpy_frame():  # the numpy reference path (MeshInterpolation itself now runs FastFrames)
         return reconstruct_at(interp.tangent, interp.reconstructor, t, interp.canonical, interp.weights)

@@ -15,7 +15,8 @@ import numpy as np
 
 from .. import shapes
 from ..io.data import data_dir
-from ..meshes.interpolate import interpolation
+from ..meshes.methods import interpolation
+from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 
 TIMES = (0.25, 0.5, 0.75, -0.25, 1.25)
 ANALYTIC = [
@@ -25,13 +26,25 @@ ANALYTIC = [
     ("cylinder", "bend", [np.pi / 2, np.pi, 1.5 * np.pi]),
     ("tet_bar", "bend", [np.pi / 2, np.pi, 1.5 * np.pi]),
 ]
-METHODS = (
+
+
+def method_pairs(*pairs: tuple[str, str]) -> tuple[tuple[str, str], ...]:
+    """(method, reconstruction) pairs, each name checked against its registry."""
+    for method, rec in pairs:
+        MESH_INTERPOLATION.check(method)
+        RECONSTRUCTION.check(rec)
+    return pairs
+
+
+METHODS = method_pairs(
     ("linear", "poisson"),
     ("lie", "poisson"),
     ("lie-unwrap", "poisson"),
     ("lie-unwrap", "ls"),
     ("lie-winding", "poisson"),
 )
+SEGMENTED = method_pairs(("lie-segmented-thesis", "poisson"), ("lie-segmented", "poisson"))
+BODIES = method_pairs(("lie-bodies", "poisson"))  # the gallop only
 
 
 def analytic_errors(methods=METHODS) -> dict:
@@ -49,7 +62,7 @@ def analytic_errors(methods=METHODS) -> dict:
     return out
 
 
-def gallop_errors(methods=METHODS + (("lie-bodies", "poisson"),), step: int = 1) -> dict:
+def gallop_errors(methods=METHODS + BODIES, step: int = 1) -> dict:
     from ..io.sequences import read_sequence
 
     folder = data_dir() / "sumner" / "horse-gallop"
@@ -72,11 +85,5 @@ def gallop_errors(methods=METHODS + (("lie-bodies", "poisson"),), step: int = 1)
 
 def bench_interpolate_accuracy(n: int | None = None) -> dict:
     """All figures; ``n`` > 1 evaluates every n-th gallop pair only."""
-    methods = METHODS
-    try:
-        from ..meshes import segmented  # noqa: F401
-
-        methods = METHODS + (("lie-segmented-thesis", "poisson"), ("lie-segmented", "poisson"))
-    except ImportError:  # pragma: no cover
-        pass
-    return {**analytic_errors(methods), **gallop_errors(methods + (("lie-bodies", "poisson"),), step=n or 1)}
+    methods = METHODS + SEGMENTED
+    return {**analytic_errors(methods), **gallop_errors(methods + BODIES, step=n or 1)}

@@ -18,9 +18,10 @@ import numpy as np
 
 from .. import shapes
 from ..io.data import data_dir
+from ..registry import TRANSFER
 from .affine import _single_thread
 
-METHODS = ("lie", "sumner")
+METHODS = TRANSFER.subset("lie", "sumner")
 
 
 def _per_pose(tr, poses) -> float:

@@ -6,10 +6,12 @@ import sys
 
 import numpy as np
 
-from ..affine.interpolate import METHODS, interpolate_elements, interpolate_maps
+from ..affine.interpolate import interpolate_elements, interpolate_maps
 from ..affine.spline import affine_spline
 from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
+from ..registry import AFFINE_INTERPOLATION
+from .options import add_method_option
 
 
 def register(sub) -> None:
@@ -20,7 +22,7 @@ def register(sub) -> None:
     q.add_argument("maps", help="MAPS.npy or .json: one 4x4 map or an (n, 4, 4) stack")
     q.add_argument("--to", help="B.npy/.json: interpolate from MAPS to B pairwise")
     q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
-    q.add_argument("--method", choices=METHODS, default="lie")
+    add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy or .json, shape (len(t), n, 4, 4)")
     q.set_defaults(func=cmd_interpolate)
 
@@ -28,7 +30,7 @@ def register(sub) -> None:
     q.add_argument("source", help="P.npy/.json")
     q.add_argument("target", help="Q.npy/.json, same shape as P")
     q.add_argument("--t", type=float, nargs="+", required=True)
-    q.add_argument("--method", choices=METHODS, default="lie")
+    add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json, shape (len(t), n, k, 3)")
     q.set_defaults(func=cmd_tets)
 

@@ -9,9 +9,9 @@ import numpy as np
 from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import read_mesh, write_mesh
+from ..registry import DEFORMATION, HANDLE_WEIGHTS
 from .meshes import FrameTap, add_preview, check_preview, write_preview
-
-METHODS = ("lie", "lie-refined", "arap")
+from .options import add_method_option
 
 
 def register(sub) -> None:
@@ -19,8 +19,8 @@ def register(sub) -> None:
     p.add_argument("mesh", help="rest mesh (triangles or tetrahedra)")
     p.add_argument("--handles", required=True, help='H.json: {"handles": [{"faces": [...], ...}, ...]}')
     p.add_argument("-o", "--output", required=True, help="output mesh file, or folder with --frames")
-    p.add_argument("--method", choices=METHODS, default="lie")
-    p.add_argument("--weights", choices=("bbw", "biharmonic"), default="bbw", help="handle weights on the dual graph")
+    add_method_option(p, "--method", DEFORMATION, "lie")
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, "bbw")
     p.add_argument("--weights-cache", help="folder to cache weights per (mesh, handles)")
     p.add_argument("--frames", type=int, help="write N frames at fractions 0..1 of the handle motion into a folder")
     p.add_argument(

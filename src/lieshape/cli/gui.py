@@ -6,6 +6,8 @@ import os
 import sys
 
 from ..errors import LieshapeError
+from ..registry import HANDLE_WEIGHTS
+from .options import add_method_option
 
 UP = ("+z", "+y", "+x", "-z", "-y", "-x")
 
@@ -19,12 +21,7 @@ def register(sub) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
     p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
-    p.add_argument(
-        "--weights",
-        choices=("biharmonic", "bbw"),
-        default="biharmonic",
-        help="handle weights (default biharmonic: fast to set up; bbw as lieshape deform's default)",
-    )
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "handle weights (bbw: lieshape deform's default)")
     p.add_argument("--up", choices=UP, default="+z", help="the up axis (default +z; write --up=-y for a minus)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
     p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")

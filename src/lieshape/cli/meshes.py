@@ -10,9 +10,8 @@ import numpy as np
 from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
-
-METHODS = ("lie-winding", "lie", "lie-segmented", "lie-unwrap", "linear")
-RECONSTRUCTIONS = ("poisson", "ls")
+from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
+from .options import add_method_option
 
 
 def register(sub) -> None:
@@ -20,8 +19,8 @@ def register(sub) -> None:
     p.add_argument("source", help="source mesh (triangles or tetrahedra)")
     p.add_argument("target", help="target mesh, same connectivity")
     _times(p)
-    p.add_argument("--method", choices=METHODS, default="lie-winding")
-    p.add_argument("--reconstruct", choices=RECONSTRUCTIONS, default="poisson")
+    add_method_option(p, "--method", MESH_INTERPOLATION, "lie-winding")
+    add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
     p.set_defaults(func=cmd_interpolate)
 
@@ -30,7 +29,7 @@ def register(sub) -> None:
     p.add_argument("targets", nargs="+", help="target meshes, same connectivity")
     p.add_argument("--weights", type=float, nargs="+", required=True, help="one weight per target")
     _times(p, default_frames=5)
-    p.add_argument("--reconstruct", choices=RECONSTRUCTIONS, default="poisson")
+    add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
     p.set_defaults(func=cmd_morph)
 
@@ -178,7 +177,7 @@ def _write_times(args, t: list[float], at, F, ext: str, meta: dict, desc: str) -
 
 
 def cmd_interpolate(args) -> int:
-    from ..meshes.interpolate import interpolation
+    from ..meshes.methods import interpolation
 
     t = times_of(args)
     check_preview(args.preview)

@@ -11,9 +11,9 @@ from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence, sequence_paths
+from ..registry import HANDLE_WEIGHTS, TRANSFER
 from .meshes import FrameTap, _outputs, check_preview, output_extension, write_preview
-
-METHODS = ("lie", "sumner", "rotation-only")
+from .options import add_method_option
 
 
 def register(sub) -> None:
@@ -31,14 +31,9 @@ def register(sub) -> None:
     )
     p.add_argument("--target-ref", required=True, metavar="Q0", help="target reference mesh")
     p.add_argument("--markers", metavar="M.cons|M.json", help="marker pairs when the meshes differ (Alg. 4)")
-    p.add_argument("--method", choices=METHODS, default="lie")
+    add_method_option(p, "--method", TRANSFER, "lie")
     p.add_argument("--pose-transfer", action="store_true", help="pose transfer (registered meshes)")
-    p.add_argument(
-        "--weights",
-        choices=("bbw", "biharmonic"),
-        default="biharmonic",
-        help="marker weights on the dual graphs (biharmonic: fast; bbw: the bounded QP, slow with many markers)",
-    )
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "marker weights on the dual graphs")
     p.add_argument(
         "--neighbours",
         type=int,

@@ -12,9 +12,10 @@ from pathlib import Path
 
 from ..deform.metrics import report
 from ..io.progress import progress
+from ..registry import DEFORMATION
 from .figures import markdown_table, renders_beside_plots
 
-METHODS = ("lie", "lie-refined", "arap")
+METHODS = DEFORMATION.subset("lie", "lie-refined", "arap")
 
 
 def run_scenario(case, arap_iterations: int = 10) -> dict:

@@ -13,11 +13,12 @@ import numpy as np
 
 from .. import shapes
 from ..io.progress import progress
-from ..meshes.interpolate import interpolation
+from ..meshes.methods import interpolation
+from ..registry import MESH_INTERPOLATION
 from .figures import line_plot, markdown_table, renders_beside_plots
 
 TIMES = (0.25, 0.5, 0.75, -0.25, 1.25)
-METHODS = ("linear", "lie", "lie-unwrap", "lie-segmented", "lie-winding")
+METHODS = MESH_INTERPOLATION.subset("linear", "lie", "lie-unwrap", "lie-segmented", "lie-winding")
 CASES = [
     ("cylinder", "twist", [0.5, 1.0, 1.5, 2.0, 3.0]),
     ("bar", "twist", [0.5, 1.0, 1.5, 2.0, 3.0]),

@@ -21,9 +21,10 @@ from ..errors import LieshapeError
 from ..io.data import data_dir
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence
+from ..registry import TRANSFER
 from .figures import line_plot, markdown_table, render_sheet, renders_beside_plots
 
-METHODS = ("lie", "sumner")
+METHODS = TRANSFER.subset("lie", "sumner")
 UP = [2, 0, 1]  # the data is y-up; pictures are z-up
 
 

@@ -27,6 +27,7 @@ from ..meshes.encoding import encode_mesh
 from ..meshes.fast_frames import corners_at
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch, translation_for_rotation
+from ..registry import HANDLE_WEIGHTS
 from . import _fast_update as _fast
 from .handles import Handle, Motion
 
@@ -68,11 +69,9 @@ class Deformer:
         if isinstance(weights, str):
             from . import weights as bbw
 
-            if weights == "bbw":
+            if HANDLE_WEIGHTS.check(weights) == "bbw":
                 return bbw.bbw_dual(self.V, self.F, self.handles, cache_dir=cache_dir)
-            if weights == "biharmonic":
-                return bbw.biharmonic_dual(self.V, self.F, self.handles)
-            raise LieshapeError(f"unknown weights {weights!r}; choose bbw or biharmonic")
+            return bbw.biharmonic_dual(self.V, self.F, self.handles)
         W = np.asarray(weights, dtype=float)
         if W.shape != (m, k):
             raise LieshapeError(f"weights must have shape ({m}, {k}), got {W.shape}")

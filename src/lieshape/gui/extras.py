@@ -21,8 +21,9 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..registry import MESH_INTERPOLATION, TRANSFER
 
-INTERPOLATION_METHODS = ("lie-winding", "lie-unwrap", "lie", "lie-segmented", "linear", "lie-bodies")
+INTERPOLATION_METHODS = MESH_INTERPOLATION.names  # the Interpolation tab's dropdown
 TRANSFER_NAMES = ("transfer", "deformation_transfer", "transfer_deformation")
 
 
@@ -55,7 +56,7 @@ def resolve_transfer(obj) -> Callable:
     if callable(obj) and not isinstance(obj, type(importlib)):
         return obj
     if isinstance(obj, type(importlib)) and callable(getattr(obj, "make_transfer", None)):
-        return FactoryTransfer(obj.make_transfer, getattr(obj, "METHODS", ("lie",)))
+        return FactoryTransfer(obj.make_transfer, getattr(obj, "METHODS", TRANSFER.subset("lie")))
     for name in TRANSFER_NAMES:
         fn = getattr(obj, name, None)
         if callable(fn) and not isinstance(fn, type(importlib)):
@@ -102,17 +103,14 @@ def read_pair(path, F, name: str):
 
 
 class Interpolator:
-    """A path t -> vertices between two meshes of one connectivity (``meshes.interpolate.interpolation``)."""
+    """A path t -> vertices between two meshes of one connectivity (``meshes.methods.interpolation``)."""
 
     def __init__(self, V0, V1, F, method: str = "lie-winding"):
-        from ..meshes.interpolate import interpolation
+        from ..meshes.base import check_pair
+        from ..meshes.methods import interpolation
 
-        if method not in INTERPOLATION_METHODS:
-            raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(INTERPOLATION_METHODS)}")
-        V0, V1 = np.asarray(V0, dtype=float), np.asarray(V1, dtype=float)
-        if V0.shape != V1.shape:
-            raise LieshapeError(f"the two meshes differ in vertex count: {len(V0)} vs {len(V1)}")
-        self.F = np.asarray(F, dtype=np.int64)
+        MESH_INTERPOLATION.check(method)
+        V0, V1, self.F = check_pair(V0, V1, F)
         self.method = method
         self.path = interpolation(V0, V1, self.F, method=method)
 

@@ -28,6 +28,7 @@ from ..elements import decode, group_of
 from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
 from ..groups import Element
+from .base import reconstruct_at
 from .encoding import MeshTangent
 
 try:
@@ -159,8 +160,6 @@ class FastFrames:
     def __call__(self, t: float) -> np.ndarray:
         """Vertices (n, 3) at t."""
         if not self.fast:
-            from .interpolate import reconstruct_at
-
             return reconstruct_at(self.tangent, self.reconstructor, t, self.canonical, self.weights)
         corners = corners_at(self._base, self._D, t, self.canonical, out=self._corners)
         return self.solve(corners)

@@ -3,21 +3,23 @@
 ``MeshInterpolation(V0, V1, F, method=...)`` does all per-pair work once (encoding, tangents, unwrapping, the
 reconstruction's factorisation); calling it with t returns the vertices at t, for any real t.
 
-Methods:
+Methods (``METHODS``, a part of ``registry.MESH_INTERPOLATION``; ``meshes.methods.interpolation`` makes any of them):
 - ``lie``: the geodesic of M^n (Alg. 5), principal log per element.
 - ``lie-unwrap``: as ``lie`` with rotation angles unwrapped over the dual graph (rotations past pi; see ``unwrap``).
 - ``linear``: linear vertex blending (1 - t) V0 + t V1, the baseline.
 - ``lie-bodies``: the Lie-bodies ablation (Freifeld & Black 2012): rotations, shears and scales per element without
   their translations (SO(3) in place of SE(3)); the mesh is placed by blending its centroid linearly.
-Reconstruction (``reconstruct``): ``poisson`` (default) or ``ls`` (the thesis' least squares).
+Reconstruction (``reconstruct``, ``registry.RECONSTRUCTION``): ``poisson`` (default) or ``ls`` (the thesis' least
+squares). Placement of the Poisson reconstruction: ``base.placement_weights``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..elements import element_maps
 from ..errors import LieshapeError
+from ..registry import MESH_INTERPOLATION
+from .base import check_pair, placement_weights
 from .dual_graph import dual_graph
 from .encoding import MeshTangent, blend_tangents, mesh_log
 from .fast_frames import FastFrames
@@ -25,16 +27,7 @@ from .ordering import least_stretch_ordering
 from .reconstruct import make_reconstructor
 from .unwrap import translation_for_rotation, unwrap_rotations
 
-METHODS = ("lie", "lie-unwrap", "linear", "lie-bodies")
-PLACEMENT_ANGLE = 0.5  # radians: elements turning much more than this hardly place the mesh
-
-
-def _check_pair(V0, V1, F):
-    V0 = np.asarray(V0, dtype=float)
-    V1 = np.asarray(V1, dtype=float)
-    if V0.shape != V1.shape:
-        raise LieshapeError(f"the two meshes differ in vertex count: {V0.shape[0]} vs {V1.shape[0]}")
-    return V0, V1, np.asarray(F, dtype=np.int64)
+METHODS = MESH_INTERPOLATION.subset("lie", "lie-unwrap", "linear", "lie-bodies")
 
 
 def unwrapped_tangent(tangent: MeshTangent, F: np.ndarray, anchor=None) -> tuple[MeshTangent, np.ndarray]:
@@ -54,11 +47,10 @@ class MeshInterpolation:
     def __init__(
         self, V0, V1, F, method="lie", reconstruct="poisson", canonical=None, anchor=None, ordering="least-stretch"
     ):
-        if method not in METHODS:
-            raise LieshapeError(f"unknown interpolation method {method!r}; choose one of {', '.join(METHODS)}")
+        MESH_INTERPOLATION.check(method, among=METHODS)
         if method == "lie-bodies" and reconstruct != "poisson":
             raise LieshapeError("lie-bodies has no element translations: it needs the poisson reconstruction")
-        self.V0, self.V1, self.F = _check_pair(V0, V1, F)
+        self.V0, self.V1, self.F = check_pair(V0, V1, F)
         self.method = method
         self.canonical = canonical
         self.weights = None
@@ -70,11 +62,8 @@ class MeshInterpolation:
         reliability = np.ones(len(self.F))
         if method == "lie-unwrap":
             self.tangent, reliability = unwrapped_tangent(self.tangent, self.F_paths, anchor)
-        # Placement: Poisson fixes the shape, the elements' own positions along their paths fix its translation,
-        # weighted towards elements that turn least: their paths are nearly translations, which every method
-        # agrees on, while a strongly turning element's screw path is the least trustworthy.
-        turning = np.linalg.norm(self.tangent.D[:, :3], axis=1)
-        self.weights = reliability * np.exp(-((turning / PLACEMENT_ANGLE) ** 2))
+        # placement: towards the elements that turn least (base.placement_weights)
+        self.weights = placement_weights(np.linalg.norm(self.tangent.D[:, :3], axis=1), reliability)
         self.reconstructor = make_reconstructor(reconstruct, self.V0, self.F_paths)
         self.frames = FastFrames.of(self)  # fused per-frame path (numba), same numbers as reconstruct_at
 
@@ -87,23 +76,12 @@ class MeshInterpolation:
         return X
 
 
-def reconstruct_at(tangent: MeshTangent, reconstructor, t: float, canonical=None, weights=None) -> np.ndarray:
-    """Vertices of exp_{base}(t D): decode each element, then reconstruct."""
-    elements = tangent.at(t)
-    from ..elements import decode
-
-    corners = decode(elements, canonical)
-    if reconstructor.name == "ls":
-        return reconstructor(corners, linear=element_maps(elements, canonical)[:, :3, :3])
-    return reconstructor(corners, translation_weights=weights)
-
-
 class MeshMorph:
     """Morph a base mesh towards several targets with weights: exp_{base}(t sum_k w_k D_k) (Fig. 5.2, 5.5)."""
 
     def __init__(self, V0, targets, F, weights, reconstruct: str = "poisson", canonical=None):
         V0 = np.asarray(V0, dtype=float)
-        tangents = [mesh_log(V0, _check_pair(V0, Vk, F)[1], F, canonical) for Vk in targets]
+        tangents = [mesh_log(V0, check_pair(V0, Vk, F)[1], F, canonical) for Vk in targets]
         self.tangent = blend_tangents(tangents, weights)
         self.reconstructor = make_reconstructor(reconstruct, V0, F)
         self.canonical = canonical
@@ -111,22 +89,3 @@ class MeshMorph:
 
     def __call__(self, t: float) -> np.ndarray:
         return self.frames(t)
-
-
-def interpolation(V0, V1, F, method: str = "lie-winding", reconstruct: str = "poisson"):
-    """The path object for any method name: ``MeshInterpolation`` methods, ``lie-segmented`` (Alg. 6 with the
-    rotation test, lie-unwrap pieces, chained stitching), ``lie-segmented-thesis`` (Alg. 6 as published) and
-    ``lie-winding`` (multi-turn twists and large bends, ``meshes.winding``)."""
-    if method == "lie-segmented":
-        from .segmented import recommended
-
-        return recommended(V0, V1, F, reconstruct=reconstruct)
-    if method == "lie-segmented-thesis":
-        from .segmented import SegmentedInterpolation
-
-        return SegmentedInterpolation(V0, V1, F, reconstruct=reconstruct)
-    if method == "lie-winding":
-        from .winding import WindingInterpolation
-
-        return WindingInterpolation(V0, V1, F, reconstruct=reconstruct)
-    return MeshInterpolation(V0, V1, F, method=method, reconstruct=reconstruct)

@@ -65,12 +65,15 @@ from scipy.sparse.csgraph import connected_components
 from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..groups.se3 import SE3, nearest_rotation
+from ..registry import MESH_INTERPOLATION
+from .base import check_pair
 from .dual_graph import dual_graph
-from .interpolate import MeshInterpolation, _check_pair
+from .encoding import mesh_log
+from .interpolate import MeshInterpolation
 
 COS_TOL = 1e-9  # dot(N0, N1) must be below -COS_TOL: a normal turned by 90 degrees up to round-off stays small
 CRITERIA = ("normal", "rotation")
-SUB_METHODS = ("lie", "lie-unwrap")
+SUB_METHODS = MESH_INTERPOLATION.subset("lie", "lie-unwrap")  # what each piece may use
 STITCHES = ("base", "chain")
 
 
@@ -148,7 +151,7 @@ def segments(V0, V1, F, criterion=None, overlap_rings: int = 3, absorb_islands: 
     The normal test sees only turns that tilt the normal: a face turned about its own normal (the sides of a tube
     bent in their own plane, the end caps of a twisted bar) stays "small" however far it turns.
     """
-    V0, V1, F = _check_pair(V0, V1, F)
+    V0, V1, F = check_pair(V0, V1, F)
     m, k = F.shape
     criterion = criterion or ("normal" if k == 3 else "rotation")
     if criterion not in CRITERIA:
@@ -222,8 +225,6 @@ def _apply(R: np.ndarray, d: np.ndarray, Y: np.ndarray) -> np.ndarray:
 def still_element(V0, V1, F) -> np.ndarray:
     """The anchor used when none is given: the element that turns least between the meshes (principal angle), the
     first in element order among equally still ones (within 1e-9 rad), the same convention as ``unwrap``."""
-    from .encoding import mesh_log
-
     angle = np.linalg.norm(mesh_log(V0, V1, F).D[:, :3], axis=1)
     return np.array([int(np.argmin(np.round(angle / 1e-9)))])
 
@@ -260,11 +261,10 @@ class SegmentedInterpolation:
         anchor=None,
         absorb_islands: bool = True,
     ):
-        if method not in SUB_METHODS:
-            raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(SUB_METHODS)}")
+        MESH_INTERPOLATION.check(method, among=SUB_METHODS)
         if stitch not in STITCHES:
             raise LieshapeError(f"unknown stitch {stitch!r}; choose one of {', '.join(STITCHES)}")
-        self.V0, self.V1, self.F = _check_pair(V0, V1, F)
+        self.V0, self.V1, self.F = check_pair(V0, V1, F)
         if stitch == "chain" and anchor is None:
             anchor = still_element(self.V0, self.V1, self.F)
         n = len(self.V0)

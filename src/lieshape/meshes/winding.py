@@ -36,7 +36,7 @@ rest to target (edge frames, triangles with the unit normal), this method instea
    chord(t delta_v) - t chord(delta_v), chord(d) = sin(d) a x r_v + (cos(d) - 1) r_v, with r_v the corner's offset
    from the axis (read off the element's own shear), a correction that vanishes at t = 0 and 1.
 6. Corners R_i(t) (U_i(t) (x - c_i) + chord terms) + c_i(t), c_i(t) the centroid's screw path (principal SE(3) log
-   of (Q_i, c_i' - Q_i c_i)); Poisson reconstruction placed by the least-turning elements (``PLACEMENT_ANGLE``).
+   of (Q_i, c_i' - Q_i c_i)); Poisson reconstruction placed by the least-turning elements (``base.placement_weights``).
 
 Exact for rigid motions; measured against analytic twists (any number of turns) and bends in ``lieshape bench
 interpolate-accuracy`` (README table). Triangle and tet meshes; Poisson reconstruction only.
@@ -56,6 +56,7 @@ from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortes
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
 from ._winding_kernel import HAVE_NUMBA
+from .base import check_pair, placement_weights
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
 from .reconstruct import PoissonReconstructor
@@ -71,7 +72,6 @@ END_SHARE = 0.02  # the ends of a component: this share of its extent along the 
 END_STILL = 0.5  # radians: an end whose stillest element turns more than this is not held
 SMOOTH_JUMP = 0.5 * np.pi  # neighbours whose unwrapped twist differs by more than this: unwrap around them
 WINDING_JUMP = np.pi + 1e-9  # ... and if some still differ by more than this afterwards: no windings
-PLACEMENT_ANGLE = 0.5  # radians: as in meshes.interpolate
 CHORD_MIN = 1e-6  # elements whose second-order term stays below this share of the diagonal go without it
 CHORD_TURN = 1.0  # radians: elements whose corners turn more than this relative to the centroid go without it
 CHORD_SIZE = 0.15  # ... and those whose term would exceed this share of their size
@@ -238,11 +238,7 @@ class WindingInterpolation:
     def __init__(self, V0, V1, F, reconstruct="poisson", anchor=None):
         if reconstruct != "poisson":
             raise LieshapeError("lie-winding reconstructs with poisson only (--reconstruct ls is not available for it)")
-        V0 = np.asarray(V0, dtype=float)
-        V1 = np.asarray(V1, dtype=float)
-        F = np.asarray(F, dtype=np.int64)
-        if V0.shape != V1.shape:
-            raise LieshapeError(f"the two meshes differ in vertex count: {V0.shape[0]} vs {V1.shape[0]}")
+        V0, V1, F = check_pair(V0, V1, F)
         self.V0, self.V1, self.F = V0, V1, F
         m = len(F)
         X0, X1 = V0[F], V1[F]
@@ -340,7 +336,7 @@ class WindingInterpolation:
         g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = Q, c1 - np.einsum("mij,mj->mi", Q, c0), 1.0
         self.xi, self.c0 = SE3.log(g), c0
         turn = np.abs(Phi) + np.linalg.norm(self.w_swing, axis=1)
-        weights = np.exp(-((turn / PLACEMENT_ANGLE) ** 2))
+        weights = placement_weights(turn)
         largest = np.zeros(n_comp)
         np.maximum.at(largest, labels, weights)
         self.placed = weights >= PLACED * largest[labels]

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 from ..errors import LieshapeError
+from ..registry import TRANSFER
 from .correspondence import Correspondence, marker_correspondence, match_weights
 from .deformation_transfer import DeformationTransfer
 from .markers import Markers, read_markers, vertex_faces
@@ -29,13 +30,14 @@ __all__ = [
     "vertex_faces",
 ]
 
-METHODS = ("lie", "sumner", "rotation-only")
+METHODS = TRANSFER.names
 
 
 def make_transfer(
     method, source_ref, source_faces, target_ref, target_faces, *, correspondence=None, pose=False, align=False
 ):
-    """A transfer object for ``method`` in METHODS: call it with a source pose (n_P, 3), get target vertices.
+    """A transfer object for ``method`` (a name of ``registry.TRANSFER``): call it with a source pose (n_P, 3),
+    get target vertices.
 
     ``align`` (markers only, lie methods): carry the deformation through the rotation that best maps the source
     markers onto the target's, for a target that stands turned. Pose transfer (``pose=True``) moves the difference
@@ -51,8 +53,7 @@ def make_transfer(
     >>> bool(np.allclose(tr(P1), 2.0 * P1 + 1.0))
     True
     """
-    if method not in METHODS:
-        raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    TRANSFER.check(method)
     if method == "sumner":
         if align:
             raise LieshapeError("align is for the lie methods; Sumner's transfer works in world coordinates")

@@ -19,6 +19,7 @@ import scipy.sparse as sp
 
 from ..errors import LieshapeError
 from ..meshes.dual_laplacian import element_measures
+from ..registry import HANDLE_WEIGHTS
 from .markers import Markers
 
 __all__ = ["Correspondence", "match_weights", "marker_correspondence"]
@@ -159,12 +160,7 @@ def marker_correspondence(
     from ..deform import weights as dual_weights
 
     fs, ft = markers.faces(VP, FP, VQ, FQ, name)
-    if weights == "bbw":
-        solve = dual_weights.bbw_dual
-    elif weights == "biharmonic":
-        solve = dual_weights.biharmonic_dual
-    else:
-        raise LieshapeError(f"unknown weights {weights!r}; choose bbw or biharmonic")
+    solve = dual_weights.bbw_dual if HANDLE_WEIGHTS.check(weights) == "bbw" else dual_weights.biharmonic_dual
     WP = solve(VP, FP, [np.array([f]) for f in fs], cache_dir=cache_dir)
     WQ = solve(VQ, FQ, [np.array([f]) for f in ft], cache_dir=cache_dir)
     M = match_weights(WP, WQ, neighbours)

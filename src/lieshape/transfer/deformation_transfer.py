@@ -42,12 +42,13 @@ from ..meshes.dual_laplacian import element_measures
 from ..meshes.fast_frames import FastPoisson
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch
+from ..registry import TRANSFER
 from .correspondence import Correspondence, references, size_ratio
 from .frame_relative import FrameRelative
 
 __all__ = ["METHODS", "DeformationTransfer"]
 
-METHODS = ("lie", "rotation-only")
+METHODS = TRANSFER.subset("lie", "rotation-only")
 
 
 class DeformationTransfer:
@@ -65,8 +66,7 @@ class DeformationTransfer:
         pose: bool = False,
         align: bool = False,
     ):
-        if method not in METHODS:
-            raise LieshapeError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+        TRANSFER.check(method, among=METHODS)
         self.method = method
         self.align = bool(align)
         self.VP0, self.FP, self.VQ0, self.FQ, correspondence, same = references(
