@@ -118,8 +118,8 @@ def _first_direction(V0, X0, E0, J, edges, a):
     such directions are the only ones the shear u leaves alone (an edge tilted by 15 degrees off the cross-section
     of a steep twist turns by a radian more than the cross-section). Triangles: the in-plane direction a x n; for a
     face exactly perpendicular to a, the least-stretched edge, exact at its midpoint. Tetrahedra: the least-stretched
-    direction in the plane perpendicular to a (measured: tet bar twisted by 3 pi 0.21 %, against 0.37 % from a
-    cross-section edge with its angle moved to the centroid). Both measure the whole element: the centroid."""
+    direction in the plane perpendicular to a (closer to the twist on coarse tets than a cross-section edge with its
+    angle moved to the centroid). Both measure the whole element: the centroid."""
     c0 = X0.mean(axis=1)
     rows = np.arange(len(X0))
     if X0.shape[1] == 3:
@@ -318,7 +318,7 @@ class WindingInterpolation:
         self.offsets, self.r_centre = X0 - c0[:, None], r_centre
         along, r = self._along(), self._radii()
         # the correction is at most |r| delta^2 / 8 over t in [0, 1]: dropped where that is below CHORD_MIN of the
-        # bounding-box diagonal (fine meshes, slow twists), which saves the kernel a third of its time
+        # bounding-box diagonal (fine meshes, slow twists), so that the kernel skips it where it is negligible
         diag = float(np.linalg.norm(np.ptp(V0, axis=0))) if len(V0) else 1.0
         turn = np.abs(rate) * np.abs(along).max(axis=1)  # the largest corner turn relative to the centroid
         size = np.maximum(np.linalg.norm(self.offsets, axis=2).max(axis=1), 1e-300)
@@ -326,8 +326,9 @@ class WindingInterpolation:
         tiny = chord < CHORD_MIN * diag
         # where the angle is not a twist about a line (general motion: the "radius" read off the shear is then
         # meaningless), the term would not be second order: elements whose corners turn by more than CHORD_TURN or
-        # whose correction exceeds CHORD_SIZE of their size go without it (measured: <= 0.71 rad and 0.095 on the
-        # tet bar twisted 3 pi; up to 9 rad and 10 on horse poses, where it folded faces)
+        # whose correction exceeds CHORD_SIZE of their size go without it (on a twist, even the coarse tet bar at
+        # 3 pi, both stay well inside these bounds; on general motions such as horse poses they do not, and the
+        # term folds faces)
         wild = (turn > CHORD_TURN) | (chord > CHORD_SIZE * size)
         self.rate = rate = np.where(tiny | wild, 0.0, rate)  # angle change per unit length along the axis
 
