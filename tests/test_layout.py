@@ -3,7 +3,8 @@
 The import graph is read from the source with ``ast``: every ``import`` and ``from ... import`` statement, at module
 level and inside functions alike (a function-level import is still a dependency, only a later one), relative imports
 resolved against the importing module's package, and ``from package import name`` taken as an edge to the submodule
-``package.name`` when there is one, else to the package itself.
+``package.name`` when there is one, else to the package itself. Imports by computed name (``importlib.import_module``
+in ``bench`` and ``cli.compare``, both downward) are not statements and are not seen here.
 """
 
 from __future__ import annotations
