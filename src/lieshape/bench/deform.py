@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from .. import shapes
+from ..registry import HANDLE_WEIGHTS
 from .affine import _best_of, _single_thread
 
 
@@ -54,7 +55,9 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
     from ..deform.arap import ArapDeformer
     from ..deform.deformer import Deformer
     from ..deform.handles import handle_targets
+    from ..deform.weights import bbw_dual, biharmonic_dual
 
+    solve = bbw_dual if HANDLE_WEIGHTS.check(weights) == "bbw" else biharmonic_dual
     n = n or 10
     out: dict = {"updates_timed": n, "weights": weights}
     with _single_thread():
@@ -65,14 +68,7 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             name, V, F, handles, motions = case
             out[f"{name}_faces"] = len(F)
             t0 = time.perf_counter()
-            if weights == "bbw":
-                from ..deform.weights import bbw_dual
-
-                W = bbw_dual(V, F, handles)
-            else:
-                from ..deform.weights import biharmonic_dual
-
-                W = biharmonic_dual(V, F, handles)
+            W = solve(V, F, handles)
             out[f"{name}_setup_weights_s"] = time.perf_counter() - t0
             t0 = time.perf_counter()
             d = Deformer(V, F, handles, weights=W)
@@ -90,9 +86,7 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             out[f"{name}_arap_iteration_ms"] = 1e3 * _best_of(lambda a=arap, P=P: a.update(P), 3)
             out[f"{name}_update_vs_arap_iteration"] = out[f"{name}_arap_iteration_ms"] / out[f"{name}_update_ms"]
         for name, V, F, handles in five_handle_cases():  # the weights on their own
-            from ..deform.weights import bbw_dual, biharmonic_dual
-
             t0 = time.perf_counter()
-            (bbw_dual if weights == "bbw" else biharmonic_dual)(V, F, handles)
+            solve(V, F, handles)
             out[f"{name}_weights_s"] = time.perf_counter() - t0
     return out

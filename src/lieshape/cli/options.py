@@ -8,4 +8,5 @@ from ..registry import Registry
 def add_method_option(p, flag: str, registry: Registry, default: str, what: str | None = None) -> None:
     """Add ``flag`` to parser ``p`` with the registered names as its choices and their descriptions as its help."""
     what = what or f"{registry.kind} {registry.noun}"
-    p.add_argument(flag, choices=registry.names, default=default, help=f"{what} (default {default}). {registry.help()}")
+    text = f"{what} (default {default}). {registry.help()}".replace("%", "%%")  # argparse formats help with %
+    p.add_argument(flag, choices=registry.names, default=default, help=text)
