@@ -108,7 +108,8 @@ from ..errors import LieshapeError
 from ..io.arrays import atomic_write
 from ..io.progress import status
 from ..linalg.cholesky import SparseSolver
-from ..linalg.green import GreenFunctions, lower_symmetric_product, submatrix
+from ..linalg.dense import lower_symmetric_product, submatrix
+from ..linalg.green import GreenFunctions
 from ..meshes.dual_laplacian import dual_laplacian
 from ._bbw_primal import solve_primal
 

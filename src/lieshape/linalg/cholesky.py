@@ -1,9 +1,11 @@
-"""Sparse SPD factorisation, factored once and solved many times: cholespy when installed, else SuperLU (COLAMD).
+"""Sparse SPD factorisation, factored once and solved many times.
 
-Measured on this machine (50k-vertex Laplacian, 3 right-hand sides): cholespy factors in ~0.1 s and solves in
-~2 ms; scipy's splu with COLAMD solves in ~18 ms (never use SuperLU's MMD_AT_PLUS_A: 14.5 s at 80k faces).
-:class:`AmdCholesky` is for matrices solved only once or twice: CHOLMOD in AMD order factors denser matrices ~3x
-faster than cholespy's nested dissection.
+:class:`SparseSolver` is for a matrix solved many times (the Poisson reconstructions and deformation transfer,
+solved every frame): cholespy (nested dissection, fast solves) when installed, else SuperLU with COLAMD, several
+times slower to solve; SuperLU's MMD_AT_PLUS_A order is not an option, it fills far more at mesh sizes.
+:class:`AmdCholesky` is for a matrix solved only once or twice (the primal BBW solver's reduced Hessian, refactored
+every iteration): CHOLMOD's supernodal Cholesky in AMD order factors such denser matrices faster than cholespy's
+nested dissection. :func:`cholmod_factor` is the CHOLMOD call both it and :mod:`lieshape.linalg.supernodal` use.
 """
 
 from __future__ import annotations
@@ -46,11 +48,11 @@ class SparseSolver:
 def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
     """CHOLMOD's supernodal Cholesky (cvxopt) of symmetric positive definite K in the order ``perm`` (AMD's when
     None), used exactly as given: by default CHOLMOD also tries its own AMD and keeps whichever fills less, which
-    silently breaks perm (a METIS order of the 100k bar came back factored in another order). ``postorder=False``
+    silently breaks perm (a given order that fills more than AMD comes back factored in AMD's). ``postorder=False``
     keeps perm's column order in the factor. Returns (the factor, perm, cvxopt).
 
-    CHOLMOD reads K's lower triangle; it is handed over as column-sorted triplets (0.14 s for 1.5M entries, 0.44 s
-    from unsorted triplets of both triangles)."""
+    CHOLMOD reads K's lower triangle; it is handed over as column-sorted triplets of that triangle alone (cvxopt
+    takes those in several times faster than unsorted triplets of both triangles)."""
     try:
         import cvxopt
         import cvxopt.amd
@@ -84,9 +86,7 @@ def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
 
 class AmdCholesky:
     """Factor K (n x n, symmetric positive definite) by CHOLMOD's supernodal Cholesky in AMD order (cvxopt);
-    ``solve(B)``. For a matrix solved once or twice: the primal BBW solver's reduced Hessian (56k x 56k, 54 entries
-    a row on the survey cactus with 12 handles) factors in 1.05 s, against 3.2 s with cholespy (nested dissection).
-    """
+    ``solve(B)``. For a matrix solved once or twice (see the module docstring)."""
 
     def __init__(self, K: sp.spmatrix):
         self.n = K.shape[0]
