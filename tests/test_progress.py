@@ -4,7 +4,7 @@ import contextlib
 
 import numpy as np
 
-import lieshape.deform.weights as wmod
+import lieshape.deform.bbw as wmod
 from lieshape.io.progress import progress, status
 from lieshape.shapes import bar
 

@@ -1,4 +1,4 @@
-"""Primal active-set solver for the coupled BBW QP on the sparse structure (used by :mod:`lieshape.deform.weights`).
+"""The primal active-set solver of the BBW QP (:mod:`.problem`) on the sparse structure, for many handles.
 
 The QP (handle elements already eliminated, ``Q = Qff`` scaled, ``B`` the handle coupling):
 
@@ -9,19 +9,22 @@ Each element ``i`` keeps one reference column ``r(i)`` in ``S`` whose entry is e
 ``x_i r(i) = 1 - sum_{j != r(i)} x_ij``, so the free entries ``y`` enter through a sparse null-space basis ``N``
 (``x = c + N y``) and the reduced Hessian ``H = N^T blockdiag_j(Q_SjSj) N`` is sparse and positive definite (a
 2-ring stencil per column, coupled element-wise through the reference). One sparse Cholesky of ``H`` per
-iteration; elements whose support is a single column (``x_i = e_j``) and the zero entries cost nothing.
+iteration (:class:`lieshape.linalg.cholesky.AmdCholesky`: a matrix factored once and solved once); elements whose
+support is a single column (``x_i = e_j``) and the zero entries cost nothing. An iteration's cost is that
+factorisation, whose size is the number of positive entries.
 
 Multipliers: with ``G = Q X + B``, ``lambda_i = -mean_{j in S_i} G_ij`` (stationarity on the support) and
 ``alpha_ij = G_ij + lambda_i`` off the support. KKT: ``x >= 0`` on S, ``alpha >= 0`` off S.
 
-Iteration (a primal-dual active-set / semismooth Newton step with two safeguards learnt the hard way):
+Iteration (a primal-dual active-set / semismooth Newton step with two safeguards):
   * drop every support entry that came out negative;
   * add, per element, only the single most negative ``alpha`` among the entries on the *frontier* of their
     column's support (off S, within Q's stencil of an entry in S). Far away from column j's support
     ``alpha_ij = lambda_i`` for *every* such column, so adding all negative multipliers at once adds dozens of
-    columns per element and the reduced system explodes (107 handles: 6 -> 35 entries per row in one step).
+    columns per element and the reduced system explodes (with 107 handles from 6 to 35 entries per row in one
+    step).
 until no entry is negative and no multiplier is negative: a KKT point of the convex QP, hence its optimum. The
-caller runs the same KKT check as for the dual solver before returning.
+caller runs the same KKT check (:mod:`.kkt`) as for the dual solver before returning.
 
 Start: the support of the unconstrained optimum ``X0`` (entries above a small threshold, chosen so that rows keep
 at most ~8 entries on average: with 107 single-face handles the biharmonic ``X0`` is positive in half of all
@@ -35,15 +38,16 @@ import hashlib
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import LieshapeError
-from ..linalg.cholesky import AmdCholesky
+from ...errors import LieshapeError
+from ...linalg.cholesky import AmdCholesky
 
-FEAS_TOL = 1e-10  # a support entry with x < -FEAS_TOL is dropped (not the dual's _FEAS_TOL = 1e-7: at 1e-7 the
-# survey cactus with 12 handles took 55 iterations / 198 s instead of 24 / 44 s, entries just below 0 staying in)
+DROP_TOL = 1e-10  # a support entry with x < -DROP_TOL is dropped. Tighter than problem.FEAS_TOL: entries left in
+# the support just below 0 make the iteration take about twice as many steps
 MULT_TOL = 1e-9  # an off-support entry with alpha < -MULT_TOL * max|alpha| is a candidate to add
 MAX_ITER = 500
+__all__ = ["solve_primal"]
 START_THRESHOLDS = (0.0, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)
-START_MEAN_SUPPORT = 8.0
+START_MEAN_SUPPORT = 8.0  # the start keeps at most this many entries per row on average (factor size)
 
 
 def start_support(X0: np.ndarray) -> np.ndarray:
@@ -120,7 +124,7 @@ def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None)
         seen.add(key)
         X = face_optimum(Qff, B, S, ref)
         A = multipliers(Qff, B, S, X)
-        neg_x = S & (X < -FEAS_TOL)
+        neg_x = S & (X < -DROP_TOL)
         scale = max(float(np.abs(A).max()), 1e-300)
         neg_a = A < -MULT_TOL * scale
         if log is not None:
