@@ -41,11 +41,12 @@ import scipy.sparse as sp
 from ...errors import LieshapeError
 from ...linalg.cholesky import AmdCholesky
 
+__all__ = ["solve_primal"]
+
 DROP_TOL = 1e-10  # a support entry with x < -DROP_TOL is dropped. Tighter than problem.FEAS_TOL: entries left in
 # the support just below 0 make the iteration take about twice as many steps
 MULT_TOL = 1e-9  # an off-support entry with alpha < -MULT_TOL * max|alpha| is a candidate to add
 MAX_ITER = 500
-__all__ = ["solve_primal"]
 START_THRESHOLDS = (0.0, 1e-4, 1e-3, 1e-2, 3e-2, 0.1)
 START_MEAN_SUPPORT = 8.0  # the start keeps at most this many entries per row on average (factor size)
 
