@@ -15,17 +15,18 @@ working set to the next) and products through the element Gram matrix, ``K a = (
 Cholesky of K is the fallback if CG stalls.
 
 Each iteration adds the violated entries (``x_ij < -FEAS_TOL``) that are the lowest of their neighbourhood in the
-stencil of Q (one per dip, not whole regions: entries added in bulk are mostly released again) and releases the
-entries whose multiplier came out negative, until there are neither. That is a KKT point of the convex coupled QP,
-hence its optimum. Two phases: while the iteration is still deciding what to add and release, the working-set
-system is solved only to ``_CG_TOL_LOOSE`` and violations count only beyond ``_LOOSE_MARGIN`` times that solve's own
-error; an apparent optimum is re-solved to ``_CG_TOL`` and checked at ``FEAS_TOL`` before it is accepted.
+stencil of Q (one per dip, not whole regions: adding in bulk takes more iterations, which release much of what it
+added) and releases the entries whose multiplier came out negative, until there are neither. That is a KKT point of
+the convex coupled QP, hence its optimum. Two phases: while the iteration is still deciding what to add and release,
+the working-set system is solved only to ``_CG_TOL_LOOSE`` and violations count only beyond ``_LOOSE_MARGIN`` times
+that solve's own error; an apparent optimum is re-solved to ``_CG_TOL`` and checked at ``FEAS_TOL`` before it is
+accepted.
 
 The weights are feasible to ``FEAS_TOL``, the accuracy the solves themselves have at 100k elements (their rows sum
-to 1 only to ~1e-7 there, see :func:`_unit_rows`): chasing smaller violations moves the weights by less than the
-solves' error. Fast while the band is small (few handles, or handles whose weights are feasible almost everywhere);
-with many handles the band covers (elements x handles) and the per-column blocks do not fit: the caller hands over
-to the primal solver (:mod:`.primal`) then.
+to 1 only to ~1e-7 there, see :func:`_unit_rows`): smaller violations cannot be told from the solves' own error.
+Fast while the band is small (few handles, or handles whose weights are feasible almost everywhere); with many
+handles the band covers (elements x handles) and the per-column blocks do not fit: the caller hands over to the
+primal solver (:mod:`.primal`) then.
 """
 
 from __future__ import annotations
