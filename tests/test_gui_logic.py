@@ -109,8 +109,10 @@ def test_session_handles_undo_and_blocking(small_bar):
     s = HandleSession(V, F)
     with pytest.raises(LieshapeError, match="no handle selected"):
         s.grow()
+    with pytest.raises(LieshapeError, match="no handle selected"):
+        s.selected_index()
     a = s.add_handle([0], fixed=True)
-    assert a == 0 and s.selected == 0
+    assert a == 0 and s.selected == 0 and s.selected_index() == 0
     s.grow(1)
     grown = s.handles[0].elements.copy()
     np.testing.assert_array_equal(grown, grow_rings(dual_graph(F), [0], 1))

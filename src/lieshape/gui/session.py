@@ -204,6 +204,10 @@ class HandleSession:
             self.handles, self.selected = self._undo.pop()
             return True
 
+    def selected_index(self) -> int:
+        """The selected handle's index (LieshapeError when none is selected)."""
+        return self._index(None)
+
     def _index(self, index: int | None) -> int:
         k = self.selected if index is None else index
         if k is None or not 0 <= k < len(self.handles):
