@@ -127,6 +127,7 @@ def test_gui_in_chromium(tmp_path):
     app = GuiApp(V, F, name="test bar", port=free_port(), transfer=None, weights="biharmonic")
     app.server.initial_camera.position = (2.3, -1.9, 2.9)
     app.server.initial_camera.look_at = (0.0, 0.0, 0.9)
+    deform, files = app.deform_tab, app.files_tab
     profile = tmp_path / "chromium-profile"
     try:
         with sync_playwright() as p:
@@ -140,11 +141,11 @@ def test_gui_in_chromium(tmp_path):
                 _settle(page, app)
                 with_mesh = _shot(page, "with_mesh")
                 _choose(page, "View", "interpolation")
-                _wait(lambda: not app._parts[0][0].visible, "the mesh to be hidden")
+                _wait(lambda: not deform._parts[0][0].visible, "the mesh to be hidden")
                 _settle(page, app)
                 empty = _shot(page, "empty")
                 _choose(page, "View", "deformation")
-                _wait(lambda: app._parts[0][0].visible, "the mesh to be shown")
+                _wait(lambda: deform._parts[0][0].visible, "the mesh to be shown")
                 _settle(page, app)
                 assert _changed(with_mesh, empty) > 0.05, "the mesh does not show against the empty scene"
                 assert float(with_mesh[VIEW].std()) > 10.0, "the 3D view is blank"
@@ -161,7 +162,7 @@ def test_gui_in_chromium(tmp_path):
 
                 page.mouse.click(*px[fa])  # "Click adds": new fixed handle (the default)
                 _wait(lambda: len(app.session.handles) == 1, "a handle from the click")
-                assert app.last_pick == fa, f"picked element {app.last_pick}, clicked at face {fa}"
+                assert deform.last_pick == fa, f"picked element {deform.last_pick}, clicked at face {fa}"
                 np.testing.assert_array_equal(app.session.handles[0].elements, [fa])
                 assert app.session.handles[0].fixed, "the first handle is not fixed"
                 page.get_by_role("button", name="Grow by rings").click()
@@ -169,10 +170,10 @@ def test_gui_in_chromium(tmp_path):
                 _wait(lambda: np.array_equal(app.session.handles[0].elements, ring_a), "handle 1 to grow")
 
                 _choose(page, "Click adds", "new moving handle")
-                _wait(lambda: app.click_mode.value == "new moving handle", "the click mode")
+                _wait(lambda: deform.click_mode.value == "new moving handle", "the click mode")
                 page.mouse.click(*px[fb])
                 _wait(lambda: len(app.session.handles) == 2, "a second handle")
-                assert app.last_pick == fb, f"picked element {app.last_pick}, clicked at face {fb}"
+                assert deform.last_pick == fb, f"picked element {deform.last_pick}, clicked at face {fb}"
                 assert not app.session.handles[1].fixed, "the second handle is not moving"
                 page.get_by_role("button", name="Grow by rings").click()
                 ring_b = grow_rings(A, [fb], 1, blocked=app.session.blocked(1))
@@ -193,7 +194,7 @@ def test_gui_in_chromium(tmp_path):
                 _row_inputs(page, "Angle (deg)").first.fill("540")
                 _row_inputs(page, "Translate").nth(2).fill("0.25")
                 _row_inputs(page, "Angle (deg)").first.press("Tab")
-                _wait(lambda: app.angle_in.value == 540 and app.translate_in.value[2] == 0.25, "the typed motion")
+                _wait(lambda: deform.angle_in.value == 540 and deform.translate_in.value[2] == 0.25, "the typed motion")
                 page.get_by_role("button", name="Apply motion").click()
                 _wait(lambda: app.session.handles[1].angle_deg == 540, "the motion to apply")
                 _settle(page, app)
@@ -203,7 +204,7 @@ def test_gui_in_chromium(tmp_path):
                 # --- drag the moving handle's gizmo up by its z arrow: the 540 degrees stay 540 (turns are kept)
                 h = app.session.handles[1]
                 # (near the arrow's head: lower down, the rotation arcs cross the shaft)
-                start = _project(camera, h.center + h.translate + [0, 0, 0.85 * app.gizmo_scale])[0]
+                start = _project(camera, h.center + h.translate + [0, 0, 0.85 * deform.gizmo_scale])[0]
                 page.mouse.move(*start)
                 page.mouse.down()
                 for i in range(1, 11):
@@ -220,11 +221,11 @@ def test_gui_in_chromium(tmp_path):
                 page.get_by_role("tab", name="Files").click()
                 hpath, mpath = tmp_path / "handles.json", tmp_path / "deformed.obj"
                 _row_inputs(page, "Handles file").first.fill(str(hpath))
-                _wait(lambda: app.handles_path.value == str(hpath), "the handles path")
+                _wait(lambda: files.handles_path.value == str(hpath), "the handles path")
                 page.get_by_role("button", name="Save handles").click()
                 _wait(hpath.exists, "the handles file")
                 _row_inputs(page, "Save mesh as").first.fill(str(mpath))
-                _wait(lambda: app.save_mesh_path.value == str(mpath), "the mesh path")
+                _wait(lambda: files.save_mesh_path.value == str(mpath), "the mesh path")
                 page.get_by_role("button", name="Save mesh").click()
                 _wait(mpath.exists, "the mesh file")
 
@@ -243,7 +244,7 @@ def test_gui_in_chromium(tmp_path):
 
                 # --- a missing file: a message in the page, the server goes on
                 _row_inputs(page, "Mesh file").first.fill(str(tmp_path / "missing.obj"))
-                _wait(lambda: app.mesh_path.value.endswith("missing.obj"), "the mesh path")
+                _wait(lambda: files.mesh_path.value.endswith("missing.obj"), "the mesh path")
                 page.get_by_role("button", name="Open mesh").click()
                 page.get_by_text("no such file").first.wait_for()
                 assert len(app.session.handles) == 2, "a failed open changed the handles"

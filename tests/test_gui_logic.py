@@ -424,67 +424,68 @@ def test_app_wiring_without_a_browser(tmp_path):
     z = V[F].mean(axis=1)[:, 2]
     fa, fb = int(np.argmin(z)), int(np.argmax(z))
     app = GuiApp(V, F, name="bar", port=0, transfer=lambda S0, S1, FS, T0, FT: T0 + (S1 - S0).mean(axis=0))
+    deform, files, interp, transfer = app.deform_tab, app.files_tab, app.interpolate_tab, app.transfer_tab
     try:
         assert app.click(*_ray_at(V, F, fa)) == fa
-        app.click_mode.value = "new moving handle"
+        deform.click_mode.value = "new moving handle"
         assert app.click(*_ray_at(V, F, fb)) == fb
         assert [h.fixed for h in app.session.handles] == [True, False]
         assert app.click([9, 9, 9], [1, 0, 0]) is None  # a miss changes nothing
-        app.angle_in.value = 540.0
-        app.translate_in.value = (0.0, 0.0, 0.3)
-        app._on_apply_motion(_Event())
+        deform.angle_in.value = 540.0
+        deform.translate_in.value = (0.0, 0.0, 0.3)
+        deform._on_apply_motion(_Event())
         assert app.wait_idle(60)
         want = Deformer(V, F, app.session.element_sets(), "biharmonic").update(app.session.motions())
         np.testing.assert_array_equal(app.vertices, want)
         assert "handles: 2 (1 fixed, 1 moving)" in app.status_text
-        assert set(app._gizmos) == {1}
+        assert set(deform._gizmos) == {1}
         # handles JSON out and back in
-        app.handles_path.value = str(tmp_path / "h.json")
-        app._on_save_handles(_Event())
+        files.handles_path.value = str(tmp_path / "h.json")
+        files._on_save_handles(_Event())
         saved = json.loads((tmp_path / "h.json").read_text())
         app.session.clear()
-        app._on_load_handles(_Event())
+        files._on_load_handles(_Event())
         assert app.session.to_json() == saved
         # errors become messages; the app goes on
-        app.mesh_path.value = str(tmp_path / "missing.obj")
-        app._guard("open")(app._on_open)(_Event())
+        files.mesh_path.value = str(tmp_path / "missing.obj")
+        app.guard("open")(files._on_open)(_Event())
         assert "no such file" in app.message
         up = UploadedFile(name="junk.obj", content=b"v 0 0 0\nf 1 2 3\n")
-        app._guard("upload")(app._on_upload)(_Event(type("T", (), {"value": up})()))
+        app.guard("upload")(files._on_upload)(_Event(type("T", (), {"value": up})()))
         assert "junk.obj" in app.message and "tmp" not in app.message.split("junk.obj")[0]
-        app.handles_path.value = str(tmp_path / "missing.json")
-        app._guard("load")(app._on_load_handles)(_Event())
+        files.handles_path.value = str(tmp_path / "missing.json")
+        app.guard("load")(files._on_load_handles)(_Event())
         assert "cannot read" in app.message and len(app.session.handles) == 2
         # interpolation between the rest mesh and the pose
-        app.interp_method.value = "linear"
-        app._on_interp_prepare(_Event())
+        interp.method.value = "linear"
+        interp._on_prepare(_Event())
         assert app.wait_idle(60) and app.view.value == "interpolation"
-        app.interp_t.value = 1.5
+        interp.t_slider.value = 1.5
         assert app.wait_idle(60)
-        np.testing.assert_allclose(app._interp_node.vertices, V + 1.5 * (want - V), atol=1e-5)
-        app._on_play(_Event())
-        t0 = app.interp_t.value
+        np.testing.assert_allclose(interp.result_mesh.node.vertices, V + 1.5 * (want - V), atol=1e-5)
+        interp._on_play(_Event())
+        t0 = interp.t_slider.value
         time.sleep(0.5)
-        app._on_play(_Event())
-        assert app.interp_t.value != t0
+        interp._on_play(_Event())
+        assert interp.t_slider.value != t0
         # transfer: the given callable's result, shown and saved
         write_mesh(tmp_path / "s0.obj", V, F)
         write_mesh(tmp_path / "s1.obj", V + [0, 0, 1], F)
-        app.source_rest.value, app.source_pose.value = str(tmp_path / "s0.obj"), str(tmp_path / "s1.obj")
-        app._on_transfer(_Event())
+        transfer.source_rest.value, transfer.source_pose.value = str(tmp_path / "s0.obj"), str(tmp_path / "s1.obj")
+        transfer._on_transfer(_Event())
         assert app.wait_idle(60) and app.view.value == "transfer"
-        np.testing.assert_allclose(app._transfer_result, V + [0, 0, 1], atol=1e-12)
-        app.transfer_out.value = str(tmp_path / "t.obj")
-        app._on_save_transfer(_Event())
+        np.testing.assert_allclose(transfer.result, V + [0, 0, 1], atol=1e-12)
+        transfer.out_path.value = str(tmp_path / "t.obj")
+        transfer._on_save(_Event())
         np.testing.assert_allclose(read_mesh(tmp_path / "t.obj")[0], V + [0, 0, 1], atol=1e-12)
         # another mesh: a fresh session
         V2, F2 = tet_bar()
         write_mesh(tmp_path / "tets.vtu", V2, F2)
-        app.mesh_path.value = str(tmp_path / "tets.vtu")
-        app._on_open(_Event())
+        files.mesh_path.value = str(tmp_path / "tets.vtu")
+        files._on_open(_Event())
         assert app.wait_idle(60)
         assert app.F.shape[1] == 4 and app.session.handles == [] and app.view.value == "deformation"
-        app.click_mode.value = "new fixed handle"
+        deform.click_mode.value = "new fixed handle"
         tris, owner = app.tris, app.owner
         assert app.click(*_ray_at(V2, tris, 0)) == owner[0]
     finally:

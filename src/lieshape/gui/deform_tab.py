@@ -1,0 +1,321 @@
+"""The Deform tab: handles made by clicking the mesh, their motions typed or dragged, the deformed mesh shown.
+
+The scene of the deformation view: the mesh in parts (the free faces, each handle's faces in its colour) and one
+gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the worker
+alone computes the vertices (:meth:`DeformTab.refresh`) and updates the parts, rebuilding them when the handle set
+changed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import LieshapeError
+from .picking import pick_element
+from .session import WEIGHTS
+from .tab import Tab
+
+CLICK_MODES = ("new fixed handle", "new moving handle", "add to selected handle", "select handle", "off")
+FREE_COLOR = (150, 170, 200)
+FIXED_COLOR, FIXED_SELECTED = (200, 60, 60), (255, 120, 120)
+MOVING_COLOR, MOVING_SELECTED = (225, 140, 30), (255, 215, 60)
+
+
+def _colors(spec, selected: bool):
+    if spec.fixed:
+        return FIXED_SELECTED if selected else FIXED_COLOR
+    return MOVING_SELECTED if selected else MOVING_COLOR
+
+
+class DeformTab(Tab):
+    """Handles and motions; ``vertices`` is what the page shows of the deformation."""
+
+    title = "Deform"
+    view = "deformation"
+
+    def __init__(self, app, weights: str):
+        super().__init__(app)
+        self._initial_weights = weights
+        self.vertices = None
+        self.gizmo_scale = 1e-3
+        self.last_pick: int | None = None
+        self._parts: list = []
+        self._gizmos: dict[int, object] = {}
+        self._parts_key = None
+        self._gizmo_key = None
+        self._syncing = False
+        self._dragging = 0
+
+    def build(self, gui) -> None:
+        self.click_mode = gui.add_dropdown("Click adds", CLICK_MODES, initial_value="new fixed handle")
+        self.handle_pick = gui.add_dropdown("Handle", ("none",), initial_value="none")
+        self.handle_pick.on_update(self.guarded("select", self._on_handle_pick))
+        self.weights_pick = gui.add_dropdown("Weights", WEIGHTS, initial_value=self._initial_weights)
+        self.weights_pick.on_update(self.guarded("weights", self._on_weights))
+        self.rings = gui.add_number("Rings", 1, min=1, max=50, step=1)
+        self.button(gui, "Grow by rings", self._on_grow)
+        self.button(gui, "Fixed / moving", self._on_toggle_fixed)
+        self.button(gui, "Remove handle", self._on_remove)
+        with gui.add_folder("Motion of the selected handle"):
+            self.axis_in = gui.add_vector3("Axis", (0.0, 0.0, 1.0), step=0.1)
+            self.angle_in = gui.add_number("Angle (deg)", 0.0, step=1.0)
+            self.translate_in = gui.add_vector3("Translate", (0.0, 0.0, 0.0), step=0.01)
+            self.button(gui, "Apply motion", self._on_apply_motion)
+        self.button(gui, "Undo", self._on_undo)
+        self.button(gui, "Reset pose", self._on_reset)
+        self.button(gui, "Clear handles", self._on_clear)
+        gui.add_markdown(
+            "Click the mesh to add handles (handles keep one ring apart). Drag a moving handle's gizmo, or type a "
+            "motion: any angle, 540° twists one and a half turns."
+        )
+
+    # ------------------------------------------------------------------------------------------ scene
+
+    def reset(self) -> None:
+        app = self.app
+        self.vertices = app.V.copy()
+        self._parts_key = self._gizmo_key = None
+        self.gizmo_scale = max(0.15 * app.diag, 1e-3)
+        self._rebuild_scene(app.session.snapshot(), app.session.structure_key())
+        self._sync_panel()
+
+    def set_visible(self, shown: bool) -> None:
+        for part, _ in self._parts:
+            part.visible = shown
+        for g in self._gizmos.values():
+            g.visible = shown
+
+    def _rebuild_scene(self, handles, key) -> None:
+        """Mesh parts (free faces, each handle's faces) and one gizmo per moving handle."""
+        app = self.app
+        scene = app.server.scene
+        shown = app.current_view == self.view
+        with app.server.atomic():
+            for part, _ in self._parts:
+                part.remove()
+            self._parts = []
+            group = np.full(len(app.F), -1)
+            for k, h in enumerate(handles):
+                group[h.elements] = k
+            tri_group = group[app.owner]
+            X = self.vertices
+            selected = key[1]
+            for k in range(-1, len(handles)):
+                fi = np.flatnonzero(tri_group == k)
+                if fi.size == 0:
+                    continue
+                vid, local = np.unique(app.tris[fi], return_inverse=True)
+                color = FREE_COLOR if k < 0 else _colors(handles[k], k == selected)
+                part = scene.add_mesh_simple(
+                    f"/deform/part_{k + 1}",
+                    X[vid],
+                    local.reshape(-1, 3),
+                    color=color,
+                    flat_shading=False,
+                    side="double",
+                    visible=shown,
+                )
+                part.on_click(self._on_mesh_click)
+                self._parts.append((part, vid))
+            gkey = key[0]
+            if gkey != self._gizmo_key:
+                for g in self._gizmos.values():
+                    g.remove()
+                self._gizmos = {}
+                for k, h in enumerate(handles):
+                    if not h.fixed:
+                        self._gizmos[k] = self._add_gizmo(k, h, shown)
+                self._gizmo_key = gkey
+        self._parts_key = key
+
+    def _add_gizmo(self, k: int, spec, shown: bool):
+        app = self.app
+        wxyz, pos = spec.gizmo_pose()
+        g = app.server.scene.add_transform_controls(
+            f"/deform/gizmo_{k + 1}",
+            scale=self.gizmo_scale,
+            depth_test=False,
+            wxyz=tuple(wxyz),
+            position=tuple(pos),
+            visible=shown,
+        )
+
+        async def on_update(event, k=k):
+            try:
+                session = app.session
+                if event.phase == "start":
+                    self._dragging += 1
+                    session.checkpoint()
+                    session.select(k)
+                elif event.phase == "end":
+                    self._dragging = max(self._dragging - 1, 0)
+                session.set_pose(event.target.wxyz, event.target.position, index=k, undoable=False)
+                if event.phase == "end":
+                    self._sync_panel()
+                self.request_refresh()
+            except Exception as exc:  # noqa: BLE001
+                app.error("gizmo", exc, event.client)
+
+        g.on_update(on_update)
+        return g
+
+    def _sync_gizmos(self) -> None:
+        """Put the gizmos where the handles' motions say (after a change not made by dragging)."""
+        with self.app.scene_lock:
+            handles = self.app.session.snapshot()
+            for k, g in list(self._gizmos.items()):
+                if k < len(handles) and not handles[k].fixed:
+                    wxyz, pos = handles[k].gizmo_pose()
+                    g.wxyz, g.position = tuple(wxyz), tuple(pos)
+
+    def request_refresh(self) -> None:
+        self.app.worker.submit("refresh", self.refresh)
+
+    def refresh(self) -> None:
+        """Worker: vertices for the current handles (weights first when the handle set is new), then the scene."""
+        app = self.app
+        session, engine = app.session, app.engine
+        with session.lock:
+            handles, key = session.snapshot(), session.structure_key()
+        if engine.needs_setup(handles):
+            n = len(handles)
+            app.set_busy(True, f"⏳ computing {engine.weights} weights for {n} handle{'s' * (n != 1)}…")
+        try:
+            X = engine.vertices(handles)
+        except LieshapeError as exc:
+            app.say("invalid handle set", str(exc), "red")
+            X = app.V.copy()
+        finally:
+            app.set_busy(False)
+        if session is not app.session:  # a new mesh was opened meanwhile
+            return
+        with app.scene_lock:
+            self.vertices = X
+            if key != self._parts_key:
+                self._rebuild_scene(handles, key)
+                self._sync_panel()
+            else:
+                with app.server.atomic():
+                    for part, vid in self._parts:
+                        part.vertices = X[vid].astype(np.float32)
+        app.update_status()
+
+    def _sync_panel(self) -> None:
+        """Handle dropdown and motion fields from the session (server-side sets: callbacks ignored)."""
+        session = self.app.session
+        hs = session.snapshot()
+        sel = session.selected
+        self._syncing = True
+        try:
+            labels = [f"{k + 1}: {h.describe()}" for k, h in enumerate(hs)] or ["none"]
+            self.handle_pick.options = labels
+            self.handle_pick.value = labels[sel] if sel is not None and sel < len(hs) else labels[0]
+            if sel is not None and sel < len(hs):
+                h = hs[sel]
+                self.axis_in.value = tuple(float(x) for x in h.axis)
+                self.angle_in.value = float(h.angle_deg)
+                self.translate_in.value = tuple(float(x) for x in h.translate)
+        finally:
+            self._syncing = False
+
+    def changed(self, gizmos: bool = False) -> None:
+        """After a handle change: the deformation view, the panel (and the gizmos) from the session, a refresh."""
+        if self.app.current_view != self.view:  # a handle change: show what it does
+            self.app.show_view(self.view)
+        self._sync_panel()
+        if gizmos:
+            self._sync_gizmos()
+        self.request_refresh()
+
+    # ------------------------------------------------------------------------------------------ callbacks
+
+    def _on_mesh_click(self, event) -> None:
+        try:
+            self.click(event.ray_origin, event.ray_direction, event.client)
+        except Exception as exc:  # noqa: BLE001
+            self.app.error("click", exc, event.client)
+
+    def click(self, origin, direction, client=None) -> int | None:
+        """What a click on the mesh does, by the click mode; returns the picked element (or None)."""
+        app = self.app
+        mode = self.click_mode.value
+        if mode == "off" or app.current_view != self.view:
+            return None
+        el = pick_element(self.vertices, app.tris, app.owner, origin, direction)
+        self.last_pick = el
+        if el is None:
+            return None
+        s = app.session
+        k = s.handle_of(el)
+        if mode == "select handle" or (k is not None and mode.startswith("new")):
+            if k is None:
+                app.say("no handle there", f"element {el} belongs to no handle", "yellow", client)
+            else:
+                s.select(k)
+        elif mode.startswith("new"):
+            k = s.add_handle([el], fixed=mode == "new fixed handle")
+            app.say(f"handle {k + 1} added", f"element {el}", "blue", client)
+        else:
+            if s.selected is None:
+                raise LieshapeError("no handle selected: add one first")
+            if k == s.selected:
+                s.remove_elements([el])
+            else:
+                s.add_elements([el])
+        self.changed()
+        return el
+
+    def _on_handle_pick(self, event) -> None:
+        if self._syncing or self.handle_pick.value == "none":
+            return
+        k = int(self.handle_pick.value.split(":", 1)[0]) - 1
+        self.app.session.select(k)
+        self.changed()
+
+    def _on_weights(self, event) -> None:
+        if self._syncing:
+            return
+        self.app.set_weights(self.weights_pick.value)
+        self.request_refresh()
+
+    def _on_grow(self, event) -> None:
+        session = self.app.session
+        k = session.selected_index()
+        added = session.grow(int(self.rings.value), index=k)
+        if not added:
+            self.app.say("nothing to add", "the handle cannot grow further (mesh or other handles reached)", "yellow")
+        self.changed(gizmos=True)
+
+    def _on_toggle_fixed(self, event) -> None:
+        session = self.app.session
+        k = session.selected_index()
+        session.set_fixed(not session.handles[k].fixed, index=k)
+        self.changed()
+
+    def _on_remove(self, event) -> None:
+        session = self.app.session
+        session.remove(session.selected_index())
+        self.changed()
+
+    def _on_apply_motion(self, event) -> None:
+        session = self.app.session
+        session.set_motion(
+            axis=self.axis_in.value,
+            angle_deg=self.angle_in.value,
+            translate=self.translate_in.value,
+            index=session.selected_index(),
+        )
+        self.changed(gizmos=True)
+
+    def _on_undo(self, event) -> None:
+        if not self.app.session.undo():
+            self.app.say("nothing to undo", "", "yellow", event.client)
+        self.changed(gizmos=True)
+
+    def _on_reset(self, event) -> None:
+        self.app.session.reset_motions()
+        self.changed(gizmos=True)
+
+    def _on_clear(self, event) -> None:
+        self.app.session.clear()
+        self.changed()
