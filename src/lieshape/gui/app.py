@@ -27,12 +27,13 @@ import traceback
 import numpy as np
 
 from ..errors import LieshapeError
+from ..registry import HANDLE_WEIGHTS
 from .deform_tab import DeformTab
 from .extras import find_transfer
 from .files_tab import FilesTab
 from .interpolate_tab import InterpolateTab
 from .picking import surface_of
-from .session import WEIGHTS, DeformEngine, HandleSession
+from .session import DeformEngine, HandleSession
 from .transfer_tab import TransferTab
 from .worker import LatestWorker
 
@@ -72,8 +73,7 @@ class GuiApp:
     ):
         import viser
 
-        if weights not in WEIGHTS:
-            raise LieshapeError(f"unknown weights {weights!r}; choose one of {', '.join(WEIGHTS)}")
+        HANDLE_WEIGHTS.check(weights)
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
         self.server.scene.set_up_direction(up)
         self.up = up

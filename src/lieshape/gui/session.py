@@ -29,9 +29,10 @@ from ..groups.quaternions import quaternion_matrix as groups_quaternion_matrix
 from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
 from ..meshes.dual_graph import dual_graph
 from ..meshes.unwrap import nearest_branch
+from ..registry import HANDLE_WEIGHTS
 from .picking import grow_rings, surface_of, touching
 
-WEIGHTS = ("biharmonic", "bbw")
+WEIGHTS = HANDLE_WEIGHTS.subset("biharmonic", "bbw")  # all of them, the app's default first
 
 
 def _vec3(value, name: str) -> np.ndarray:
@@ -429,8 +430,7 @@ class DeformEngine:
     """Vertices for handle snapshots of one rest mesh; keeps the last few deformers (per handle set, weights)."""
 
     def __init__(self, V, F, weights: str = "biharmonic", cache_size: int = 6):
-        if weights not in WEIGHTS:
-            raise LieshapeError(f"unknown weights {weights!r}; choose one of {', '.join(WEIGHTS)}")
+        HANDLE_WEIGHTS.check(weights)
         self.V = np.asarray(V, dtype=float)
         self.F = np.asarray(F, dtype=np.int64)
         self.weights = weights
