@@ -9,28 +9,21 @@ every real t (extrapolation included); never NaN for valid input.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..elements import Canonical, compose_affine, decode, decompose_affine, encode, group_of
+from ..elements import Canonical, as_map_stack, compose_affine, decode, decompose_affine, encode, group_of
+from ..errors import ArrayShapeError
 from ..groups import TET
 
 
-def _as_times(t) -> np.ndarray:
+def _as_times(t: ArrayLike) -> np.ndarray:
     t = np.atleast_1d(np.asarray(t, dtype=float))
     if t.ndim != 1:
-        raise ValueError("t must be a scalar or a 1-D array")
+        raise ArrayShapeError(f"t must be a scalar or a 1-D array of times, got shape {t.shape}")
     return t
 
 
-def _as_stack(T) -> np.ndarray:
-    T = np.asarray(T, dtype=float)
-    if T.shape == (4, 4):
-        T = T[None]
-    if T.ndim != 3 or T.shape[1:] != (4, 4):
-        raise ValueError(f"expected one 4x4 map or an (n, 4, 4) stack, got shape {T.shape}")
-    return T
-
-
-def lie_path(T0: np.ndarray, T1: np.ndarray, t) -> tuple[np.ndarray, np.ndarray]:
+def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Maps (n, 4, 4) -> paths (len(t), n, 4, 4) and ok (n,) (always True): eq. 2.4 between decompositions.
 
     >>> T = np.diag([2.0, 2.0, 2.0, 1.0])
@@ -38,7 +31,7 @@ def lie_path(T0: np.ndarray, T1: np.ndarray, t) -> tuple[np.ndarray, np.ndarray]
     1.414213562373095
     """
     t = _as_times(t)
-    T0, T1 = _as_stack(T0), _as_stack(T1)
+    T0, T1 = as_map_stack(T0), as_map_stack(T1)
     p0 = decompose_affine(T0, validate=False)
     p1 = decompose_affine(T1, validate=False)
     x = TET.between(p0, p1)
@@ -46,14 +39,14 @@ def lie_path(T0: np.ndarray, T1: np.ndarray, t) -> tuple[np.ndarray, np.ndarray]
     return path, np.ones(len(T0), dtype=bool)
 
 
-def lie_from_identity(T: np.ndarray, t) -> np.ndarray:
+def lie_from_identity(T: ArrayLike, t: ArrayLike) -> np.ndarray:
     """T_t of eq. 2.2 for maps (n, 4, 4): (len(t), n, 4, 4)."""
     t = _as_times(t)
-    x = TET.log(decompose_affine(_as_stack(T), validate=False))
+    x = TET.log(decompose_affine(as_map_stack(T), validate=False))
     return compose_affine(TET.exp(t[:, None, None] * x))
 
 
-def interpolate_elements(P, Q, t, canonical: Canonical | None = None) -> np.ndarray:
+def interpolate_elements(P: ArrayLike, Q: ArrayLike, t: ArrayLike, canonical: Canonical | None = None) -> np.ndarray:
     """Tetrahedra (n, 4, 3) or triangles (n, 3, 3) P -> Q along eq. 2.4: vertices (len(t), n, k, 3).
 
     Invariant to the choice of canonical element (Theorem 2.5.1), reversible (Lemma 2.4.5).

@@ -8,21 +8,28 @@ is orthonormal to rounding and right-handed), then s A = L R^T and the translati
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from ..errors import DegenerateElementError, LieshapeError
+from ..errors import ArrayShapeError, DegenerateElementError
 from ..groups import TET, Element
 from ..groups.triangular_functions import upper_inverse
 from ..groups.vectors import cross, dot
 from .encode import split_scale_shear
 
 
-def check_affine(T, what: str = "maps") -> np.ndarray:
-    """Validate a stack of 4x4 affine maps: shape, finite, last row [0 0 0 1], det > 0. Returns (n, 4, 4)."""
+def as_map_stack(T: ArrayLike) -> np.ndarray:
+    """One 4x4 map or an (n, 4, 4) stack -> (n, 4, 4) floats. Only the shape is checked (ArrayShapeError)."""
     T = np.asarray(T, dtype=float)
     if T.shape == (4, 4):
         T = T[None]
     if T.ndim != 3 or T.shape[1:] != (4, 4):
-        raise LieshapeError(f"expected one 4x4 map or an (n, 4, 4) stack, got shape {T.shape}")
+        raise ArrayShapeError(f"expected one 4x4 map or an (n, 4, 4) stack, got shape {T.shape}")
+    return T
+
+
+def check_affine(T: ArrayLike, what: str = "maps") -> np.ndarray:
+    """Validate a stack of 4x4 affine maps: shape, finite, last row [0 0 0 1], det > 0. Returns (n, 4, 4)."""
+    T = as_map_stack(T)
     finite = np.isfinite(T).all(axis=(1, 2))
     if not finite.all():
         raise DegenerateElementError(f"{what} contain NaN or inf", np.flatnonzero(~finite), len(T))
@@ -40,7 +47,7 @@ def check_affine(T, what: str = "maps") -> np.ndarray:
     return T
 
 
-def decompose_affine(T, validate: bool = True) -> Element:
+def decompose_affine(T: ArrayLike, validate: bool = True) -> Element:
     """Affine maps (n, 4, 4) with det > 0 -> Element(E, A, s) with T = A S E (3x3 shear, tet layout)."""
     T = check_affine(T) if validate else np.asarray(T, dtype=float)
     L = T[..., :3, :3]

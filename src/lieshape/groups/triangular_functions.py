@@ -18,8 +18,11 @@ to 0 or 1) without thresholds between cases: the divided differences themselves 
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 
 import numpy as np
+
+from ..errors import ArrayShapeError
 
 # |offsets| (relative, for log) below which the second divided difference uses its series.
 # Below it the recurrence would lose log10(1/spread) digits times the off-diagonal size; above it loses < 2.
@@ -55,20 +58,22 @@ def _complete_homogeneous(d0, d1, d2, terms: int) -> list[np.ndarray]:
     return h[:terms]
 
 
-class ScalarFunction:
+class ScalarFunction(ABC):
     """A scalar function with stable divided differences of order 1 and 2 (see module docstring)."""
 
     name = "f"
 
+    @abstractmethod
     def value(self, x: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """f(x), elementwise."""
 
+    @abstractmethod
     def dd1(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        raise NotImplementedError
+        """f[a, b] = (f(b) - f(a)) / (b - a), and f'(a) at a = b, without cancellation."""
 
+    @abstractmethod
     def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         """k-th Taylor coefficient f^(k)(m)/k! at the centre m."""
-        raise NotImplementedError
 
     def spread(self, x0, x2, m):
         """How far apart the points are, in the variable the series converges in."""
@@ -137,7 +142,7 @@ def triangular_function(T: np.ndarray, f: ScalarFunction) -> np.ndarray:
     T = np.asarray(T, dtype=float)
     n = T.shape[-1]
     if n not in (2, 3) or T.shape[-2] != n:
-        raise ValueError(f"triangular_function: expected (..., 2, 2) or (..., 3, 3), got {T.shape}")
+        raise ArrayShapeError(f"triangular_function: T must have shape (..., 2, 2) or (..., 3, 3), got {T.shape}")
     lam = [T[..., i, i] for i in range(n)]
     F = np.zeros_like(T)
     for i in range(n):

@@ -17,6 +17,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ArrayShapeError
+
 #: Relative tolerance on the triangle-ray determinant (parallel rays) and barycentric slack at shared edges.
 EPS = 1e-12
 
@@ -29,7 +31,7 @@ def surface_of(F) -> tuple[np.ndarray, np.ndarray]:
     """
     F = np.asarray(F, dtype=np.int64)
     if F.ndim != 2 or F.shape[1] not in (3, 4):
-        raise ValueError(f"elements must be (m, 3) or (m, 4), got shape {F.shape}")
+        raise ArrayShapeError(f"elements must be triangles (m, 3) or tetrahedra (m, 4), got shape {F.shape}")
     if F.shape[1] == 3:
         return F, np.arange(len(F))
     tris = F[:, [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]]].reshape(-1, 3)
