@@ -15,11 +15,12 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .base import LieGroup
 from .scale import Scale
 from .se3 import SE3
-from .shear import ShearTet, ShearTri
+from .shear import ShearGroup, ShearTet, ShearTri
 
 
 class Element(NamedTuple):
@@ -29,94 +30,87 @@ class Element(NamedTuple):
     A: np.ndarray
     s: np.ndarray
 
-    def take(self, index) -> Element:
+    def take(self, index: object) -> Element:
         """Select along the batch axes (fancy indexing or slices)."""
         return Element(self.E[index], self.A[index], self.s[index])
 
 
-class ProductGroup(LieGroup):
-    """SE3 x shear x Scale with the tangent layout of the module docstring."""
+class ProductGroup(LieGroup[Element]):
+    """SE3 x shear x Scale with the tangent layout of the module docstring: every map acts factor by factor
+    (M is a direct product), the tangent is the concatenation and ``matrix`` / ``hat`` the block diagonal."""
 
-    def __init__(self, shear: type[LieGroup], name: str):
+    def __init__(self, shear: ShearGroup, name: str):
         self.shear = shear
-        self.factors = (SE3, shear, Scale)
+        self.factors: tuple[LieGroup[np.ndarray], ...] = (SE3, shear, Scale)
         self.name = name
         self.dim = sum(f.dim for f in self.factors)
         self.matrix_size = sum(f.matrix_size for f in self.factors)
         sizes = np.cumsum([0] + [f.dim for f in self.factors])
         self.slices = tuple(slice(int(a), int(b)) for a, b in zip(sizes[:-1], sizes[1:], strict=True))
+        blocks = np.cumsum([0] + [f.matrix_size for f in self.factors])
+        self._blocks = tuple(slice(int(a), int(b)) for a, b in zip(blocks[:-1], blocks[1:], strict=True))
 
-    def __repr__(self) -> str:
-        return f"ProductGroup({self.name})"
-
-    def _split(self, x):
+    def _split(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
         return tuple(x[..., s] for s in self.slices)
 
-    def identity(self, shape=()):
+    def identity(self, shape: tuple[int, ...] = ()) -> Element:
         return Element(*(f.identity(shape) for f in self.factors))
 
-    def compose(self, a, b):
+    def compose(self, a: Element, b: Element) -> Element:
         return Element(*(f.compose(x, y) for f, x, y in zip(self.factors, a, b, strict=True)))
 
-    def inverse(self, a):
-        return Element(*(f.inverse(x) for f, x in zip(self.factors, a, strict=True)))
+    def inverse(self, g: Element) -> Element:
+        return Element(*(f.inverse(x) for f, x in zip(self.factors, g, strict=True)))
 
-    def exp(self, x):
+    def exp(self, x: ArrayLike) -> Element:
         x = np.asarray(x, dtype=float)
         return Element(*(f.exp(xi) for f, xi in zip(self.factors, self._split(x), strict=True)))
 
-    def log(self, g):
+    def log(self, g: Element) -> np.ndarray:
         return np.concatenate([f.log(gi) for f, gi in zip(self.factors, g, strict=True)], axis=-1)
 
-    def _block_diag(self, blocks):
+    def _block_diag(self, blocks: list[np.ndarray]) -> np.ndarray:
         lead = blocks[0].shape[:-2]
         n = self.matrix_size
         out = np.zeros(lead + (n, n))
-        o = 0
-        for b in blocks:
-            k = b.shape[-1]
-            out[..., o : o + k, o : o + k] = b
-            o += k
+        for b, s in zip(blocks, self._blocks, strict=True):
+            out[..., s, s] = b
         return out
 
-    def hat(self, x):
+    def _diagonal_blocks(self, X: np.ndarray) -> tuple[np.ndarray, ...]:
+        return tuple(X[..., s, s] for s in self._blocks)
+
+    def hat(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         return self._block_diag([f.hat(xi) for f, xi in zip(self.factors, self._split(x), strict=True)])
 
-    def vee(self, X):
-        out, o = [], 0
-        for f in self.factors:
-            k = f.matrix_size
-            out.append(f.vee(X[..., o : o + k, o : o + k]))
-            o += k
-        return np.concatenate(out, axis=-1)
+    def vee(self, X: ArrayLike) -> np.ndarray:
+        blocks = self._diagonal_blocks(np.asarray(X))
+        return np.concatenate([f.vee(b) for f, b in zip(self.factors, blocks, strict=True)], axis=-1)
 
-    def matrix(self, g):
+    def matrix(self, g: Element) -> np.ndarray:
         return self._block_diag([f.matrix(gi) for f, gi in zip(self.factors, g, strict=True)])
 
-    def adjoint(self, g):
+    def from_matrix(self, M: ArrayLike) -> Element:
+        blocks = self._diagonal_blocks(np.asarray(M, dtype=float))
+        return Element(*(f.from_matrix(b) for f, b in zip(self.factors, blocks, strict=True)))
+
+    def adjoint(self, g: Element) -> np.ndarray:
         lead = np.shape(g.s)
         Ad = np.zeros(lead + (self.dim, self.dim))
         for f, gi, s in zip(self.factors, g, self.slices, strict=True):
             Ad[..., s, s] = f.adjoint(gi)
         return Ad
 
-    def to_matrix4(self, g):
-        """The affine map T = A S E of eq. 2.1 (maps the element onto the canonical one), (..., 4, 4)."""
+    def to_matrix4(self, g: Element) -> np.ndarray:
+        """The affine map T = A S E of eq. 2.1 (maps the element onto the canonical one), (..., 4, 4).
+
+        Not a homomorphism of M (whose product is factorwise); its inverse on orientation-preserving maps is the
+        RQ decomposition ``lieshape.elements.decompose_affine`` (Theorem 2.3.1).
+        """
         E, A, s = g
         L = self.shear.to_matrix4(A)[..., :3, :3] * np.asarray(s)[..., None, None]
         return _affine_compose_linear(L, E)
-
-    def from_matrix4(self, M):
-        raise NotImplementedError("use lieshape.elements.decompose_affine")
-
-    def between(self, a, b):
-        return self.log(self.compose(self.inverse(a), b))
-
-    def geodesic(self, a, x, t):
-        t = np.asarray(t, dtype=float)
-        tx = t.reshape(t.shape + (1,) * x.ndim) * x
-        return self.compose(a, self.exp(tx))
 
 
 def _affine_compose_linear(L: np.ndarray, E: np.ndarray) -> np.ndarray:

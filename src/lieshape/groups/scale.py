@@ -3,53 +3,50 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .base import LieGroup
 
 
-class Scale(LieGroup):
+class ScaleGroup(LieGroup[np.ndarray]):
+    """G_S: s > 0 stored as itself; exp / log are the scalar ones (App. A.3.5); abelian, so the adjoint is 1."""
+
     name = "GS"
     dim = 1
     matrix_size = 1
 
-    @classmethod
-    def identity(cls, shape=()):
+    def identity(self, shape: tuple[int, ...] = ()) -> np.ndarray:
         return np.ones(tuple(shape))
 
-    @classmethod
-    def compose(cls, a, b):
+    def compose(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.multiply(a, b)
 
-    @classmethod
-    def inverse(cls, a):
-        return 1.0 / np.asarray(a, dtype=float)
+    def inverse(self, g: np.ndarray) -> np.ndarray:
+        return 1.0 / np.asarray(g, dtype=float)
 
-    @classmethod
-    def exp(cls, x):
+    def exp(self, x: ArrayLike) -> np.ndarray:
         return np.exp(np.asarray(x, dtype=float)[..., 0])
 
-    @classmethod
-    def log(cls, g):
+    def log(self, g: np.ndarray) -> np.ndarray:
         return np.log(np.asarray(g, dtype=float))[..., None]
 
-    @classmethod
-    def hat(cls, x):
+    def hat(self, x: ArrayLike) -> np.ndarray:
         return np.asarray(x, dtype=float)[..., None]
 
-    @classmethod
-    def vee(cls, X):
+    def vee(self, X: ArrayLike) -> np.ndarray:
         return np.asarray(X, dtype=float)[..., 0]
 
-    @classmethod
-    def matrix(cls, g):
+    def matrix(self, g: np.ndarray) -> np.ndarray:
         return np.asarray(g, dtype=float)[..., None, None]
 
-    @classmethod
-    def adjoint(cls, g):
+    def from_matrix(self, M: ArrayLike) -> np.ndarray:
+        return np.array(M, dtype=float)[..., 0, 0]
+
+    def adjoint(self, g: np.ndarray) -> np.ndarray:
         return np.ones(np.shape(g) + (1, 1))
 
-    @classmethod
-    def to_matrix4(cls, g):
+    def to_matrix4(self, g: np.ndarray) -> np.ndarray:
+        """diag(s, s, s, 1)."""
         g = np.asarray(g, dtype=float)
         M = np.zeros(g.shape + (4, 4))
         for i in range(3):
@@ -57,6 +54,5 @@ class Scale(LieGroup):
         M[..., 3, 3] = 1.0
         return M
 
-    @classmethod
-    def from_matrix4(cls, M):
-        return np.asarray(M, dtype=float)[..., 0, 0].copy()
+
+Scale = ScaleGroup()

@@ -17,8 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import LieGroup
+from .base import MatrixGroup
 from .vectors import cross
 
 
@@ -139,19 +140,19 @@ def so3_log(R: np.ndarray) -> np.ndarray:
     return quaternion_to_rotvec(rotation_to_quaternion(R))[0]
 
 
-class SE3(LieGroup):
-    """Rigid motions, stored as (..., 4, 4) matrices; tangent (omega, v)."""
+class SE3Group(MatrixGroup):
+    """Rigid motions [R d; 0 1] (sec. 2.3.1), stored as (..., 4, 4) matrices; tangent (omega, v).
+
+    exp and log are the closed forms of the module docstring (App. A.3.1-A.3.2); the adjoint is the closed form
+    [[R, 0], [d^x R, R]] of the (omega, v) layout.
+    """
 
     name = "SE3"
     dim = 6
     matrix_size = 4
 
-    @classmethod
-    def identity(cls, shape=()):
-        return np.broadcast_to(np.eye(4), tuple(shape) + (4, 4)).copy()
-
-    @classmethod
-    def inverse(cls, g):
+    def inverse(self, g: np.ndarray) -> np.ndarray:
+        """[R^T, -R^T d; 0, 1]."""
         R = g[..., :3, :3]
         d = g[..., :3, 3]
         out = np.zeros_like(g)
@@ -161,8 +162,7 @@ class SE3(LieGroup):
         out[..., 3, 3] = 1.0
         return out
 
-    @classmethod
-    def exp(cls, x):
+    def exp(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         w, v = x[..., :3], x[..., 3:]
         theta = np.linalg.norm(w, axis=-1)
@@ -175,8 +175,7 @@ class SE3(LieGroup):
         out[..., 3, 3] = 1.0
         return out
 
-    @classmethod
-    def log(cls, g):
+    def log(self, g: np.ndarray) -> np.ndarray:
         g = np.asarray(g, dtype=float)
         w, theta, _ = quaternion_to_rotvec(rotation_to_quaternion(g[..., :3, :3]))
         d = g[..., :3, 3]
@@ -188,22 +187,19 @@ class SE3(LieGroup):
         v = d - 0.5 * wxd + e[..., None] * cross(w, wxd)
         return np.concatenate([w, v], axis=-1)
 
-    @classmethod
-    def hat(cls, x):
+    def hat(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         X = np.zeros(x.shape[:-1] + (4, 4))
         X[..., :3, :3] = skew(x[..., :3])
         X[..., :3, 3] = x[..., 3:]
         return X
 
-    @classmethod
-    def vee(cls, X):
+    def vee(self, X: ArrayLike) -> np.ndarray:
         X = np.asarray(X, dtype=float)
         w = np.stack([X[..., 2, 1] - X[..., 1, 2], X[..., 0, 2] - X[..., 2, 0], X[..., 1, 0] - X[..., 0, 1]], -1)
         return np.concatenate([0.5 * w, X[..., :3, 3]], axis=-1)
 
-    @classmethod
-    def adjoint(cls, g):
+    def adjoint(self, g: np.ndarray) -> np.ndarray:
         R = g[..., :3, :3]
         Ad = np.zeros(g.shape[:-2] + (6, 6))
         Ad[..., :3, :3] = R
@@ -211,10 +207,8 @@ class SE3(LieGroup):
         Ad[..., 3:, :3] = skew(g[..., :3, 3]) @ R
         return Ad
 
-    @classmethod
-    def to_matrix4(cls, g):
+    def to_matrix4(self, g: np.ndarray) -> np.ndarray:
         return np.asarray(g, dtype=float)
 
-    @classmethod
-    def from_matrix4(cls, M):
-        return np.asarray(M, dtype=float)
+
+SE3 = SE3Group()

@@ -12,75 +12,61 @@ gone). G_A is an exponential group: exp is a bijection from the whole algebra, s
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .base import LieGroup
+from ..errors import ArrayShapeError
+from .base import MatrixGroup
 from .triangular_functions import EXP, LOG, triangular_function, upper_inverse
 
 
-class _Shear(LieGroup):
-    _slots: tuple[tuple[int, int], ...] = ()
+class ShearGroup(MatrixGroup):
+    """G_A of n x n upper-triangular matrices with (0, 0) entry 1 and positive diagonal (n = 3: tetrahedra, 5-dim;
+    n = 2: triangles, 2-dim, sec. 3.3, embedded in the upper-left block of the 4x4 identity)."""
 
-    @classmethod
-    def identity(cls, shape=()):
-        n = cls.matrix_size
-        return np.broadcast_to(np.eye(n), tuple(shape) + (n, n)).copy()
+    def __init__(self, n: int):
+        if n not in _SLOTS:
+            raise ArrayShapeError(f"the shear groups are 2x2 or 3x3, not {n}x{n}")
+        self.name = f"GA{n}"
+        self.matrix_size = n
+        self._slots = _SLOTS[n]
+        self.dim = len(self._slots)
 
-    @classmethod
-    def inverse(cls, g):
+    def inverse(self, g: np.ndarray) -> np.ndarray:
         """Closed-form inverse of the upper-triangular matrix (unit (1,1) entry stays 1)."""
         return upper_inverse(np.asarray(g, dtype=float))
 
-    @classmethod
-    def hat(cls, x):
+    def hat(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
-        n = cls.matrix_size
+        n = self.matrix_size
         X = np.zeros(x.shape[:-1] + (n, n))
-        for k, (i, j) in enumerate(cls._slots):
+        for k, (i, j) in enumerate(self._slots):
             X[..., i, j] = x[..., k]
         return X
 
-    @classmethod
-    def vee(cls, X):
+    def vee(self, X: ArrayLike) -> np.ndarray:
         X = np.asarray(X, dtype=float)
-        return np.stack([X[..., i, j] for i, j in cls._slots], axis=-1)
+        return np.stack([X[..., i, j] for i, j in self._slots], axis=-1)
 
-    @classmethod
-    def exp(cls, x):
-        return triangular_function(cls.hat(x), EXP)
+    def exp(self, x: ArrayLike) -> np.ndarray:
+        """App. A.3.3 as f(T) of an upper-triangular T by divided differences (``triangular_functions``)."""
+        return triangular_function(self.hat(x), EXP)
 
-    @classmethod
-    def log(cls, g):
-        return cls.vee(triangular_function(np.asarray(g, dtype=float), LOG))
+    def log(self, g: np.ndarray) -> np.ndarray:
+        """App. A.3.4, the same way."""
+        return self.vee(triangular_function(np.asarray(g, dtype=float), LOG))
 
-    @classmethod
-    def to_matrix4(cls, g):
+    def to_matrix4(self, g: np.ndarray) -> np.ndarray:
         g = np.asarray(g, dtype=float)
-        n = cls.matrix_size
+        n = self.matrix_size
         M = np.zeros(g.shape[:-2] + (4, 4))
         M[..., :n, :n] = g
         for i in range(n, 4):
             M[..., i, i] = 1.0
         return M
 
-    @classmethod
-    def from_matrix4(cls, M):
-        n = cls.matrix_size
-        return np.asarray(M, dtype=float)[..., :n, :n].copy()
 
+# The algebra entries (row, column) of the tangent layout: tets (a1, a2, a3, a4, a5), triangles (a1, a2).
+_SLOTS = {3: ((0, 1), (1, 1), (0, 2), (1, 2), (2, 2)), 2: ((0, 1), (1, 1))}
 
-class ShearTet(_Shear):
-    """G_A for tetrahedra: 5-dimensional."""
-
-    name = "GA3"
-    dim = 5
-    matrix_size = 3
-    _slots = ((0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
-
-
-class ShearTri(_Shear):
-    """G_A for triangles: 2-dimensional (sec. 3.3); embedded in the upper-left block of the 4x4 identity."""
-
-    name = "GA2"
-    dim = 2
-    matrix_size = 2
-    _slots = ((0, 1), (1, 1))
+ShearTet = ShearGroup(3)
+ShearTri = ShearGroup(2)
