@@ -1,4 +1,11 @@
-"""``lieshape`` — the command line. Bad input: one line on stderr, exit code 2, nothing half-written."""
+"""``lieshape`` — the command line. Errors are one line on stderr and nothing half-written; exit codes:
+
+- 0: done;
+- 2: bad input (``lieshape: error: ...``, any :class:`~lieshape.errors.LieshapeError`, and bad arguments);
+- 3: numerical failure on valid input (``lieshape: error: numerical failure: ...``,
+  :class:`~lieshape.errors.NumericalError`: a factorisation or solver failed; the message says what to try);
+- 130: interrupted.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +13,11 @@ import argparse
 import sys
 import warnings
 
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NumericalError
 from . import affine, bench, compare, deform, gui, meshes, render, transfer
+
+EXIT_BAD_INPUT = 2
+EXIT_NUMERICAL = 3
 
 
 class _Parser(argparse.ArgumentParser):
@@ -20,7 +30,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="lieshape",
         description="Deform, interpolate, morph and transfer deformations between triangle and tet meshes with a "
         "Lie-group representation of every "
-        "element. Bad input: one line on stderr, exit code 2, nothing half-written.",
+        "element. Bad input: one line on stderr, exit code 2, nothing half-written (a numerical failure: exit code 3).",
     )
     from .. import __version__
 
@@ -56,9 +66,12 @@ def _main(argv) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except NumericalError as exc:
+        print(f"lieshape: error: numerical failure: {exc}", file=sys.stderr)
+        return EXIT_NUMERICAL
     except LieshapeError as exc:
         print(f"lieshape: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("lieshape: interrupted", file=sys.stderr)
         return 130

@@ -104,7 +104,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NumericalError
 from ..io.arrays import atomic_write
 from ..io.progress import status
 from ..linalg.cholesky import SparseSolver
@@ -294,7 +294,7 @@ def _clean(X: np.ndarray) -> np.ndarray:
     """Clip to [0, 1] and renormalise rows, after checking every constraint held to CLEANUP_TOL."""
     viol = max(-float(X.min()), float(X.max()) - 1.0, float(np.abs(X.sum(axis=1) - 1.0).max()), 0.0)
     if not viol <= CLEANUP_TOL:
-        raise LieshapeError(f"QP solution violates the weight constraints by {viol:.3g} > {CLEANUP_TOL:g}")
+        raise NumericalError(f"QP solution violates the weight constraints by {viol:.3g} > {CLEANUP_TOL:g}")
     X = np.clip(X, 0.0, 1.0)
     return X / X.sum(axis=1, keepdims=True)
 
@@ -363,7 +363,7 @@ def _solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None,
                 return X, A
             tight = True  # the same working set again, to full accuracy
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
-    raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
+    raise NumericalError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
 
 
 def _unit_rows(X: np.ndarray) -> np.ndarray:
@@ -598,7 +598,7 @@ def _check_kkt(Qff, B, X, A, tol: float = 1e-7) -> None:
     }
     bad = {k: v for k, v in res.items() if not v <= tol}
     if bad:
-        raise LieshapeError(f"bbw active-set result fails its KKT check: {bad}")
+        raise NumericalError(f"bbw active-set result fails its KKT check: {bad}")
 
 
 def _solve_generic(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarray:
@@ -624,7 +624,7 @@ def _solve_generic(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarray
             sp.triu(P, format="csc"), q, A, b, [clarabel.ZeroConeT(n), clarabel.NonnegativeConeT(2 * n * k)], st
         ).solve()
         if str(res.status) not in ("Solved", "AlmostSolved"):
-            raise LieshapeError(f"clarabel did not solve the weights QP: {res.status}")
+            raise NumericalError(f"clarabel did not solve the weights QP: {res.status}")
         x = np.asarray(res.x)
     else:
         try:
@@ -649,7 +649,7 @@ def _solve_generic(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarray
         )
         res = s.solve(raise_error=False)
         if res.info.status not in ("solved", "solved inaccurate"):
-            raise LieshapeError(f"osqp did not solve the weights QP: {res.info.status}")
+            raise NumericalError(f"osqp did not solve the weights QP: {res.info.status}")
         x = np.asarray(res.x)
     return x.reshape(k, n).T
 

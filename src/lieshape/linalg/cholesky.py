@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NumericalError
 
 
 class SparseSolver:
@@ -75,7 +75,7 @@ def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
         F = cvxopt.cholmod.symbolic(A, p=cvxopt.matrix(perm))
         cvxopt.cholmod.numeric(A, F)
     except ArithmeticError:
-        raise LieshapeError("matrix is not positive definite") from None
+        raise NumericalError("sparse Cholesky (CHOLMOD): the matrix is not positive definite") from None
     finally:
         cvxopt.cholmod.options.clear()
         cvxopt.cholmod.options.update(saved)

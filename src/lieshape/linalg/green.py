@@ -30,7 +30,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from ..errors import LieshapeError
+from ..errors import NumericalError
 from .cholesky import cholmod_factor
 
 __all__ = ["GreenFunctions", "lower_symmetric_product", "submatrix"]
@@ -58,7 +58,7 @@ def _ldl(K: sp.spmatrix, perm: np.ndarray | None = None):
         L.sort_indices()
     root = L.data[L.indptr[:-1]]
     if not np.array_equal(L.indices[L.indptr[:-1]], np.arange(n)) or not np.all(root > 0):
-        raise LieshapeError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
+        raise NumericalError("matrix is not positive definite")  # pragma: no cover - CHOLMOD would have said so
     _unit_scale(L.indptr, L.data)  # unit lower triangular, packed with d on the diagonal
     return L, L.data[L.indptr[:-1]].copy(), perm
 
