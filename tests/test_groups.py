@@ -4,6 +4,10 @@ Random and adversarial inputs: rotation angles 1e-12 .. pi, shear diagonals equa
 to 1e-14 .. 1e-6, large off-diagonal entries. References: scipy's expm / logm / Rotation where double precision
 is good enough, and a 70-digit ``decimal`` expm / logm (scaling-and-squaring Taylor; inverse scaling-and-squaring
 with the exact triangular square root) where it is not.
+
+The reference comparisons run on the factor groups (SE3, G_A, G_S), which have closed forms of their own; the
+products TET and TRIANGLE are held to be their factors side by side, bit for bit (test_product_is_factorwise), and
+run the shared properties on a quarter of the draws (``every_group``).
 """
 
 from __future__ import annotations
@@ -20,14 +24,15 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from lieshape.groups import ALL_GROUPS, SE3, Element, ProductGroup, Scale, ShearTet, ShearTri
+from lieshape.groups import ALL_GROUPS, SE3, TET, TRIANGLE, Element, LieGroup, ProductGroup, Scale, ShearTet, ShearTri
 
 PI = math.pi
 SETTINGS = settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 FEW = settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 GROUP_IDS = [G.name for G in ALL_GROUPS]
-with_se3 = [G for G in ALL_GROUPS if G is SE3 or isinstance(G, ProductGroup)]
+FACTORS = [SE3, ShearTet, ShearTri, Scale]  # the groups with closed forms of their own (App. A.3)
+PRODUCTS = [TET, TRIANGLE]  # M = SE3 x G_A x G_S, factor by factor (test_product_is_factorwise)
 triangular = [ShearTet, ShearTri, Scale]  # groups whose matrix representation is upper triangular
 
 # Adversarial values.
@@ -337,23 +342,154 @@ def random_tangents(G, rng, shape, max_angle=PI - 1e-6, off_max=30.0):
 
 
 groups = pytest.mark.parametrize("G", ALL_GROUPS, ids=GROUP_IDS)
+factor_groups = pytest.mark.parametrize("G", FACTORS, ids=lambda G: G.name)
+
+
+def every_group(examples: int):
+    """A hypothesis property ``body(G, data)`` run for every group: ``examples`` draws for each factor group, a
+    quarter of them for the products. The products act factor by factor, bit for bit (test_product_is_factorwise),
+    so their draws would re-test the factors' regimes; a quarter reaches their tangent layout and block structure.
+    """
+
+    def decorate(body):
+        @groups
+        def test(G):
+            def draw(data):
+                body(G, data)
+
+            draw.__name__ = draw.__qualname__ = f"{body.__name__}_{G.name}"  # hypothesis' report and database key
+            n = examples // 4 if isinstance(G, ProductGroup) else examples
+            settings(max_examples=n, deadline=None, suppress_health_check=[HealthCheck.too_slow])(
+                given(data=st.data())(draw)
+            )()
+
+        test.__name__, test.__qualname__, test.__doc__ = body.__name__, body.__qualname__, body.__doc__
+        return test
+
+    return decorate
+
+
+# --------------------------------------------------------------------------------------------------------------
+# One interface; the product is the factors side by side
+# --------------------------------------------------------------------------------------------------------------
+INTERFACE = {
+    "identity",
+    "compose",
+    "inverse",
+    "exp",
+    "log",
+    "hat",
+    "vee",
+    "matrix",
+    "from_matrix",
+    "adjoint",
+    "to_matrix4",
+}
+
+
+def test_one_interface():
+    """Every group is a LieGroup implementing all of its abstract maps (between and geodesic are derived once, in
+    the base); a group that leaves one out cannot be made."""
+    assert LieGroup.__abstractmethods__ == INTERFACE
+    for G in ALL_GROUPS:
+        assert isinstance(G, LieGroup)
+        assert type(G).between is LieGroup.between and type(G).geodesic is LieGroup.geodesic
+    complete = {name: getattr(type(Scale), name) for name in INTERFACE}
+    assert type("Complete", (LieGroup,), complete)().log(np.e) == 1.0
+    for left_out in sorted(INTERFACE):
+        incomplete = type("Incomplete", (LieGroup,), {n: f for n, f in complete.items() if n != left_out})
+        with pytest.raises(TypeError, match=left_out):
+            incomplete()
+
+
+def _factorwise(G, rng):
+    x = random_tangents(G, rng, (300,), max_angle=3 * PI, off_max=1e3)
+    y = random_tangents(G, rng, (300,))
+    xs, ys = ([v[..., s] for s in G.slices] for v in (x, y))
+    return x, y, xs, ys
+
+
+@pytest.mark.parametrize("G", PRODUCTS, ids=lambda G: G.name)
+def test_product_is_factorwise(G):
+    """M is a direct product (sec. 2.3.2): every map of TET / TRIANGLE is its factors' maps side by side, bit for
+    bit, on adversarial batches (angles to 3 pi, shear diagonals equal to each other or to 0, off-diagonals to 1e3).
+    So the factors' reference tests below (scipy and 70-digit expm / logm, every singular regime) hold for the
+    products as they stand, and the products need no reference loops of their own."""
+    x, y, xs, ys = _factorwise(G, np.random.default_rng(3))
+    g, h = G.exp(x), G.exp(y)
+    F = G.factors
+    gs, hs = [f.exp(v) for f, v in zip(F, xs, strict=True)], [f.exp(v) for f, v in zip(F, ys, strict=True)]
+    assert all(np.array_equal(a, b) for a, b in zip(g, gs, strict=True))
+    assert np.array_equal(G.log(g), np.concatenate([f.log(a) for f, a in zip(F, gs, strict=True)], -1))
+    for got, want in [
+        (G.compose(g, h), [f.compose(a, b) for f, a, b in zip(F, gs, hs, strict=True)]),
+        (G.inverse(g), [f.inverse(a) for f, a in zip(F, gs, strict=True)]),
+        (G.identity((300,)), [f.identity((300,)) for f in F]),
+        (G.from_matrix(G.matrix(g)), gs),
+    ]:
+        assert all(np.array_equal(a, b) for a, b in zip(got, want, strict=True))
+    assert np.array_equal(
+        G.between(g, h), np.concatenate([f.between(a, b) for f, a, b in zip(F, gs, hs, strict=True)], -1)
+    )
+    # matrix, hat and adjoint: the factors' blocks on the diagonal, zeros elsewhere
+    for whole, blocks, sizes in [
+        (G.matrix(g), [f.matrix(a) for f, a in zip(F, gs, strict=True)], [f.matrix_size for f in F]),
+        (G.hat(x), [f.hat(v) for f, v in zip(F, xs, strict=True)], [f.matrix_size for f in F]),
+        (G.adjoint(g), [f.adjoint(a) for f, a in zip(F, gs, strict=True)], [f.dim for f in F]),
+    ]:
+        lead = whole.shape[:-2]
+        want = np.zeros_like(whole)
+        o = 0
+        for b, k in zip(blocks, sizes, strict=True):
+            want[..., o : o + k, o : o + k] = np.broadcast_to(b, lead + (k, k))
+            o += k
+        assert np.array_equal(whole, want)
+    assert np.array_equal(G.vee(G.hat(x)), np.concatenate([f.vee(f.hat(v)) for f, v in zip(F, xs, strict=True)], -1))
+
+
+@groups
+@pytest.mark.parametrize("seed", [0, 1])
+def test_from_matrix_inverts_matrix(G, seed):
+    rng = np.random.default_rng(seed)
+    g = G.exp(random_tangents(G, rng, (2, 50), max_angle=3 * PI, off_max=1e3))
+    M = G.matrix(g)
+    back = G.from_matrix(M)
+    assert all(np.array_equal(a, b) for a, b in zip(parts(G, back), parts(G, g), strict=True))
+    assert np.array_equal(G.matrix(back), M)
+    identity = G.from_matrix(np.eye(G.matrix_size))
+    assert all(np.array_equal(a, b) for a, b in zip(parts(G, identity), parts(G, G.identity()), strict=True))
+
+
+@groups
+def test_to_matrix4(G):
+    """An affine 4x4 map; for SE3, G_A and G_S the embedding is a homomorphism, for M it is T = A S E (eq. 2.1)."""
+    rng = np.random.default_rng(5)
+    g = G.exp(random_tangents(G, rng, (100,), off_max=5.0))
+    h = G.exp(random_tangents(G, rng, (100,), off_max=5.0))
+    T = G.to_matrix4(g)
+    assert T.shape == (100, 4, 4)
+    assert np.array_equal(T[:, 3], np.broadcast_to([0.0, 0, 0, 1], (100, 4)))
+    assert np.array_equal(G.to_matrix4(G.identity()), np.eye(4))
+    if isinstance(G, ProductGroup):
+        E, A, s = g
+        ASE = G.shear.to_matrix4(A) @ Scale.to_matrix4(s) @ SE3.to_matrix4(E)
+        assert np.abs(T - ASE).max() <= 1e-15 * np.abs(ASE).max()
+    else:
+        Th, Tgh = G.to_matrix4(h), G.to_matrix4(G.compose(g, h))
+        assert np.linalg.norm(Tgh - T @ Th) <= 1e-15 * np.linalg.norm(T) * np.linalg.norm(Th)
 
 
 # --------------------------------------------------------------------------------------------------------------
 # exp / log
 # --------------------------------------------------------------------------------------------------------------
-@groups
-@SETTINGS
-@given(data=st.data())
+@every_group(100)
 def test_exp_log_roundtrip(G, data):
     """exp(log g) = g to 1e-12 relative, for every element (SE3 angles up to and including pi)."""
     g = data.draw(elements(G, max_angle=PI))
     assert_matrix_close(G, G.exp(G.log(g)), g, 1e-12)
 
 
-@groups
-@SETTINGS
-@given(data=st.data())
+@every_group(100)
 def test_log_exp_roundtrip(G, data):
     """log(exp x) = x inside the injectivity domain (SE3: angle < pi - 1e-6; shear, scale: everywhere)."""
     x = data.draw(tangents(G))
@@ -361,7 +497,7 @@ def test_log_exp_roundtrip(G, data):
     assert_tangent_close(G, G.log(g), x, 1e-11)
 
 
-@groups
+@factor_groups
 @SETTINGS
 @given(data=st.data())
 def test_exp_matches_scipy_expm(G, data):
@@ -391,11 +527,12 @@ def test_exp_matches_high_precision_expm(G, data):
     assert rel(M, expm_hp(G.hat(x))) <= 1e-11
 
 
-@groups
+@pytest.mark.parametrize("G", [SE3], ids=lambda G: G.name)
 @SETTINGS
 @given(data=st.data())
 def test_log_matches_scipy_logm(G, data):
-    """hat(log g) = logm(matrix g) to 1e-11 away from pi (scipy's logm loses digits near pi)."""
+    """hat(log g) = logm(matrix g) to 1e-11 away from pi (scipy's logm loses digits near pi). The triangular groups
+    are held to the 70-digit logm instead, on the same draws, at a lower floor (the next test)."""
     g = data.draw(elements(G, max_angle=PI - 1e-2))
     L = G.hat(G.log(g))
     assert np.isfinite(L).all()
@@ -450,16 +587,14 @@ def test_shear_log_exp_against_reference_across_series_switch(spread, size):
     assert rel(ShearTet.exp(x), g) <= 1e-12
 
 
-@pytest.mark.parametrize("G", with_se3, ids=lambda G: G.name)
 @pytest.mark.parametrize("angle", [PI - 1e-6, PI - 1e-10, PI])
 @FEW
 @given(axis=unit_vectors(), v=st.lists(floats(-10, 10), min_size=3, max_size=3))
-def test_log_near_pi_matches_scipy_rotvec(G, angle, axis, v):
+def test_log_near_pi_matches_scipy_rotvec(angle, axis, v):
     """Near and at pi the rotation vector of log equals scipy's as_rotvec (up to sign at exactly pi)."""
     x = np.concatenate([angle * axis, v])
     E = SE3.exp(x)
-    g = make(G, [E] + [f.identity() for f in factors(G)[1:]])
-    y = G.log(g)[:6]
+    y = SE3.log(E)
     assert np.isfinite(y).all()
     ref = Rotation.from_matrix(E[:3, :3]).as_rotvec()
     err = np.abs(y[:3] - ref).max()
@@ -495,9 +630,7 @@ def test_se3_adversarial_angles_batched(angle):
 # --------------------------------------------------------------------------------------------------------------
 # Group axioms, hat / vee, adjoint
 # --------------------------------------------------------------------------------------------------------------
-@groups
-@FEW
-@given(data=st.data())
+@every_group(50)
 def test_group_axioms(G, data):
     a, b, c = (data.draw(elements(G, max_angle=PI, off_max=5.0)) for _ in range(3))
     e = G.identity()
@@ -528,9 +661,7 @@ def test_identity_exp_log_zero(G):
     assert np.shape(G.log(G.identity((2, 3)))) == (2, 3, G.dim)
 
 
-@groups
-@FEW
-@given(data=st.data())
+@every_group(50)
 def test_hat_vee_inverse(G, data):
     x = data.draw(tangents(G, max_angle=3 * PI, off_max=1e3))
     X = G.hat(x)
@@ -544,9 +675,7 @@ def test_hat_vee_inverse(G, data):
     assert np.linalg.matrix_rank(basis) == G.dim
 
 
-@groups
-@FEW
-@given(data=st.data())
+@every_group(50)
 def test_adjoint(G, data):
     g = data.draw(elements(G, max_angle=PI, off_max=5.0))
     h = data.draw(elements(G, off_max=5.0))
@@ -571,9 +700,7 @@ def test_adjoint(G, data):
 # --------------------------------------------------------------------------------------------------------------
 # between / geodesic
 # --------------------------------------------------------------------------------------------------------------
-@groups
-@FEW
-@given(data=st.data())
+@every_group(50)
 def test_between_and_geodesic(G, data):
     a = data.draw(elements(G, off_max=5.0))
     b = data.draw(elements(G, off_max=5.0))
