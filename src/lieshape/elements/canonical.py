@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 from .frames import aligned_frame
@@ -36,7 +37,7 @@ class Canonical:
         return self.vertices.shape[0] == 4
 
     @classmethod
-    def from_vertices(cls, vertices) -> Canonical:
+    def from_vertices(cls, vertices: ArrayLike) -> Canonical:
         v = np.asarray(vertices, dtype=float)
         if v.shape not in ((4, 3), (3, 3)):
             raise LieshapeError(f"canonical element must be (4, 3) or (3, 3) vertices, got {v.shape}")

@@ -9,11 +9,12 @@ deformation gradient of an element from rest to deformed is ``edge_frames(X) @ i
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 
 
-def edge_frames(corners, normal: str = "unit") -> np.ndarray:
+def edge_frames(corners: ArrayLike, normal: str = "unit") -> np.ndarray:
     """Element corners (m, 3 | 4, 3) -> edge frames (m, 3, 3), columns e1, e2 and e3 or the scaled normal.
 
     >>> F = edge_frames(np.array([[[0.0, 0, 0], [2, 0, 0], [0, 2, 0]]]), normal="sqrt")

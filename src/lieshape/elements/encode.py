@@ -11,6 +11,7 @@ With aligned edge matrix V (upper triangular) and canonical C, the linear map af
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import DegenerateElementError, LieshapeError
 from ..groups import TET, TRIANGLE, Element, ProductGroup
@@ -23,7 +24,7 @@ def group_of(vertices_per_element: int) -> ProductGroup:
     return TET if vertices_per_element == 4 else TRIANGLE
 
 
-def _check_shape(V: np.ndarray) -> np.ndarray:
+def _check_shape(V: ArrayLike) -> np.ndarray:
     V = np.asarray(V, dtype=float)
     if V.ndim != 3 or V.shape[1:] not in ((4, 3), (3, 3)):
         raise LieshapeError(f"expected tetrahedra (n, 4, 3) or triangles (n, 3, 3), got shape {V.shape}")
@@ -36,7 +37,7 @@ def split_scale_shear(L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return L / s[..., None, None], s
 
 
-def encode(vertices, canonical: Canonical | None = None) -> Element:
+def encode(vertices: ArrayLike, canonical: Canonical | None = None) -> Element:
     """Tetrahedra (n, 4, 3) or triangles (n, 3, 3) -> Element(E, A, s) of M^n.
 
     Raises DegenerateElementError naming how many and which elements are degenerate or inverted.
@@ -79,7 +80,7 @@ def element_maps(element: Element, canonical: Canonical | None = None) -> np.nda
     return np.linalg.inv(canonical.E) @ T
 
 
-def triangle_fourth_vertex(triangles: np.ndarray) -> np.ndarray:
+def triangle_fourth_vertex(triangles: ArrayLike) -> np.ndarray:
     """Triangles (n, 3, 3) -> tetrahedra (n, 4, 3) with u3 = u0 + unit normal (sec. 3.3, Fig. 3.1)."""
     T = _check_shape(triangles)
     nrm = np.cross(T[:, 1] - T[:, 0], T[:, 2] - T[:, 0])

@@ -7,6 +7,7 @@ R u0 to the origin. The aligned edges form an upper-triangular matrix with posit
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..groups.vectors import cross, dot
 
@@ -14,7 +15,7 @@ from ..groups.vectors import cross, dot
 DEGENERACY_TOLERANCE = 1e-12
 
 
-def aligned_frame(vertices: np.ndarray):
+def aligned_frame(vertices: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertices (n, 4, 3) or (n, 3, 3) -> (E (n, 4, 4), C (n, 3, 3) or (n, 2, 2), bad (n,) bool).
 
     ``bad`` flags degenerate (zero volume / area, non-finite) elements and, for tets, inverted ones; their E and
@@ -25,7 +26,7 @@ def aligned_frame(vertices: np.ndarray):
         return _aligned_frame(v)
 
 
-def _aligned_frame(v: np.ndarray):
+def _aligned_frame(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n, k = v.shape[0], v.shape[1]
     e1 = v[:, 1] - v[:, 0]
     e2 = v[:, 2] - v[:, 0]

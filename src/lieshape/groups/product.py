@@ -12,7 +12,7 @@ block-diagonal faithful representation (8x8 for tets, 7x7 for triangles), so exp
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -30,7 +30,7 @@ class Element(NamedTuple):
     A: np.ndarray
     s: np.ndarray
 
-    def take(self, index: object) -> Element:
+    def take(self, index: Any) -> Element:
         """Select along the batch axes (fancy indexing or slices)."""
         return Element(self.E[index], self.A[index], self.s[index])
 

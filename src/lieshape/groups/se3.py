@@ -40,7 +40,7 @@ _E = [
 ]
 
 
-def rodrigues_coefficients(theta: np.ndarray):
+def rodrigues_coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(a, b, c) of the module docstring, accurate for every theta >= 0."""
     small = theta < 1.0
     t = np.where(small, 1.0, theta)

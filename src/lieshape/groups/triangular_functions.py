@@ -21,6 +21,7 @@ import math
 from abc import ABC, abstractmethod
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import ArrayShapeError
 
@@ -48,7 +49,7 @@ def _atanhc(u: np.ndarray) -> np.ndarray:
     return np.where(small, series, np.arctanh(safe) / safe)
 
 
-def _complete_homogeneous(d0, d1, d2, terms: int) -> list[np.ndarray]:
+def _complete_homogeneous(d0: np.ndarray, d1: np.ndarray, d2: np.ndarray, terms: int) -> list[np.ndarray]:
     """h_0..h_{terms-1} of three mean-centred offsets (e_1 = 0): h_k = -e_2 h_{k-2} + e_3 h_{k-3}."""
     e2 = d0 * d1 + d1 * d2 + d2 * d0
     e3 = d0 * d1 * d2
@@ -75,7 +76,7 @@ class ScalarFunction(ABC):
     def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         """k-th Taylor coefficient f^(k)(m)/k! at the centre m."""
 
-    def spread(self, x0, x2, m):
+    def spread(self, x0: np.ndarray, x2: np.ndarray, m: np.ndarray) -> np.ndarray:
         """How far apart the points are, in the variable the series converges in."""
         return x2 - x0
 
@@ -95,13 +96,13 @@ class ScalarFunction(ABC):
 class Exp(ScalarFunction):
     name = "exp"
 
-    def value(self, x):
+    def value(self, x: np.ndarray) -> np.ndarray:
         return np.exp(x)
 
-    def dd1(self, a, b):
+    def dd1(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
 
-    def taylor(self, m, k):
+    def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         return np.exp(m) / math.factorial(k)
 
 
@@ -110,20 +111,20 @@ class Log(ScalarFunction):
 
     name = "log"
 
-    def value(self, x):
+    def value(self, x: np.ndarray) -> np.ndarray:
         return np.log(x)
 
-    def dd1(self, a, b):
+    def dd1(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         s = a + b
         u = (b - a) / s
         near = np.abs(u) < 0.5
         far = (np.log(b) - np.log(a)) / np.where(near, 1.0, b - a)
         return np.where(near, 2.0 * _atanhc(np.where(near, u, 0.0)) / s, far)
 
-    def taylor(self, m, k):
+    def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         return (-1.0) ** (k + 1) / (k * m**k)
 
-    def spread(self, x0, x2, m):
+    def spread(self, x0: np.ndarray, x2: np.ndarray, m: np.ndarray) -> np.ndarray:
         return (x2 - x0) / m
 
 
@@ -131,7 +132,7 @@ EXP = Exp()
 LOG = Log()
 
 
-def triangular_function(T: np.ndarray, f: ScalarFunction) -> np.ndarray:
+def triangular_function(T: ArrayLike, f: ScalarFunction) -> np.ndarray:
     """f(T) for a batch of upper-triangular 2x2 or 3x3 matrices T (..., n, n), n in {2, 3}.
 
     >>> T = np.array([[0.0, 2.0], [0.0, 0.0]])

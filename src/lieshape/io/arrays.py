@@ -5,16 +5,22 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any, TypeAlias
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 
 SUFFIXES = (".npy", ".json")
 
+#: A file name: what ``Path()`` takes.
+StrPath: TypeAlias = str | os.PathLike[str]
 
-def load_array(path) -> np.ndarray:
+
+def load_array(path: StrPath) -> np.ndarray:
     """Load a float array from .npy or .json; LieshapeError naming the file on any problem."""
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES:
@@ -35,7 +41,7 @@ def load_array(path) -> np.ndarray:
     return arr.astype(float)
 
 
-def atomic_write(path, write) -> None:
+def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:
     """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it into place."""
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
@@ -56,30 +62,30 @@ def _umask() -> int:
     return mask
 
 
-def save_array(path, arr: np.ndarray) -> None:
+def save_array(path: StrPath, arr: ArrayLike) -> None:
     """Write .npy or .json (NaN written as null in JSON), atomically."""
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix not in SUFFIXES:
         raise LieshapeError(f"{p}: unsupported output type {p.suffix!r} (use .npy or .json)")
-    arr = np.asarray(arr, dtype=float)
+    a = np.asarray(arr, dtype=float)
     if suffix == ".npy":
 
-        def write(tmp):
+        def write(tmp: str) -> None:
             with open(tmp, "wb") as fh:
-                np.save(fh, arr)
+                np.save(fh, a)
 
     else:
 
-        def write(tmp):
-            obj = np.where(np.isfinite(arr), arr, np.nan).tolist()
+        def write(tmp: str) -> None:
+            obj = np.where(np.isfinite(a), a, np.nan).tolist()
             text = json.dumps(_nan_to_none(obj))
             Path(tmp).write_text(text)
 
     atomic_write(p, write)
 
 
-def _nan_to_none(obj):
+def _nan_to_none(obj: Any) -> Any:
     if isinstance(obj, list):
         return [_nan_to_none(o) for o in obj]
     return None if obj != obj else obj

@@ -17,12 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
+from .arrays import StrPath
 from .meshes import write_mesh
 from .progress import progress
 
 
 def write_frames(
-    out_dir,
+    out_dir: StrPath,
     entries: Iterable[dict],
     frame: Callable[[dict], np.ndarray],
     F: np.ndarray,
@@ -30,7 +31,7 @@ def write_frames(
     *,
     meta: dict | None = None,
     desc: str = "frames",
-    glb=None,
+    glb: StrPath | None = None,
 ) -> list[Path]:
     """For each entry (a dict such as ``{"t": 0.5}``) write ``frame(entry)`` vertices with faces F.
 

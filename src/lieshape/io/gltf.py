@@ -15,13 +15,15 @@ The weights animation is dense (K x (K - 1) floats): fine for hundreds of frames
 from __future__ import annotations
 
 import struct
+from collections.abc import Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .arrays import atomic_write
+from .arrays import StrPath, atomic_write
 
 __all__ = ["GlbFrames", "read_glb", "read_glb_frames", "write_glb"]
 
@@ -32,7 +34,7 @@ _MAX_GLB = 2**32 - 1
 INTERPOLATIONS = ("LINEAR", "STEP")
 
 
-def check_glb_path(path) -> Path:
+def check_glb_path(path: StrPath) -> Path:
     """``path`` as a Path; LieshapeError unless it ends in ``.glb``."""
     p = Path(path)
     if p.suffix.lower() != ".glb":
@@ -48,10 +50,10 @@ def uniform_times(count: int, fps: float = 24.0) -> np.ndarray:
 
 
 def write_glb(
-    path,
-    frames,
-    F,
-    times=None,
+    path: StrPath,
+    frames: Sequence[ArrayLike],
+    F: ArrayLike,
+    times: ArrayLike | None = None,
     *,
     fps: float | None = None,
     name: str = "lieshape",
@@ -104,7 +106,7 @@ def write_glb(
     pieces: list[tuple[np.ndarray, int | None]] = []  # (array, bufferView target) in file order
     accessors: list[dict] = []
 
-    def add(arr: np.ndarray, kind: str, *, target=None, minmax=False) -> int:
+    def add(arr: np.ndarray, kind: str, *, target: int | None = None, minmax: bool = False) -> int:
         comp = {np.dtype(np.float32): _FLOAT, np.dtype(np.uint16): _UINT16, np.dtype(np.uint32): _UINT32}
         acc = {"bufferView": len(pieces), "componentType": comp[arr.dtype], "count": len(arr), "type": kind}
         if minmax:
@@ -117,7 +119,7 @@ def write_glb(
     base = X[0].astype(np.float32)
     n_base = _vertex_normals(base, tris) if normals else None
     attributes = {"POSITION": add(base, "VEC3", target=_ARRAY_BUFFER, minmax=True)}
-    if normals:
+    if n_base is not None:
         attributes["NORMAL"] = add(n_base, "VEC3", target=_ARRAY_BUFFER)
     index_type = np.uint16 if len(base) <= 65535 else np.uint32
     indices = add(tris.astype(index_type).ravel(), "SCALAR", target=_ELEMENT_ARRAY_BUFFER)
@@ -126,7 +128,7 @@ def write_glb(
         Xk = X[k].astype(np.float32)
         # deltas in float32 so that base + delta reproduces float32(frame k) up to one rounding
         tk = {"POSITION": add(Xk - base, "VEC3", target=_ARRAY_BUFFER, minmax=True)}
-        if normals:
+        if n_base is not None:
             tk["NORMAL"] = add(_vertex_normals(Xk, tris) - n_base, "VEC3", target=_ARRAY_BUFFER)
         targets.append(tk)
 
@@ -176,7 +178,7 @@ def write_glb(
             f"{p}: {total / 2**30:.1f} GiB is over the 4 GiB limit of a .glb: write fewer frames or a coarser mesh"
         )
 
-    def write(tmp):
+    def write(tmp: str) -> None:
         with open(tmp, "wb") as fh:
             fh.write(struct.pack("<III", _GLB_MAGIC, 2, total))
             fh.write(struct.pack("<II", len(text), _CHUNK_JSON))
@@ -199,7 +201,7 @@ class GlbFrames(NamedTuple):
     times: np.ndarray | None
 
 
-def read_glb(path) -> GlbFrames:
+def read_glb(path: StrPath) -> GlbFrames:
     """Read back a ``.glb`` as written by ``write_glb`` (first mesh, first primitive; morph targets in order).
 
     Frame k > 0 is the base plus target k - 1's POSITION deltas, summed in float32 as a viewer would.
@@ -218,7 +220,7 @@ def read_glb(path) -> GlbFrames:
         raise LieshapeError(f"{p}: no mesh with binary data in this .glb")
     prim = gltf.meshes[0].primitives[0]
 
-    def accessor(i) -> np.ndarray:
+    def accessor(i: int) -> np.ndarray:
         acc = gltf.accessors[i]
         if acc.sparse is not None or acc.bufferView is None:
             raise LieshapeError(f"{p}: accessor {i}: sparse or empty accessors are not supported")
@@ -262,12 +264,12 @@ def read_glb(path) -> GlbFrames:
     return GlbFrames(frames, faces, times)
 
 
-def read_glb_frames(path) -> list[np.ndarray]:
+def read_glb_frames(path: StrPath) -> list[np.ndarray]:
     """The frames of a ``.glb`` written by ``write_glb``: ``read_glb(path).frames``."""
     return read_glb(path).frames
 
 
-def _check_frames(frames, F) -> tuple[list[np.ndarray], np.ndarray]:
+def _check_frames(frames: Sequence[ArrayLike] | None, F: ArrayLike) -> tuple[list[np.ndarray], np.ndarray]:
     if frames is None:
         raise LieshapeError("no frames to write")
     X = [np.asarray(f, dtype=float) for f in frames]
@@ -300,7 +302,7 @@ def _check_frames(frames, F) -> tuple[list[np.ndarray], np.ndarray]:
     return [Xk[used] for Xk in X], remap[B]
 
 
-def _check_times(times, K: int) -> np.ndarray:
+def _check_times(times: ArrayLike, K: int) -> np.ndarray:
     try:
         t = np.asarray(times, dtype=float).ravel()
     except (TypeError, ValueError):
@@ -338,6 +340,6 @@ def _generator() -> str:
         return "lieshape"
 
 
-def _document_json(doc) -> bytes:
+def _document_json(doc: Any) -> bytes:
     """The JSON chunk of the pygltflib document ``doc`` (empty and None fields left out)."""
     return doc.gltf_to_json(separators=(",", ":"), indent=None).encode("utf-8")

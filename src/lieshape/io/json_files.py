@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 from ..errors import LieshapeError
+from .arrays import StrPath
 
 
-def read_json(path, what: str = "file"):
+def read_json(path: StrPath, what: str = "file") -> Any:
     """The parsed content of the JSON file ``path``; a LieshapeError naming it (and ``what`` it is) otherwise.
 
     >>> read_json("/nonexistent.json", "handles file")

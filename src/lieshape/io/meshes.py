@@ -34,11 +34,13 @@ from __future__ import annotations
 import re
 import warnings
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import DegenerateElementError, LieshapeError
-from .arrays import atomic_write
+from .arrays import StrPath, atomic_write
 
 SURFACE_FORMATS = (".obj", ".ply", ".off", ".stl", ".glb", ".gltf")
 VOLUME_FORMATS = (".mesh", ".msh", ".vtk", ".vtu", ".node", ".ele")
@@ -73,7 +75,7 @@ class MeshRepairWarning(UserWarning):
 # --------------------------------------------------------------------------------------------------- reading
 
 
-def read_mesh(path, *, repair: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def read_mesh(path: StrPath, *, repair: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Read a triangle or tetrahedral mesh, keeping vertex and element order, and validate it.
 
     ``repair=True`` drops degenerate and duplicate elements and flips wrongly oriented ones instead of raising
@@ -163,7 +165,7 @@ def _read_obj(p: Path) -> tuple[np.ndarray, np.ndarray]:
     return V, np.array(faces, dtype=np.int64).reshape(-1, 3)
 
 
-def _read_obj_fast(text: str):
+def _read_obj_fast(text: str) -> tuple[np.ndarray, np.ndarray] | None:
     """Plain 'v x y z' / 'f a b c' files (the common case) parsed in bulk; None when the general parser is needed."""
     if re.search(r"^[ \t]+[vf][ \t]|^[vf]\t", text, re.MULTILINE):
         return None
@@ -210,7 +212,7 @@ def _read_off(p: Path) -> tuple[np.ndarray, np.ndarray]:
     rows = [line.split() for line in flines]
     if all(len(r) == 4 and r[0] == "3" for r in rows):
         return V, np.array(rows, dtype=np.int64).reshape(-1, 4)[:, 1:]
-    faces = []
+    faces: list[list[int]] = []
     for r in rows:
         k = int(r[0])
         ids = [int(t) for t in r[1 : k + 1]]
@@ -220,7 +222,7 @@ def _read_off(p: Path) -> tuple[np.ndarray, np.ndarray]:
     return V, np.array(faces, dtype=np.int64).reshape(-1, 3)
 
 
-def _require(module: str, p: Path):
+def _require(module: str, p: Path) -> ModuleType:
     """Import trimesh / meshio, or a one-line LieshapeError saying which package the format needs."""
     import importlib
 
@@ -290,7 +292,9 @@ def _read_meshio(p: Path, suffix: str) -> tuple[np.ndarray, np.ndarray]:
 # ------------------------------------------------------------------------------------------------ validation
 
 
-def validate_mesh(V, F, name: str = "mesh", repair: bool = False, *, tol: float = DEGENERATE_TOL):
+def validate_mesh(
+    V: ArrayLike, F: ArrayLike, name: str = "mesh", repair: bool = False, *, tol: float = DEGENERATE_TOL
+) -> tuple[np.ndarray, np.ndarray]:
     """Check a mesh and return ``(V, F)`` as float64 / int64 arrays; raise a one-line LieshapeError on problems.
 
     Checks: shapes, indices in range, finite coordinates (these always raise), then degenerate elements (repeated
@@ -309,8 +313,10 @@ def validate_mesh(V, F, name: str = "mesh", repair: bool = False, *, tol: float 
     return _validate(V, F, name, repair, tol, stacklevel=3)
 
 
-def _validate(V, F, name: str, repair: bool, tol: float, stacklevel: int) -> tuple[np.ndarray, np.ndarray]:
-    V, F = _check_arrays(V, F, name)
+def _validate(
+    vertices: ArrayLike, elements: ArrayLike, name: str, repair: bool, tol: float, stacklevel: int
+) -> tuple[np.ndarray, np.ndarray]:
+    V, F = _check_arrays(vertices, elements, name)
     n, m = len(V), len(F)
     tet = F.shape[1] == 4
     elem = "tets" if tet else "faces"
@@ -337,13 +343,15 @@ def _validate(V, F, name: str, repair: bool, tol: float, stacklevel: int) -> tup
         if tet
         else "faces are inconsistently oriented (against the majority of their component)"
     )
-    problems = [
+    checks = [
         (f"{elem} are degenerate (zero {'volume' if tet else 'area'})", degenerate),
         (f"{elem} are duplicates (same vertices as an earlier one)", duplicate),
         (misoriented, wrong),
         ("faces lie in non-orientable components", nonorientable),
     ]
-    problems = [(what, np.flatnonzero(mask), m) for what, mask in problems if mask.any()]
+    problems: list[tuple[str, np.ndarray, int]] = [
+        (what, np.flatnonzero(mask), m) for what, mask in checks if mask.any()
+    ]
     if not problems:
         return V, F
     if repair and nonorientable.any():
@@ -376,9 +384,9 @@ def _geometry_ok(V: np.ndarray, F: np.ndarray, tol: float = DEGENERATE_TOL) -> b
     return not _degenerate(V, F, measure, tol).any()
 
 
-def _check_arrays(V, F, name: str) -> tuple[np.ndarray, np.ndarray]:
-    V = np.asarray(V)
-    F = np.asarray(F)
+def _check_arrays(vertices: ArrayLike, elements: ArrayLike, name: str) -> tuple[np.ndarray, np.ndarray]:
+    V = np.asarray(vertices)
+    F = np.asarray(elements)
     if V.ndim != 2 or V.shape[1] != 3 or V.dtype.kind not in "fiu":
         raise LieshapeError(f"{name}: vertices must be an (n, 3) array of numbers, got shape {V.shape} {V.dtype}")
     if F.ndim != 2 or F.shape[1] not in (3, 4):
@@ -489,7 +497,7 @@ def _misoriented_faces(F: np.ndarray, keep: np.ndarray, n: int) -> tuple[np.ndar
 # --------------------------------------------------------------------------------------------------- writing
 
 
-def write_mesh(path, V, F) -> None:
+def write_mesh(path: StrPath, V: ArrayLike, F: ArrayLike) -> None:
     """Write a mesh, format from the extension, atomically (temp file + rename), keeping vertex and element order.
 
     Triangles go to any format; tetrahedra only to the volume formats (``VOLUME_FORMATS``). See the module
@@ -527,17 +535,17 @@ def _rows(V: np.ndarray, prefix: str = "") -> str:
     return "".join(f"{prefix}{x!r} {y!r} {z!r}\n" for x, y, z in V.tolist())
 
 
-def _write_obj(tmp, V, F, suffix):
+def _write_obj(tmp: str, V: np.ndarray, F: np.ndarray, suffix: str) -> None:
     faces = "".join(f"f {a} {b} {c}\n" for a, b, c in (F + 1).tolist())
     Path(tmp).write_text(_rows(V, "v ") + faces)
 
 
-def _write_off(tmp, V, F, suffix):
+def _write_off(tmp: str, V: np.ndarray, F: np.ndarray, suffix: str) -> None:
     faces = "".join(f"3 {a} {b} {c}\n" for a, b, c in F.tolist())
     Path(tmp).write_text(f"OFF\n{len(V)} {len(F)} 0\n" + _rows(V) + faces)
 
 
-def _write_ply(tmp, V, F, suffix):
+def _write_ply(tmp: str, V: np.ndarray, F: np.ndarray, suffix: str) -> None:
     header = (
         "ply\nformat binary_little_endian 1.0\ncomment written by lieshape\n"
         f"element vertex {len(V)}\nproperty double x\nproperty double y\nproperty double z\n"
@@ -552,7 +560,7 @@ def _write_ply(tmp, V, F, suffix):
         fh.write(faces.tobytes())
 
 
-def _write_trimesh(tmp, V, F, suffix):
+def _write_trimesh(tmp: str, V: np.ndarray, F: np.ndarray, suffix: str) -> None:
     import trimesh
 
     mesh = trimesh.Trimesh(vertices=V, faces=F, process=False, validate=False)
@@ -566,7 +574,7 @@ def _write_trimesh(tmp, V, F, suffix):
     Path(tmp).write_bytes(data if isinstance(data, bytes) else data.encode())
 
 
-def _write_meshio(tmp, V, F, suffix):
+def _write_meshio(tmp: str, V: np.ndarray, F: np.ndarray, suffix: str) -> None:
     import meshio
 
     mesh = meshio.Mesh(V, [("tetra" if F.shape[1] == 4 else "triangle", F)])
@@ -576,11 +584,11 @@ def _write_meshio(tmp, V, F, suffix):
 
 
 def _write_tetgen(p: Path, V: np.ndarray, F: np.ndarray) -> None:
-    def nodes(tmp):
+    def nodes(tmp: str) -> None:
         body = "".join(f"{i} {x!r} {y!r} {z!r}\n" for i, (x, y, z) in enumerate(V.tolist()))
         Path(tmp).write_text(f"# written by lieshape\n{len(V)} 3 0 0\n" + body)
 
-    def eles(tmp):
+    def eles(tmp: str) -> None:
         body = "".join(f"{i} {a} {b} {c} {d}\n" for i, (a, b, c, d) in enumerate(F.tolist()))
         Path(tmp).write_text(f"# written by lieshape\n{len(F)} 4 0\n" + body)
 

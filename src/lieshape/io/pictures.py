@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
-from .arrays import atomic_write
+from .arrays import StrPath, atomic_write
 
 
 def _surface(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -18,7 +20,14 @@ def _surface(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 
 def render_meshes(
-    meshes, path, titles=None, *, columns=None, view=(20.0, -60.0), colour=(0.85, 0.65, 0.3), size=3.0
+    meshes: Sequence[tuple[ArrayLike, ArrayLike]],
+    path: StrPath,
+    titles: Sequence[str] | None = None,
+    *,
+    columns: int | None = None,
+    view: tuple[float, float] = (20.0, -60.0),
+    colour: tuple[float, float, float] = (0.85, 0.65, 0.3),
+    size: float = 3.0,
 ) -> Path:
     """Draw meshes [(V, F), ...] in a grid (``columns`` per row, default all in one row) with one shared scale and
     write a PNG atomically; returns the path.

@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
+from typing import TypeVar
+
+T = TypeVar("T")
 
 
-def progress(items, *, total: int | None = None, desc: str = "", unit: str = "it", show: bool | None = None):
+def progress(
+    items: Iterable[T], *, total: int | None = None, desc: str = "", unit: str = "it", show: bool | None = None
+) -> Iterable[T]:
     """Wrap ``items`` in a tqdm bar on stderr (when ``show``, default: stderr is a terminal), else return them."""
     if show is None:
         show = sys.stderr.isatty()

@@ -10,16 +10,18 @@ from __future__ import annotations
 import glob
 import re
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LieshapeError
+from .arrays import StrPath
 from .meshes import DEGENERATE_TOL, MESH_FORMATS, _geometry_ok, _read_raw, _validate
 from .progress import progress as _bar
 
 
-def natural_key(text: str) -> list:
+def natural_key(text: str) -> list[int | str]:
     """Sort key that orders digit runs by value: ``frame2`` before ``frame10``.
 
     Example::
@@ -29,7 +31,7 @@ def natural_key(text: str) -> list:
     return [int(t) if t.isdigit() else t.lower() for t in re.split(r"(\d+)", str(text))]
 
 
-def sequence_paths(spec) -> list[Path]:
+def sequence_paths(spec: StrPath | Sequence[StrPath]) -> list[Path]:
     """The files ``spec`` names: a folder (its mesh files, natural order), a glob pattern (natural order), or a
     list of paths (kept in the given order). TetGen pairs count once (the ``.ele``); hidden files are skipped.
 
@@ -63,7 +65,9 @@ def sequence_paths(spec) -> list[Path]:
     return sorted(found, key=lambda f: natural_key(str(f)))
 
 
-def read_sequence(spec, *, progress: bool = True) -> tuple[list[Path], np.ndarray, np.ndarray]:
+def read_sequence(
+    spec: StrPath | Sequence[StrPath], *, progress: bool = True
+) -> tuple[list[Path], np.ndarray, np.ndarray]:
     """Read every mesh ``spec`` names (see :func:`sequence_paths`) into ``(paths, V (k, n, 3), F)``.
 
     All files must share the first file's vertex count and face list exactly, else a LieshapeError naming the
@@ -76,7 +80,7 @@ def read_sequence(spec, *, progress: bool = True) -> tuple[list[Path], np.ndarra
         paths, V, F = read_sequence(["a.obj", "b.obj"], progress=False)
     """
     paths = sequence_paths(spec)
-    frames = []
+    frames: list[np.ndarray] = []
     F0 = None
     for path in _bar(paths, desc="reading meshes", unit="mesh", show=progress and sys.stderr.isatty()):
         V, F = _read_raw(path)
@@ -95,4 +99,5 @@ def read_sequence(spec, *, progress: bool = True) -> tuple[list[Path], np.ndarra
         elif not _geometry_ok(V, F):  # same elements as the validated first frame: only geometry can fail
             _validate(V, F, str(path), False, DEGENERATE_TOL, stacklevel=2)
         frames.append(V)
+    assert F0 is not None  # sequence_paths names at least one file
     return paths, np.stack(frames), F0

@@ -7,7 +7,9 @@ import numpy as np
 from ._util import count, lattice, positive, quad_triangles
 
 
-def bar(length=4.0, width=0.5, depth=0.5, segments=(40, 5, 5)) -> tuple[np.ndarray, np.ndarray]:
+def bar(
+    length: float = 4.0, width: float = 0.5, depth: float = 0.5, segments: tuple[int, int, int] = (40, 5, 5)
+) -> tuple[np.ndarray, np.ndarray]:
     """Closed triangulated box ``[-width/2, width/2] x [-depth/2, depth/2] x [0, length]``.
 
     Each side is a regular grid of ``segments = (along z, along x, along y)`` cells, each split into two right
@@ -29,7 +31,7 @@ def bar(length=4.0, width=0.5, depth=0.5, segments=(40, 5, 5)) -> tuple[np.ndarr
     nz, nx, ny = (count(f"segments[{i}]", s) for i, s in enumerate(segments))
     n = (nx, ny, nz)
     V, ids = lattice(nx, ny, nz, (-width / 2, -depth / 2, 0.0), (width / 2, depth / 2, length))
-    F = []
+    quads: list[np.ndarray] = []
     for k in range(3):
         i_ax, j_ax = (k + 1) % 3, (k + 2) % 3
         for side in (0, n[k]):
@@ -37,7 +39,6 @@ def bar(length=4.0, width=0.5, depth=0.5, segments=(40, 5, 5)) -> tuple[np.ndarr
             if i_ax > j_ax:
                 g = g.T
             a, b, c, d = g[:-1, :-1], g[1:, :-1], g[1:, 1:], g[:-1, 1:]  # counter-clockwise about +axis k
-            F.append(quad_triangles(a, b, c, d) if side else quad_triangles(a, d, c, b))
-    F = np.concatenate(F)
-    used, F = np.unique(F, return_inverse=True)
+            quads.append(quad_triangles(a, b, c, d) if side else quad_triangles(a, d, c, b))
+    used, F = np.unique(np.concatenate(quads), return_inverse=True)
     return V[used], F.reshape(-1, 3).astype(np.int64)

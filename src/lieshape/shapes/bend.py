@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 
 
-def bend(V, angle, length=None) -> np.ndarray:
+def bend(V: ArrayLike, angle: float, length: float | None = None) -> np.ndarray:
     """Bend a shape lying along z (z = 0 to ``length``) into a circular arc of total angle ``angle`` in the xz plane.
 
     The centre line (0, 0, z) goes to ``(R (1 - cos t), 0, R sin t)`` with ``t = angle z / length`` and

@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 
 
-def boundary_faces(T) -> np.ndarray:
+def boundary_faces(T: ArrayLike) -> np.ndarray:
     """Triangles that belong to exactly one tetrahedron of ``T``, oriented outward.
 
     ``T`` (m, 4) int holds positively oriented tetrahedra (a, b, c, d) (``(b - a) x (c - a) . (d - a) > 0``); the

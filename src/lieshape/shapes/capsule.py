@@ -8,7 +8,9 @@ from ..errors import LieshapeError
 from ._util import count, positive, ring_points, tube_faces
 
 
-def capsule(length=6.0, radius=0.3, rings=48, sectors=24, cap_rings=6) -> tuple[np.ndarray, np.ndarray]:
+def capsule(
+    length: float = 6.0, radius: float = 0.3, rings: int = 48, sectors: int = 24, cap_rings: int = 6
+) -> tuple[np.ndarray, np.ndarray]:
     """Closed capsule from z = 0 to z = ``length`` (caps included) around the z axis, faces pointing outward.
 
     The cylindrical part (z from ``radius`` to ``length - radius``) has ``rings`` segments, each hemisphere

@@ -7,7 +7,9 @@ import numpy as np
 from ._util import count, positive, ring_points, tube_faces
 
 
-def cylinder(length=4.0, radius=0.5, rings=40, sectors=24, caps=True) -> tuple[np.ndarray, np.ndarray]:
+def cylinder(
+    length: float = 4.0, radius: float = 0.5, rings: int = 40, sectors: int = 24, caps: bool = True
+) -> tuple[np.ndarray, np.ndarray]:
     """Cylinder of ``radius`` around the z axis from z = 0 to z = ``length``, faces pointing outward.
 
     The side has ``rings`` segments along z (``rings + 1`` rings of ``sectors`` vertices, the first at angle 0 on

@@ -9,7 +9,12 @@ from ._util import count, positive, ring_points, tube_faces
 
 
 def helix(
-    turns=2.0, radius=1.0, pitch=1.0, tube_radius=0.15, segments=None, sectors=12
+    turns: float = 2.0,
+    radius: float = 1.0,
+    pitch: float = 1.0,
+    tube_radius: float = 0.15,
+    segments: int | None = None,
+    sectors: int = 12,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Closed tube of ``tube_radius`` around the helix ``(radius cos t, radius sin t, pitch t / (2 pi))``.
 

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 from ._util import count, positive, quad_triangles
 
 
-def spiky_plane(size=2.0, resolution=40, spikes=None) -> tuple[np.ndarray, np.ndarray]:
+def spiky_plane(
+    size: float = 2.0, resolution: int = 40, spikes: ArrayLike | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """Square ``[-size/2, size/2]^2`` in the z = 0 plane with smooth spikes, triangles facing +z.
 
     ``spikes`` is a sequence of ``(x, y, height, radius)``; each adds ``height (1 - (d / radius)^2)^3`` within
@@ -31,13 +34,13 @@ def spiky_plane(size=2.0, resolution=40, spikes=None) -> tuple[np.ndarray, np.nd
     n = count("resolution", resolution)
     if spikes is None:
         spikes = [(0.3 * size, y * size, 0.2 * size, 0.1 * size) for y in (-0.25, 0.0, 0.25)]
-    spikes = np.asarray(spikes, dtype=float).reshape(-1, 4)
-    if not np.isfinite(spikes).all() or (spikes[:, 3] <= 0).any():
+    bumps = np.asarray(spikes, dtype=float).reshape(-1, 4)
+    if not np.isfinite(bumps).all() or (bumps[:, 3] <= 0).any():
         raise LieshapeError("spikes must be finite (x, y, height, radius) with radius > 0")
     u = np.linspace(-size / 2, size / 2, n + 1)
     X, Y = np.meshgrid(u, u, indexing="ij")
     Z = np.zeros_like(X)
-    for x, y, height, r in spikes:
+    for x, y, height, r in bumps:
         q = np.clip(1.0 - ((X - x) ** 2 + (Y - y) ** 2) / r**2, 0.0, None)
         Z += height * q**3
     V = np.stack([X, Y, Z], -1).reshape(-1, 3)

@@ -22,7 +22,9 @@ def _kuhn_tets() -> np.ndarray:
     return np.array(tets)
 
 
-def tet_bar(length=4.0, width=0.5, depth=0.5, segments=(20, 3, 3)) -> tuple[np.ndarray, np.ndarray]:
+def tet_bar(
+    length: float = 4.0, width: float = 0.5, depth: float = 0.5, segments: tuple[int, int, int] = (20, 3, 3)
+) -> tuple[np.ndarray, np.ndarray]:
     """Tetrahedral box ``[-width/2, width/2] x [-depth/2, depth/2] x [0, length]``, conforming, volumes > 0.
 
     A regular lattice of ``segments = (along z, along x, along y)`` cube cells, each split into 6 tetrahedra

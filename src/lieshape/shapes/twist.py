@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 
 
-def twist(V, angle, axis_start=None, axis_end=None, axis="z") -> np.ndarray:
+def twist(
+    V: ArrayLike, angle: float, axis_start: float | None = None, axis_end: float | None = None, axis: str = "z"
+) -> np.ndarray:
     """Rotate each point about the coordinate ``axis`` (through the origin) by ``angle (s - s0) / (s1 - s0)``.
 
     ``s`` is the point's coordinate along ``axis``; ``s0 = axis_start`` and ``s1 = axis_end`` default to the
