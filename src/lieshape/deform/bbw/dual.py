@@ -36,7 +36,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from ...errors import LieshapeError
+from ...errors import NumericalError
 from ...linalg.dense import lower_symmetric_product, submatrix, symmetric_block
 from ...linalg.green import GreenFunctions
 from .problem import FEAS_TOL
@@ -127,7 +127,7 @@ def solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, 
                 return X, A
             tight = True  # the same working set again, to full accuracy
         Fi, Fj = Fi[~neg], Fj[~neg]  # release the entries whose multiplier came out negative
-    raise LieshapeError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
+    raise NumericalError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
 
 
 def _unit_rows(X: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...errors import LieshapeError
+from ...errors import NumericalError
 
 __all__ = ["check_kkt", "kkt_residuals"]
 
@@ -34,4 +34,4 @@ def check_kkt(Qff, B, X, A, tol: float = 1e-7) -> None:
     """Raise unless every residual of :func:`kkt_residuals` is at most ``tol``."""
     bad = {k: v for k, v in kkt_residuals(Qff, B, X, A).items() if not v <= tol}
     if bad:
-        raise LieshapeError(f"bbw active-set result fails its KKT check: {bad}")
+        raise NumericalError(f"bbw active-set result fails its KKT check: {bad}")

@@ -38,7 +38,7 @@ import hashlib
 import numpy as np
 import scipy.sparse as sp
 
-from ...errors import LieshapeError
+from ...errors import NumericalError
 from ...linalg.cholesky import AmdCholesky
 
 __all__ = ["solve_primal"]
@@ -121,7 +121,7 @@ def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None)
     for it in range(MAX_ITER):
         key = hashlib.sha1(np.packbits(S).tobytes()).digest()
         if key in seen:
-            raise LieshapeError("bbw primal active-set solver cycled; try solver='dual-active-set' or 'clarabel'")
+            raise NumericalError("bbw primal active-set solver cycled; try solver='dual-active-set' or 'clarabel'")
         seen.add(key)
         X = face_optimum(Qff, B, S, ref)
         A = multipliers(Qff, B, S, X)
@@ -143,4 +143,4 @@ def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None)
         # keep each element's reference column while it stays in the support with x > 0
         keep = S[rows, ref] & (X[rows, ref] > 0)
         ref = np.where(keep, ref, np.argmax(np.where(S, X, -np.inf), axis=1))
-    raise LieshapeError(f"bbw primal active-set solver did not converge in {MAX_ITER} iterations")
+    raise NumericalError(f"bbw primal active-set solver did not converge in {MAX_ITER} iterations")

@@ -26,7 +26,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ...errors import LieshapeError
+from ...errors import LieshapeError, NumericalError
 from ...meshes.dual_laplacian import dual_laplacian
 
 __all__ = ["CLEANUP_TOL", "FEAS_TOL", "Problem", "check_handles", "clean", "handle_arrays"]
@@ -113,6 +113,6 @@ def clean(X: np.ndarray) -> np.ndarray:
     """Clip to [0, 1] and renormalise rows, after checking every constraint held to CLEANUP_TOL."""
     viol = max(-float(X.min()), float(X.max()) - 1.0, float(np.abs(X.sum(axis=1) - 1.0).max()), 0.0)
     if not viol <= CLEANUP_TOL:
-        raise LieshapeError(f"QP solution violates the weight constraints by {viol:.3g} > {CLEANUP_TOL:g}")
+        raise NumericalError(f"QP solution violates the weight constraints by {viol:.3g} > {CLEANUP_TOL:g}")
     X = np.clip(X, 0.0, 1.0)
     return X / X.sum(axis=1, keepdims=True)

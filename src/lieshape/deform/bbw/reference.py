@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from ...errors import LieshapeError
+from ...errors import LieshapeError, NumericalError
 
 __all__ = ["REFERENCE_SOLVERS", "solve_reference"]
 
@@ -47,7 +47,7 @@ def solve_reference(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarra
             sp.triu(P, format="csc"), q, A, b, [clarabel.ZeroConeT(n), clarabel.NonnegativeConeT(2 * n * k)], st
         ).solve()
         if str(res.status) not in ("Solved", "AlmostSolved"):
-            raise LieshapeError(f"clarabel did not solve the weights QP: {res.status}")
+            raise NumericalError(f"clarabel did not solve the weights QP: {res.status}")
         x = np.asarray(res.x)
     else:
         try:
@@ -72,6 +72,6 @@ def solve_reference(Qff: sp.csr_matrix, B: np.ndarray, solver: str) -> np.ndarra
         )
         res = s.solve(raise_error=False)
         if res.info.status not in ("solved", "solved inaccurate"):
-            raise LieshapeError(f"osqp did not solve the weights QP: {res.info.status}")
+            raise NumericalError(f"osqp did not solve the weights QP: {res.info.status}")
         x = np.asarray(res.x)
     return x.reshape(k, n).T
