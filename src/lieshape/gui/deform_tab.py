@@ -8,6 +8,8 @@ changed.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from ..errors import LieshapeError
@@ -36,11 +38,11 @@ class DeformTab(Tab):
     def __init__(self, app, weights: str):
         super().__init__(app)
         self._initial_weights = weights
-        self.vertices = None
+        self.vertices: np.ndarray | None = None
         self.gizmo_scale = 1e-3
         self.last_pick: int | None = None
         self._parts: list = []
-        self._gizmos: dict[int, object] = {}
+        self._gizmos: dict[int, Any] = {}  # viser transform controls
         self._parts_key = None
         self._gizmo_key = None
         self._syncing = False
@@ -99,6 +101,7 @@ class DeformTab(Tab):
                 group[h.elements] = k
             tri_group = group[app.owner]
             X = self.vertices
+            assert X is not None  # set by reset() when a mesh opens, before any scene is built
             selected = key[1]
             for k in range(-1, len(handles)):
                 fi = np.flatnonzero(tri_group == k)

@@ -15,7 +15,9 @@ two equal).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
+from typing import Any
 
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 from .interpolate import METHODS as MESH_INTERPOLATION_METHODS
@@ -25,7 +27,7 @@ from .winding import WindingInterpolation
 
 __all__ = ["BUILDERS", "interpolation"]
 
-BUILDERS = {
+BUILDERS: dict[str, Callable[..., Any]] = {
     # Alg. 6 with the rotation test, lie-unwrap pieces and chained stitching
     "lie-segmented": recommended,
     # Alg. 6 as published
