@@ -102,10 +102,11 @@ def test_lemma_2_4_1_matches_matrix_power(kind):
     T = steady_cases(np.random.default_rng(2))[kind][:40]
     t = np.array([-0.7, 0.3, 0.5, 1.7])
     Tt = lie_from_identity(T, t)
+    logs = [np.real(scipy.linalg.logm(Ti)) for Ti in T]  # once per map, for every t
     for k, tk in enumerate(t):
         for i in range(len(T)):
             ref = matrix_power_scipy(T[i], tk)
-            ref2 = scipy.linalg.expm(tk * np.real(scipy.linalg.logm(T[i])))
+            ref2 = scipy.linalg.expm(tk * logs[i])
             assert rel_err(ref, ref2) <= 1e-9  # the two references agree
             assert rel_err(Tt[k, i], ref2) <= 1e-10, (kind, tk, i)
 
