@@ -12,7 +12,7 @@ import numpy as np
 from lieshape import shapes
 from lieshape.io.data import data_dir
 from lieshape.io.meshes import read_mesh
-from lieshape.meshes.methods import interpolation
+from lieshape.meshes import interpolation
 from lieshape.render import render_rows
 
 V, F = read_mesh(data_dir() / "meshes" / "armadillo-86k.obj")

@@ -10,7 +10,7 @@ import numpy as np
 
 from lieshape import shapes
 from lieshape.io.pictures import render_meshes
-from lieshape.meshes.methods import interpolation
+from lieshape.meshes import interpolation
 
 V, F = shapes.bar(segments=(40, 5, 5))
 theta = 3.0 * np.pi
