@@ -33,7 +33,8 @@ def test_the_top_level_imports_nothing_heavy_until_asked():
         "assert not heavy, heavy\n"
         "assert lieshape.interpolation is lieshape.meshes.interpolation\n"
         "assert 'numba' in sys.modules\n"
-        "try:\n    lieshape.nope\nexcept AttributeError as e:\n    assert 'nope' in str(e)\nelse:\n    raise SystemExit(1)\n"
+        "try:\n    lieshape.nope\nexcept AttributeError as e:\n    assert 'nope' in str(e)\n"
+        "else:\n    raise SystemExit(1)\n"
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr
