@@ -269,15 +269,6 @@ def test_fast_rotation_coefficients_match_libm():
     assert np.abs(fast[3 * n :] - libm[3 * n :]).max() <= 1e-15
 
 
-def test_fast_helpers_fingerprint_is_current():
-    """The kernels inline affine.fast's njit helpers into a cache keyed on _fast_update.py alone: when those change,
-    update HELPERS_FINGERPRINT in _fast_update.py (that also invalidates the cache)."""
-    pytest.importorskip("numba")
-    from lieshape.deform import _fast_update as fu
-
-    assert fu.helpers_fingerprint() == fu.HELPERS_FINGERPRINT
-
-
 def test_component_without_handle_takes_the_generic_path():
     V, F, bottom, top, W = bar_with_end_handles()
     V2, F2 = np.concatenate([V, V + [3.0, 0.0, 0.0]]), np.concatenate([F, F + len(V)])

@@ -11,12 +11,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("numba")
-
-from lieshape.affine import fast  # noqa: E402
-from lieshape.affine.fast import available, lie_from_identity_fast, lie_path_fast  # noqa: E402
-from lieshape.affine.lie import lie_from_identity, lie_path  # noqa: E402
-from lieshape.groups.se3 import so3_exp  # noqa: E402
+from lieshape.affine.fast import lie_from_identity_fast, lie_path_fast
+from lieshape.affine.lie import lie_from_identity, lie_path
+from lieshape.groups.se3 import so3_exp
 
 # The reference evaluates both sides of its np.where (w = 0 at exactly pi): harmless, but it warns.
 pytestmark = pytest.mark.filterwarnings("ignore:divide by zero encountered:RuntimeWarning")
@@ -129,10 +126,6 @@ def _signed_permutations(rng, n: int) -> np.ndarray:
     return out
 
 
-def test_available():
-    assert available()
-
-
 @pytest.mark.parametrize("seed", [0, 1])
 def test_random_maps_from_identity(seed):
     T = _random_maps(np.random.default_rng(seed), 2000)
@@ -199,18 +192,3 @@ def test_endpoints():
     out = lie_path_fast(T0, T1, [0.0, 1.0])
     assert np.allclose(out[0], T0, rtol=0, atol=1e-11 * np.abs(T0).max())
     assert np.allclose(out[1], T1, rtol=0, atol=1e-11 * np.abs(T1).max())
-
-
-def test_fallback_without_numba(monkeypatch):
-    rng = np.random.default_rng(8)
-    T0, T1 = _random_maps(rng, 5), _random_maps(rng, 5)
-    monkeypatch.setattr(fast, "_HAVE_NUMBA", False)
-    assert not fast.available()
-    np.testing.assert_array_equal(fast.lie_path_fast(T0, T1, TIMES), lie_path(T0, T1, TIMES)[0])
-    np.testing.assert_array_equal(fast.lie_from_identity_fast(T1, TIMES), lie_from_identity(T1, TIMES))
-
-
-def test_kernel_constants_fingerprint_is_current():
-    """The kernels freeze reference constants into numba's on-disk cache, which is keyed on fast.py alone: when a
-    reference constant changes, update REFERENCE_FINGERPRINT in fast.py (that also invalidates the cache)."""
-    assert fast.reference_fingerprint() == fast.REFERENCE_FINGERPRINT

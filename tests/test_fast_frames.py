@@ -13,16 +13,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-pytest.importorskip("numba")
-
-from lieshape import shapes  # noqa: E402
-from lieshape.elements import Canonical, decode, encode, group_of  # noqa: E402
-from lieshape.errors import LieshapeError  # noqa: E402
-from lieshape.groups import Element  # noqa: E402
-from lieshape.groups.se3 import so3_exp  # noqa: E402
-from lieshape.meshes import MeshTangent, PoissonReconstructor, encode_mesh, mesh_log  # noqa: E402
-from lieshape.meshes import fast_frames as ff  # noqa: E402
-from lieshape.meshes.interpolate import MeshInterpolation, reconstruct_at  # noqa: E402
+from lieshape import shapes
+from lieshape.elements import Canonical, decode, encode, group_of
+from lieshape.errors import LieshapeError
+from lieshape.groups import Element
+from lieshape.groups.se3 import so3_exp
+from lieshape.meshes import MeshTangent, PoissonReconstructor, mesh_log
+from lieshape.meshes import fast_frames as ff
+from lieshape.meshes.interpolate import MeshInterpolation, reconstruct_at
 
 TOL = 1e-12
 TIMES = np.array([-1.5, -0.25, 0.0, 1e-7, 0.3, 0.5, 0.999, 1.0, 1.7, 3.0])
@@ -137,16 +135,6 @@ def _adversarial_elements(rng, k: int) -> Element:
 
 
 # ---- corners_at -----------------------------------------------------------------------------------------------
-
-
-def test_available():
-    assert ff.available()
-
-
-def test_helpers_fingerprint_is_current():
-    """The kernels inline affine.fast's njit helpers into a cache keyed on fast_frames.py alone: when those change,
-    update HELPERS_FINGERPRINT in fast_frames.py (that also invalidates the cache)."""
-    assert ff.helpers_fingerprint() == ff.HELPERS_FINGERPRINT
 
 
 @pytest.mark.parametrize("k", [3, 4])
@@ -290,20 +278,3 @@ def test_fast_frames_reference_paths():
     np.testing.assert_array_equal(ff.FastFrames.of(ls)(0.5), ls(0.5))
     with pytest.raises(LieshapeError):
         ff.FastFrames.of(MeshInterpolation(V, V1, F, method="linear"))
-
-
-def test_fallback_without_numba(monkeypatch):
-    rng = np.random.default_rng(60)
-    V, F = shapes.tet_bar(segments=(6, 2, 2))
-    interp = MeshInterpolation(V, shapes.twist(V, 2.0), F)
-    frames = ff.FastFrames.of(interp)
-    base, D = _random_base(rng, 50, 3), _random_tangent(rng, 50, 3)
-    monkeypatch.setattr(ff, "_HAVE_NUMBA", False)
-    assert not ff.available()
-    np.testing.assert_array_equal(ff.corners_at(base, D, 0.7), _reference(base, D, 0.7))
-    out = np.empty((50, 3, 3))
-    assert ff.corners_at(base, D, 0.7, out=out) is out
-    np.testing.assert_array_equal(out, _reference(base, D, 0.7))
-    assert _deviation(frames(0.5), interp(0.5)) < TOL
-    e = encode_mesh(V, F)
-    np.testing.assert_array_equal(ff.corners_at(e, np.zeros((len(F), 12)), 0.0), decode(e))

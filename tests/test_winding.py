@@ -137,10 +137,6 @@ def test_no_windings_without_a_consistent_twist():
 
 @pytest.mark.parametrize("maker", [shapes.bar, shapes.tet_bar])
 def test_fused_kernel_matches_the_numpy_reference(maker):
-    from lieshape.meshes._winding_kernel import HAVE_NUMBA
-
-    if not HAVE_NUMBA:
-        pytest.skip("numba not installed")
     V, F = maker()
     path = WindingInterpolation(V, shapes.bend(shapes.twist(V, 3 * np.pi), 0.5 * np.pi), F)
     assert path.placed.any() and not path.placed.all() and (path.delta != 0).any()  # every branch of the kernel

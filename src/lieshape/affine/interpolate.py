@@ -12,7 +12,6 @@ import numpy as np
 from ..elements import check_affine, element_maps, encode, triangle_fourth_vertex
 from ..errors import LieshapeError
 from .lie import interpolate_elements as lie_interpolate_elements
-from .lie import lie_path
 
 METHODS = ("lie", "polar", "sumner", "alexa", "sam")
 
@@ -21,8 +20,6 @@ def _method(name: str):
     if name == "lie":
         from . import fast
 
-        if not fast.available():
-            return lie_path
         return lambda T0, T1, t: (fast.lie_path_fast(T0, T1, t), np.ones(len(T0), dtype=bool))
     from .baselines import BASELINES
 

@@ -49,11 +49,10 @@ def bench_affine(n: int | None = None) -> dict:
             for s in range(0, m, chunk):
                 lie_from_identity(T[s : min(s + chunk, m)], t)
 
-        if fast.available():
-            fast.lie_from_identity_fast(T[:10], t)  # compile / load the cache
-            sec = _best_of(lambda: fast.lie_from_identity_fast(T, t), 3)
-            figures["lie_fast_maps_per_s"] = n / sec
-            figures["lie_fast_seconds"] = sec
+        fast.lie_from_identity_fast(T[:10], t)  # compile / load the cache
+        sec = _best_of(lambda: fast.lie_from_identity_fast(T, t), 3)
+        figures["lie_fast_maps_per_s"] = n / sec
+        figures["lie_fast_seconds"] = sec
         figures["lie_numpy_maps_per_s"] = m / _best_of(numpy_run, 2)
         sub = T[:300]
         t0 = time.perf_counter()

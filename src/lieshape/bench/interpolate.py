@@ -102,7 +102,7 @@ def _time_frames(interp, t: float, n: int) -> dict:
     out["corners_ms"] = ms * _best_of(lambda: fast_frames.corners_at(frames._base, frames._D, t, out=buf), n)
     out["rhs_ms"] = ms * _best_of(lambda: rec.R @ P, n)
     b = np.ascontiguousarray((rec.R @ P)[rec.free])
-    out["solve_ms"] = ms * _best_of(lambda: rec._solver.solve(b), n)
+    out["solve_ms"] = ms * _best_of(lambda: rec.solve_free(b), n)
     out["gather_scatter_place_ms"] = max(out["frame_ms"] - out["corners_ms"] - out["rhs_ms"] - out["solve_ms"], 0.0)
     out["kernel_then_reconstruct_ms"] = ms * _best_of(
         lambda: rec(fast_frames.corners_at(frames._base, frames._D, t), translation_weights=weights), n
@@ -123,7 +123,7 @@ def bench_interpolate(n: int | None = None) -> dict:
 
     n = n or 10
     root = data_dir()
-    kernel = "numba" if fast_frames.available() else "numpy (numba missing)"
+    kernel = "numba"
     figures: dict = {"data_dir": str(root), "frames_timed": n, "kernel": kernel}
     t0 = time.perf_counter()
     fast_frames.corners_at(*_tiny_case(), 0.5)  # compile / load numba's cache

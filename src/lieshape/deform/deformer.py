@@ -60,7 +60,7 @@ class Deformer:
         self._handle_sel = [np.flatnonzero(self._owner == k) for k in range(len(self.handles))]
         self._handle_rest = [self.V[self.constrained[sel]] for sel in self._handle_sel]
         self._fast = None
-        if _fast.available() and not self.reconstructor._free_components:
+        if not self.reconstructor.free_components:
             self._fast = _fast.FastUpdate(self.base, self.V, self.F, self.reconstructor, self.W)
 
     def _weights(self, weights, cache_dir) -> np.ndarray:
@@ -135,7 +135,7 @@ class Deformer:
 
         ``space`` (a ``data_driven.DeformationSpace``) and ``blend`` b: Alg. 2, D -> (1 - b) D + b Pi(D).
 
-        Without refinement or a space (and with numba, and every connected component holding a handle vertex)
+        Without refinement or a space (and with every connected component holding a handle vertex)
         this is the fused path of ``_fast_update``; it equals ``update_reference`` to rounding.
         """
         if self._fast is not None and not refine and space is None:

@@ -6,58 +6,33 @@ elements with every intermediate a scalar: scale D_i by t, exp per factor (SE(3)
 compose with the base element, invert the upper-triangular A S, multiply by the canonical edge matrix C and place
 the corners with the rigid part. No per-element arrays; the only allocation is the (m, k, 3) output.
 
-The SE(3) and shear exponentials are ``lieshape.affine.fast``'s (``_se3_exp``, ``_shear_exp``, ``_exp_dd1``,
-``_rigid_compose``): the same Taylor series, thresholds and branches as the numpy reference. The rest mirrors the
-reference operation by operation (``ProductGroup.compose``, ``upper_inverse``, ``decode``); the only deviations
-are rounding-level (libm vs numpy transcendentals, BLAS vs scalar summation order). ``tests/test_fast_frames.py``
-holds the two together: agreement to 1e-12 of the mesh size.
+The group algebra is ``groups.kernels``' (SE(3) and shear exponentials, rigid and shear composition, decode into
+edges and corners): the same Taylor series, thresholds and branches as the numpy reference, operation by
+operation (``ProductGroup.compose``, ``upper_inverse``, ``decode``); the only deviations are rounding-level (libm
+vs numpy transcendentals, BLAS vs scalar summation order). ``tests/test_fast_frames.py`` holds the two together:
+agreement to 1e-12 of the mesh size.
 
 ``FastFrames`` is the whole per-frame pipeline of ``MeshInterpolation`` with Poisson reconstruction (corners,
 R @ P, the factored solve, the placement of free components), with the placement's corner selections and weights
-precomputed once instead of per frame (``np.isin`` and boolean gathers over all corners cost ~15 ms per frame at
-86k faces in ``PoissonReconstructor.__call__``); its output equals ``MeshInterpolation(...)(t)`` to rounding.
-
-``available()`` says whether numba could be imported; without it the public functions call the reference.
+precomputed once instead of per frame (``PoissonReconstructor.__call__`` finds them with ``np.isin`` and
+boolean gathers over all corners every frame); its output equals ``MeshInterpolation(...)(t)`` to rounding.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
 
-from ..elements import decode, group_of
+import numpy as np
+from numba import njit
+
 from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
 from ..groups import Element
+from ..groups.kernel_cache import guard
+from ..groups.kernels import edges_tet, edges_tri, first_corner, rigid_compose, se3_exp, shear_exp, shear_tri_exp
 from .encoding import MeshTangent
 
-try:
-    from numba import njit
-
-    _HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    _HAVE_NUMBA = False
-
-__all__ = ["FastFrames", "FastPoisson", "available", "corners_at", "tangent_corners"]
-
-# numba's on-disk cache (cache=True) is keyed on this file alone, not on the njit helpers it calls from
-# ``affine.fast``. This literal fingerprints their source (and affine.fast's own constants fingerprint);
-# tests/test_fast_frames.py recomputes it, so a change there fails the test until the literal is updated here,
-# which also invalidates this file's cache.
-HELPERS_FINGERPRINT = "7753c0c6992d"
-_HELPERS = ("_horner", "_se3_exp", "_rigid_compose", "_sinhc", "_exp_dd1", "_sort3", "_taylor", "_series_dd2")
-_HELPERS += ("_exp_dd2", "_shear_exp", "_decode_tri", "_decode_tet")
-
-
-def helpers_fingerprint() -> str:
-    """Short hash of the source of every ``affine.fast`` helper the kernels call (compare ``HELPERS_FINGERPRINT``)."""
-    from ..affine import fast
-
-    return fast.helpers_fingerprint(_HELPERS)
-
-
-def available() -> bool:
-    """True when numba is installed and the compiled kernel is used."""
-    return _HAVE_NUMBA
+__all__ = ["FastFrames", "FastPoisson", "corners_at", "tangent_corners"]
 
 
 def _canonical_C(canonical, k: int) -> np.ndarray:
@@ -69,13 +44,6 @@ def _canonical_C(canonical, k: int) -> np.ndarray:
     if C.shape != (k - 1, k - 1):
         raise LieshapeError(f"canonical edge matrix must be {k - 1}x{k - 1} for {k}-vertex elements, got {C.shape}")
     return C
-
-
-def _reference(base: Element, D: np.ndarray, t: float, C: np.ndarray) -> np.ndarray:
-    k = base.A.shape[-1] + 1
-    elements = MeshTangent(group_of(k), base, D).at(t)
-    # decode reads nothing but the canonical element's C
-    return decode(elements, Canonical(np.zeros((k, 3)), np.eye(4), C))
 
 
 def corners_at(base: Element, D: np.ndarray, t: float, canonical_C=None, out: np.ndarray | None = None) -> np.ndarray:
@@ -98,12 +66,6 @@ def corners_at(base: Element, D: np.ndarray, t: float, canonical_C=None, out: np
         raise LieshapeError(f"tangent must have shape ({m}, {dim}), got {D.shape}")
     if out is not None and (out.shape != (m, k, 3) or out.dtype != np.float64 or not out.flags.c_contiguous):
         raise LieshapeError(f"out must be a C-contiguous float64 array of shape ({m}, {k}, 3)")
-    if not _HAVE_NUMBA:
-        ref = _reference(base, D, t, C)
-        if out is None:
-            return ref
-        out[...] = ref
-        return out
     E = np.ascontiguousarray(E, dtype=float)
     A = np.ascontiguousarray(A, dtype=float)
     s = np.ascontiguousarray(s, dtype=float)
@@ -190,115 +152,91 @@ class FastPoisson:
         x = np.zeros((rec.n, 3))
         rhs = rec.R @ P
         # the pinned vertices are 0 (no constraints), so K_fp @ x_pinned vanishes; row gathers and scatters by
-        # index in compiled loops (numpy's fancy indexing of (n, 3) rows costs ~0.4-0.8 ms each at 43k vertices)
-        if _HAVE_NUMBA:
-            b = np.empty((len(rec.free), 3))
-            _take_rows(rhs, rec.free, b)
-            _put_rows(rec._solver.solve(b), rec.free, x)
-        else:
-            x[rec.free] = rec._solver.solve(rhs[rec.free])
+        # index in compiled loops (numpy's fancy indexing of (n, 3) rows is slower)
+        b = np.empty((len(rec.free), 3))
+        _take_rows(rhs, rec.free, b)
+        _put_rows(rec.solve_free(b), rec.free, x)
         for j, (members, cw, vw, total) in enumerate(self.placement):
             summed = cw @ P if corner_sums is None else corner_sums[j]
             shift = (summed - vw @ x) / total  # = sum over the selected corners of w (corner - its vertex) / sum w
-            if _HAVE_NUMBA:
-                _shift_rows(x, members, shift[0], shift[1], shift[2])
-            else:
-                x[members] += shift
+            _shift_rows(x, members, shift[0], shift[1], shift[2])
         return x
 
 
-if _HAVE_NUMBA:
-    import math
+@njit(cache=True)
+def _take_rows(src, idx, dst):
+    for j in range(idx.shape[0]):
+        r = idx[j]
+        dst[j, 0], dst[j, 1], dst[j, 2] = src[r, 0], src[r, 1], src[r, 2]
 
-    from ..affine.fast import _decode_tet, _decode_tri, _exp_dd1, _rigid_compose, _se3_exp, _shear_exp
 
-    @njit(cache=True)
-    def _take_rows(src, idx, dst):
-        for j in range(idx.shape[0]):
-            r = idx[j]
-            dst[j, 0], dst[j, 1], dst[j, 2] = src[r, 0], src[r, 1], src[r, 2]
+@njit(cache=True)
+def _put_rows(src, idx, dst):
+    for j in range(idx.shape[0]):
+        r = idx[j]
+        dst[r, 0], dst[r, 1], dst[r, 2] = src[j, 0], src[j, 1], src[j, 2]
 
-    @njit(cache=True)
-    def _put_rows(src, idx, dst):
-        for j in range(idx.shape[0]):
-            r = idx[j]
-            dst[r, 0], dst[r, 1], dst[r, 2] = src[j, 0], src[j, 1], src[j, 2]
 
-    @njit(cache=True)
-    def _shift_rows(dst, idx, s0, s1, s2):
-        for j in range(idx.shape[0]):
-            r = idx[j]
-            dst[r, 0] += s0
-            dst[r, 1] += s1
-            dst[r, 2] += s2
+@njit(cache=True)
+def _shift_rows(dst, idx, s0, s1, s2):
+    for j in range(idx.shape[0]):
+        r = idx[j]
+        dst[r, 0] += s0
+        dst[r, 1] += s1
+        dst[r, 2] += s2
 
-    @njit(cache=True)
-    def _rigid_at(E, D, i, t):
-        """Top 3 rows of E_i @ SE3.exp(t D_i[:6]) as 12 scalars (R row-major, then d)."""
-        e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = _se3_exp(
-            t * D[i, 0], t * D[i, 1], t * D[i, 2], t * D[i, 3], t * D[i, 4], t * D[i, 5]
-        )
-        return _rigid_compose(
-            E[i, 0, 0], E[i, 0, 1], E[i, 0, 2], E[i, 1, 0], E[i, 1, 1], E[i, 1, 2],
-            E[i, 2, 0], E[i, 2, 1], E[i, 2, 2], E[i, 0, 3], E[i, 1, 3], E[i, 2, 3],
-            e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
+
+@njit(cache=True)
+def _rigid_at(E, D, i, t):
+    """Top 3 rows of E_i @ SE3.exp(t D_i[:6]) as 12 scalars (R row-major, then d)."""
+    e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
+        t * D[i, 0], t * D[i, 1], t * D[i, 2], t * D[i, 3], t * D[i, 4], t * D[i, 5]
+    )
+    return rigid_compose(
+        E[i, 0, 0], E[i, 0, 1], E[i, 0, 2], E[i, 1, 0], E[i, 1, 1], E[i, 1, 2],
+        E[i, 2, 0], E[i, 2, 1], E[i, 2, 2], E[i, 0, 3], E[i, 1, 3], E[i, 2, 3],
+        e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def _tri_kernel(E, A, s, D, t, C, out):
+    """Triangles: corners u0 = -R^T d, u0 + R^T[:, :2] V_m of E_i exp(t D_i) (ShearTri tangent D_i[6:8])."""
+    c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
+    for i in range(E.shape[0]):
+        r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
+        y01, y11 = shear_tri_exp(t * D[i, 6], t * D[i, 7])
+        sc = s[i] * math.exp(t * D[i, 8])
+        f0, f1, f2, g0, g1, g2 = edges_tri(
+            A[i, 0, 0], A[i, 0, 1], A[i, 1, 0], A[i, 1, 1], y01, y11, sc, c00, c01, c10, c11,
+            r00, r01, r02, r10, r11, r12,
         )  # fmt: skip
+        p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
+        out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f0, p1 + f1, p2 + f2
+        out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = p0 + g0, p1 + g1, p2 + g2
 
-    @njit(cache=True)
-    def _tri_kernel(E, A, s, D, t, C, out):
-        c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
-        for i in range(E.shape[0]):
-            r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
-            # ShearTri.exp(t a) = [[1, x1 exp[0, x2]], [0, e^x2]], composed as A_i @ exp (upper triangle only)
-            x1, x2 = t * D[i, 6], t * D[i, 7]
-            y01 = x1 * _exp_dd1(0.0, x2)
-            y11 = math.exp(x2)
-            k00 = A[i, 0, 0]
-            k01 = A[i, 0, 0] * y01 + A[i, 0, 1] * y11
-            k11 = A[i, 1, 0] * y01 + A[i, 1, 1] * y11
-            sc = s[i] * math.exp(t * D[i, 8])
-            v00, v01, v10, v11 = _decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)  # Vm = upper_inverse(A s) @ C
-            # u0 = -R^T d; edge c = R^T[:, :2] Vm[:, c]
-            p0 = -(r00 * d0 + r10 * d1 + r20 * d2)
-            p1 = -(r01 * d0 + r11 * d1 + r21 * d2)
-            p2 = -(r02 * d0 + r12 * d1 + r22 * d2)
-            out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
-            out[i, 1, 0] = p0 + (r00 * v00 + r10 * v10)
-            out[i, 1, 1] = p1 + (r01 * v00 + r11 * v10)
-            out[i, 1, 2] = p2 + (r02 * v00 + r12 * v10)
-            out[i, 2, 0] = p0 + (r00 * v01 + r10 * v11)
-            out[i, 2, 1] = p1 + (r01 * v01 + r11 * v11)
-            out[i, 2, 2] = p2 + (r02 * v01 + r12 * v11)
 
-    @njit(cache=True)
-    def _tet_kernel(E, A, s, D, t, C, out):
-        c00, c01, c02 = C[0, 0], C[0, 1], C[0, 2]
-        c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
-        c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
-        for i in range(E.shape[0]):
-            r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
-            y01, y11, y02, y12, y22 = _shear_exp(t * D[i, 6], t * D[i, 7], t * D[i, 8], t * D[i, 9], t * D[i, 10])
-            # A_i @ exp (upper triangle of the product; exp is unit upper triangular at (0, 0))
-            k00 = A[i, 0, 0]
-            k01 = A[i, 0, 0] * y01 + A[i, 0, 1] * y11
-            k02 = A[i, 0, 0] * y02 + A[i, 0, 1] * y12 + A[i, 0, 2] * y22
-            k11 = A[i, 1, 0] * y01 + A[i, 1, 1] * y11
-            k12 = A[i, 1, 0] * y02 + A[i, 1, 1] * y12 + A[i, 1, 2] * y22
-            k22 = A[i, 2, 0] * y02 + A[i, 2, 1] * y12 + A[i, 2, 2] * y22
-            sc = s[i] * math.exp(t * D[i, 11])
-            v00, v01, v02, v10, v11, v12, v20, v21, v22 = _decode_tet(
-                k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
-            )  # Vm = upper_inverse(A s) @ C
-            p0 = -(r00 * d0 + r10 * d1 + r20 * d2)
-            p1 = -(r01 * d0 + r11 * d1 + r21 * d2)
-            p2 = -(r02 * d0 + r12 * d1 + r22 * d2)
-            out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
-            out[i, 1, 0] = p0 + (r00 * v00 + r10 * v10 + r20 * v20)
-            out[i, 1, 1] = p1 + (r01 * v00 + r11 * v10 + r21 * v20)
-            out[i, 1, 2] = p2 + (r02 * v00 + r12 * v10 + r22 * v20)
-            out[i, 2, 0] = p0 + (r00 * v01 + r10 * v11 + r20 * v21)
-            out[i, 2, 1] = p1 + (r01 * v01 + r11 * v11 + r21 * v21)
-            out[i, 2, 2] = p2 + (r02 * v01 + r12 * v11 + r22 * v21)
-            out[i, 3, 0] = p0 + (r00 * v02 + r10 * v12 + r20 * v22)
-            out[i, 3, 1] = p1 + (r01 * v02 + r11 * v12 + r21 * v22)
-            out[i, 3, 2] = p2 + (r02 * v02 + r12 * v12 + r22 * v22)
+@njit(cache=True)
+def _tet_kernel(E, A, s, D, t, C, out):
+    """Tetrahedra: corners u0 = -R^T d, u0 + R^T V_m of E_i exp(t D_i) (ShearTet tangent D_i[6:11])."""
+    c00, c01, c02 = C[0, 0], C[0, 1], C[0, 2]
+    c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
+    c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
+    for i in range(E.shape[0]):
+        r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
+        y01, y11, y02, y12, y22 = shear_exp(t * D[i, 6], t * D[i, 7], t * D[i, 8], t * D[i, 9], t * D[i, 10])
+        sc = s[i] * math.exp(t * D[i, 11])
+        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+            A[i, 0, 0], A[i, 0, 1], A[i, 0, 2], A[i, 1, 0], A[i, 1, 1], A[i, 1, 2], A[i, 2, 0], A[i, 2, 1], A[i, 2, 2],
+            y01, y11, y02, y12, y22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
+            r00, r01, r02, r10, r11, r12, r20, r21, r22,
+        )  # fmt: skip
+        p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
+        out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f0, p1 + f1, p2 + f2
+        out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = p0 + g0, p1 + g1, p2 + g2
+        out[i, 3, 0], out[i, 3, 1], out[i, 3, 2] = p0 + h0, p1 + h1, p2 + h2
+
+
+guard(__name__)

@@ -85,6 +85,31 @@ class PoissonReconstructor:
         self._R_free = self.R[self.free]  # the free rows only: one product per frame, no gather
         self._solver = SparseSolver(K[self.free][:, self.free])
 
+    # ---- the fast path: the pieces of __call__, for kernels that form the right-hand side themselves -------------
+
+    @property
+    def free_components(self) -> list[np.ndarray]:
+        """Vertex ids of each connected component without a constrained vertex: one of its vertices is pinned
+        (at 0) to fix the translation, and the component is placed afterwards (``placement``)."""
+        return self._free_components
+
+    @property
+    def coupling(self) -> sp.csr_matrix:
+        """K_fp (n_free x n_pinned, columns in ``pinned`` order): rhs = R_free @ P - K_fp @ x[pinned]."""
+        return self._K_fp
+
+    def solve_free(self, rhs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """x_free = K_ff^-1 rhs for rhs (n_free, 3), with the factorisation made once. ``out`` (n_free, 3),
+        C-contiguous float64, receives the solution without a new array when given (both must be distinct)."""
+        if out is None:
+            return self._solver.solve(rhs)
+        chol = getattr(self._solver, "_chol", None)  # cholespy solves into a given array
+        if chol is not None and rhs.flags.c_contiguous and rhs.dtype == np.float64:
+            chol.solve(rhs, out)
+        else:
+            out[...] = self._solver.solve(rhs)
+        return out
+
     def placement(self, translation_weights=None) -> list[tuple]:
         """How each free component is placed: (members, corner weights (m k,), vertex weights (n,), total), so that
         its shift is (cw @ P - vw @ x) / total, the weighted mean of corner minus vertex over its corners with

@@ -55,14 +55,11 @@ from ..groups import SE3
 from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
-from ._winding_kernel import HAVE_NUMBA
+from ._winding_kernel import winding_corners
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
 from .reconstruct import PoissonReconstructor
 from .unwrap import fill_branches, unwrap_rotations
-
-if HAVE_NUMBA:
-    from ._winding_kernel import winding_corners
 
 AXIS_REFINEMENTS = 8  # dominant axis re-estimated from the least-swing rotations this many times
 TIE_WEIGHT = 1e-3  # weight of Horn's trace form (closeness to J) next to the swing criterion
@@ -362,7 +359,7 @@ class WindingInterpolation:
             )
         ) + (self.placed,)
         self._out = np.empty(X0.shape)
-        self._fused = HAVE_NUMBA and self._fused_tables()
+        self._fused = self._fused_tables()
 
     def _fused_tables(self) -> bool:
         """Tables of the fused placement (``_winding_kernel.winding_corners`` sums the weighted corners per
@@ -412,7 +409,8 @@ class WindingInterpolation:
         return so3_exp((t * self.Phi)[:, None] * self.axis) @ so3_exp(t * self.w_swing)
 
     def corners(self, t: float) -> np.ndarray:
-        """Element corners (m, k, 3) at t, each element placed on its own (the fused kernel when numba is there)."""
+        """Element corners (m, k, 3) at t, each element placed on its own (the fused kernel where the placement
+        allows it)."""
         if self._fused:
             return self._kernel(t, np.empty(self._out.shape))
         return self.corners_reference(t)

@@ -29,17 +29,12 @@ c_Q1 = c_Q0 + (s_P0 / s_Q0) R_Q0^T R_P0 (c_P1 - c_P0) (pose transfer: c_P1 + (s_
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from ..elements import decode, encode, group_of
 from ..elements.frames import aligned_frame
 from ..errors import LieshapeError
-
-try:
-    from numba import njit
-
-    _HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - exercised only without numba
-    _HAVE_NUMBA = False
+from ..groups.kernel_cache import guard
 
 __all__ = ["MODES", "FrameRelative", "reference_corners"]
 
@@ -96,9 +91,6 @@ class FrameRelative:
             raise LieshapeError(f"pose has {F.shape} elements, the references {len(self.K1)} x {self.k}")
         if out is None:
             out = np.empty((m, self.k, 3))
-        if not _HAVE_NUMBA:
-            out[...] = self._numpy(V1[F])
-            return out
         if self.k == 3 and self._mode < 2:  # the hot case, written out in scalars
             _tri_kernel(V1, F, self.K1, self.K2, self.rho, self.cP0, self.cQ0, self._mode, out)
             return out
@@ -150,161 +142,163 @@ def reference_corners(P0, P1, Q0, mode: str = "transfer") -> np.ndarray:
     return X - X.mean(axis=1, keepdims=True) + c[:, None]
 
 
-if _HAVE_NUMBA:
-
-    @njit(cache=True, fastmath=True)
-    def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover - compiled
-        m, k = F.shape
-        d = k - 1
-        R = np.empty((3, 3))
-        Vm = np.zeros((3, 3))
-        W = np.zeros((3, 3))
-        T = np.zeros((3, 3))
-        edges = np.zeros((3, 3))
-        c1 = np.empty(3)
-        cn = np.empty(3)
-        for i in range(m):
-            p0 = F[i, 0]
-            for a in range(3):
-                c1[a] = 0.0
-                for q in range(k):
-                    c1[a] += V[F[i, q], a]
-                c1[a] /= k
-            # aligned frame of the pose element: rows x, y, z (elements.frames)
-            ex = V[F[i, 1], 0] - V[p0, 0]
-            ey = V[F[i, 1], 1] - V[p0, 1]
-            ez = V[F[i, 1], 2] - V[p0, 2]
-            l1 = np.sqrt(ex * ex + ey * ey + ez * ez)
-            R[0, 0] = ex / l1
-            R[0, 1] = ey / l1
-            R[0, 2] = ez / l1
-            fx = V[F[i, 2], 0] - V[p0, 0]
-            fy = V[F[i, 2], 1] - V[p0, 1]
-            fz = V[F[i, 2], 2] - V[p0, 2]
-            dx = fx * R[0, 0] + fy * R[0, 1] + fz * R[0, 2]
-            gx = fx - dx * R[0, 0]
-            gy = fy - dx * R[0, 1]
-            gz = fz - dx * R[0, 2]
-            l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
-            R[1, 0] = gx / l2
-            R[1, 1] = gy / l2
-            R[1, 2] = gz / l2
-            R[2, 0] = R[0, 1] * R[1, 2] - R[0, 2] * R[1, 1]
-            R[2, 1] = R[0, 2] * R[1, 0] - R[0, 0] * R[1, 2]
-            R[2, 2] = R[0, 0] * R[1, 1] - R[0, 1] * R[1, 0]
-            Vm[0, 0] = l1
-            Vm[0, 1] = dx
-            Vm[1, 1] = l2
-            if d == 3:
-                hx = V[F[i, 3], 0] - V[p0, 0]
-                hy = V[F[i, 3], 1] - V[p0, 1]
-                hz = V[F[i, 3], 2] - V[p0, 2]
-                for r in range(3):
-                    Vm[r, 2] = R[r, 0] * hx + R[r, 1] * hy + R[r, 2] * hz
-            # W (d x d) in the aligned frame, then edges = ... (3 x d)
-            if mode == 0:  # K2 V_P1
-                for r in range(d):
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(d):
-                            acc += K2[i, r, q] * Vm[q, c]
-                        W[r, c] = acc
-            elif mode == 1:  # V_Q0
-                for r in range(d):
-                    for c in range(d):
-                        W[r, c] = K2[i, r, c]
-            else:  # pose: K1 (3x3) [V_P1 K2; 0]: first V_P1 K2 into W
-                for r in range(d):
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(d):
-                            acc += Vm[r, q] * K2[i, q, c]
-                        W[r, c] = acc
-            if mode == 2:
-                for r in range(3):  # T = K1 [W; 0]
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(d):
-                            acc += K1[i, r, q] * W[q, c]
-                        T[r, c] = acc
-                for r in range(3):  # edges = R^T T
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(3):
-                            acc += R[q, r] * T[q, c]
-                        edges[r, c] = acc
-                s = Vm[0, 0] / rho[i]  # s_P0 / s_P1
-                for r in range(3):  # c = c1 + s R^T offset
+@njit(cache=True, fastmath=True)
+def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover - compiled
+    m, k = F.shape
+    d = k - 1
+    R = np.empty((3, 3))
+    Vm = np.zeros((3, 3))
+    W = np.zeros((3, 3))
+    T = np.zeros((3, 3))
+    edges = np.zeros((3, 3))
+    c1 = np.empty(3)
+    cn = np.empty(3)
+    for i in range(m):
+        p0 = F[i, 0]
+        for a in range(3):
+            c1[a] = 0.0
+            for q in range(k):
+                c1[a] += V[F[i, q], a]
+            c1[a] /= k
+        # aligned frame of the pose element: rows x, y, z (elements.frames)
+        ex = V[F[i, 1], 0] - V[p0, 0]
+        ey = V[F[i, 1], 1] - V[p0, 1]
+        ez = V[F[i, 1], 2] - V[p0, 2]
+        l1 = np.sqrt(ex * ex + ey * ey + ez * ez)
+        R[0, 0] = ex / l1
+        R[0, 1] = ey / l1
+        R[0, 2] = ez / l1
+        fx = V[F[i, 2], 0] - V[p0, 0]
+        fy = V[F[i, 2], 1] - V[p0, 1]
+        fz = V[F[i, 2], 2] - V[p0, 2]
+        dx = fx * R[0, 0] + fy * R[0, 1] + fz * R[0, 2]
+        gx = fx - dx * R[0, 0]
+        gy = fy - dx * R[0, 1]
+        gz = fz - dx * R[0, 2]
+        l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
+        R[1, 0] = gx / l2
+        R[1, 1] = gy / l2
+        R[1, 2] = gz / l2
+        R[2, 0] = R[0, 1] * R[1, 2] - R[0, 2] * R[1, 1]
+        R[2, 1] = R[0, 2] * R[1, 0] - R[0, 0] * R[1, 2]
+        R[2, 2] = R[0, 0] * R[1, 1] - R[0, 1] * R[1, 0]
+        Vm[0, 0] = l1
+        Vm[0, 1] = dx
+        Vm[1, 1] = l2
+        if d == 3:
+            hx = V[F[i, 3], 0] - V[p0, 0]
+            hy = V[F[i, 3], 1] - V[p0, 1]
+            hz = V[F[i, 3], 2] - V[p0, 2]
+            for r in range(3):
+                Vm[r, 2] = R[r, 0] * hx + R[r, 1] * hy + R[r, 2] * hz
+        # W (d x d) in the aligned frame, then edges = ... (3 x d)
+        if mode == 0:  # K2 V_P1
+            for r in range(d):
+                for c in range(d):
+                    acc = 0.0
+                    for q in range(d):
+                        acc += K2[i, r, q] * Vm[q, c]
+                    W[r, c] = acc
+        elif mode == 1:  # V_Q0
+            for r in range(d):
+                for c in range(d):
+                    W[r, c] = K2[i, r, c]
+        else:  # pose: K1 (3x3) [V_P1 K2; 0]: first V_P1 K2 into W
+            for r in range(d):
+                for c in range(d):
+                    acc = 0.0
+                    for q in range(d):
+                        acc += Vm[r, q] * K2[i, q, c]
+                    W[r, c] = acc
+        if mode == 2:
+            for r in range(3):  # T = K1 [W; 0]
+                for c in range(d):
+                    acc = 0.0
+                    for q in range(d):
+                        acc += K1[i, r, q] * W[q, c]
+                    T[r, c] = acc
+            for r in range(3):  # edges = R^T T
+                for c in range(d):
                     acc = 0.0
                     for q in range(3):
-                        acc += R[q, r] * offset[i, q]
-                    c1[r] = c1[r] + s * acc
-            else:
-                for r in range(3):  # T = R^T [W; 0]
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(d):
-                            acc += R[q, r] * W[q, c]
-                        T[r, c] = acc
-                for r in range(3):  # edges = K1 T
-                    for c in range(d):
-                        acc = 0.0
-                        for q in range(3):
-                            acc += K1[i, r, q] * T[q, c]
-                        edges[r, c] = acc
-                for r in range(3):  # c = cQ0 + rho K1 (c1 - cP0)
+                        acc += R[q, r] * T[q, c]
+                    edges[r, c] = acc
+            s = Vm[0, 0] / rho[i]  # s_P0 / s_P1
+            for r in range(3):  # c = c1 + s R^T offset
+                acc = 0.0
+                for q in range(3):
+                    acc += R[q, r] * offset[i, q]
+                c1[r] = c1[r] + s * acc
+        else:
+            for r in range(3):  # T = R^T [W; 0]
+                for c in range(d):
+                    acc = 0.0
+                    for q in range(d):
+                        acc += R[q, r] * W[q, c]
+                    T[r, c] = acc
+            for r in range(3):  # edges = K1 T
+                for c in range(d):
                     acc = 0.0
                     for q in range(3):
-                        acc += K1[i, r, q] * (c1[q] - cP0[i, q])
-                    cn[r] = cQ0[i, r] + rho[i] * acc
-                for r in range(3):
-                    c1[r] = cn[r]
-            for a in range(3):
-                tot = 0.0
-                for c in range(d):
-                    tot += edges[a, c]
-                u0 = c1[a] - tot / k
-                out[i, 0, a] = u0
-                for c in range(d):
-                    out[i, c + 1, a] = u0 + edges[a, c]
+                        acc += K1[i, r, q] * T[q, c]
+                    edges[r, c] = acc
+            for r in range(3):  # c = cQ0 + rho K1 (c1 - cP0)
+                acc = 0.0
+                for q in range(3):
+                    acc += K1[i, r, q] * (c1[q] - cP0[i, q])
+                cn[r] = cQ0[i, r] + rho[i] * acc
+            for r in range(3):
+                c1[r] = cn[r]
+        for a in range(3):
+            tot = 0.0
+            for c in range(d):
+                tot += edges[a, c]
+            u0 = c1[a] - tot / k
+            out[i, 0, a] = u0
+            for c in range(d):
+                out[i, c + 1, a] = u0 + edges[a, c]
 
-    @njit(cache=True, fastmath=True)
-    def _tri_kernel(V, F, K1, K2, rho, cP0, cQ0, mode, out):  # pragma: no cover - compiled
-        """Triangles, modes 0 (transfer) and 1 (rotation only): ``_kernel`` with every intermediate a scalar."""
-        for i in range(F.shape[0]):
-            a, b, c = F[i, 0], F[i, 1], F[i, 2]
-            e1x, e1y, e1z = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2]
-            e2x, e2y, e2z = V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
-            l1 = np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
-            xx, xy, xz = e1x / l1, e1y / l1, e1z / l1
-            dx = e2x * xx + e2y * xy + e2z * xz
-            gx, gy, gz = e2x - dx * xx, e2y - dx * xy, e2z - dx * xz
-            l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
-            yx, yy, yz = gx / l2, gy / l2, gz / l2
-            if mode == 0:  # W = K2 V_m, V_m = [[l1, dx], [0, l2]]
-                w00 = K2[i, 0, 0] * l1
-                w01 = K2[i, 0, 0] * dx + K2[i, 0, 1] * l2
-                w10 = K2[i, 1, 0] * l1
-                w11 = K2[i, 1, 0] * dx + K2[i, 1, 1] * l2
-            else:
-                w00, w01, w10, w11 = K2[i, 0, 0], K2[i, 0, 1], K2[i, 1, 0], K2[i, 1, 1]
-            # K1 x and K1 y: the pose's aligned axes in the target's frame
-            ax = K1[i, 0, 0] * xx + K1[i, 0, 1] * xy + K1[i, 0, 2] * xz
-            ay = K1[i, 1, 0] * xx + K1[i, 1, 1] * xy + K1[i, 1, 2] * xz
-            az = K1[i, 2, 0] * xx + K1[i, 2, 1] * xy + K1[i, 2, 2] * xz
-            bx = K1[i, 0, 0] * yx + K1[i, 0, 1] * yy + K1[i, 0, 2] * yz
-            by = K1[i, 1, 0] * yx + K1[i, 1, 1] * yy + K1[i, 1, 2] * yz
-            bz = K1[i, 2, 0] * yx + K1[i, 2, 1] * yy + K1[i, 2, 2] * yz
-            f1x, f1y, f1z = ax * w00 + bx * w10, ay * w00 + by * w10, az * w00 + bz * w10
-            f2x, f2y, f2z = ax * w01 + bx * w11, ay * w01 + by * w11, az * w01 + bz * w11
-            dcx = (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0 - cP0[i, 0]
-            dcy = (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0 - cP0[i, 1]
-            dcz = (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0 - cP0[i, 2]
-            r = rho[i]
-            cx = cQ0[i, 0] + r * (K1[i, 0, 0] * dcx + K1[i, 0, 1] * dcy + K1[i, 0, 2] * dcz)
-            cy = cQ0[i, 1] + r * (K1[i, 1, 0] * dcx + K1[i, 1, 1] * dcy + K1[i, 1, 2] * dcz)
-            cz = cQ0[i, 2] + r * (K1[i, 2, 0] * dcx + K1[i, 2, 1] * dcy + K1[i, 2, 2] * dcz)
-            ux, uy, uz = cx - (f1x + f2x) / 3.0, cy - (f1y + f2y) / 3.0, cz - (f1z + f2z) / 3.0
-            out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = ux, uy, uz
-            out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = ux + f1x, uy + f1y, uz + f1z
-            out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = ux + f2x, uy + f2y, uz + f2z
+
+@njit(cache=True, fastmath=True)
+def _tri_kernel(V, F, K1, K2, rho, cP0, cQ0, mode, out):  # pragma: no cover - compiled
+    """Triangles, modes 0 (transfer) and 1 (rotation only): ``_kernel`` with every intermediate a scalar."""
+    for i in range(F.shape[0]):
+        a, b, c = F[i, 0], F[i, 1], F[i, 2]
+        e1x, e1y, e1z = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2]
+        e2x, e2y, e2z = V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
+        l1 = np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+        xx, xy, xz = e1x / l1, e1y / l1, e1z / l1
+        dx = e2x * xx + e2y * xy + e2z * xz
+        gx, gy, gz = e2x - dx * xx, e2y - dx * xy, e2z - dx * xz
+        l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
+        yx, yy, yz = gx / l2, gy / l2, gz / l2
+        if mode == 0:  # W = K2 V_m, V_m = [[l1, dx], [0, l2]]
+            w00 = K2[i, 0, 0] * l1
+            w01 = K2[i, 0, 0] * dx + K2[i, 0, 1] * l2
+            w10 = K2[i, 1, 0] * l1
+            w11 = K2[i, 1, 0] * dx + K2[i, 1, 1] * l2
+        else:
+            w00, w01, w10, w11 = K2[i, 0, 0], K2[i, 0, 1], K2[i, 1, 0], K2[i, 1, 1]
+        # K1 x and K1 y: the pose's aligned axes in the target's frame
+        ax = K1[i, 0, 0] * xx + K1[i, 0, 1] * xy + K1[i, 0, 2] * xz
+        ay = K1[i, 1, 0] * xx + K1[i, 1, 1] * xy + K1[i, 1, 2] * xz
+        az = K1[i, 2, 0] * xx + K1[i, 2, 1] * xy + K1[i, 2, 2] * xz
+        bx = K1[i, 0, 0] * yx + K1[i, 0, 1] * yy + K1[i, 0, 2] * yz
+        by = K1[i, 1, 0] * yx + K1[i, 1, 1] * yy + K1[i, 1, 2] * yz
+        bz = K1[i, 2, 0] * yx + K1[i, 2, 1] * yy + K1[i, 2, 2] * yz
+        f1x, f1y, f1z = ax * w00 + bx * w10, ay * w00 + by * w10, az * w00 + bz * w10
+        f2x, f2y, f2z = ax * w01 + bx * w11, ay * w01 + by * w11, az * w01 + bz * w11
+        dcx = (V[a, 0] + V[b, 0] + V[c, 0]) / 3.0 - cP0[i, 0]
+        dcy = (V[a, 1] + V[b, 1] + V[c, 1]) / 3.0 - cP0[i, 1]
+        dcz = (V[a, 2] + V[b, 2] + V[c, 2]) / 3.0 - cP0[i, 2]
+        r = rho[i]
+        cx = cQ0[i, 0] + r * (K1[i, 0, 0] * dcx + K1[i, 0, 1] * dcy + K1[i, 0, 2] * dcz)
+        cy = cQ0[i, 1] + r * (K1[i, 1, 0] * dcx + K1[i, 1, 1] * dcy + K1[i, 1, 2] * dcz)
+        cz = cQ0[i, 2] + r * (K1[i, 2, 0] * dcx + K1[i, 2, 1] * dcy + K1[i, 2, 2] * dcz)
+        ux, uy, uz = cx - (f1x + f2x) / 3.0, cy - (f1y + f2y) / 3.0, cz - (f1z + f2z) / 3.0
+        out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = ux, uy, uz
+        out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = ux + f1x, uy + f1y, uz + f1z
+        out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = ux + f2x, uy + f2y, uz + f2z
+
+
+guard(__name__)

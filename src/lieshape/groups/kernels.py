@@ -1,0 +1,496 @@
+"""The groups' closed forms on scalars, for numba kernels (thesis App. A): one place for every kernel's group algebra.
+
+Each helper is an ``@njit`` function of scalars returning scalars (tuples), so a kernel that calls it in a loop
+keeps every intermediate in registers; LLVM inlines them into the caller. They mirror the numpy reference
+operation by operation and branch by branch, with the reference's series coefficients and thresholds:
+
+- SO(3) / SE(3) (``groups.se3``, App. A.3.1-A.3.2): Rodrigues' coefficients a = sin(th)/th, b = (1 - cos th)/th^2,
+  c = (th - sin th)/th^3 by their Taylor series below th = ``RODRIGUES_SERIES`` (1), the V^-1 coefficient
+  e = (1 - (th/2) cot(th/2))/th^2 below ``VINV_SERIES`` (0.1), Shepperd's quaternion with the largest component,
+  the quaternion's rotation-vector ratio by its series below |v| = ``ROTVEC_SERIES`` (1e-4). Unit quaternions
+  (``groups.quaternions``) are built from the same coefficients: exp(w / 2) = (sin(th/2)/th w, cos(th/2)).
+- G_A (``groups.shear`` via ``groups.triangular_functions``, App. A.3.3-A.3.4): exp and log of the unit
+  upper-triangular-(0, 0) shear by divided differences; sinh(u)/u and atanh(u)/u by their series for
+  |u| < 1e-3, the log divided difference's |u| < 0.5 switch, second divided differences by the farthest-pair
+  recurrence or by the series about the mean below a spread of ``_SERIES_SPREAD``.
+- G_S (``groups.scale``): s = exp(sigma), applied by the callers as a factor.
+- decode (``elements.encode.decode``, eq. 2.1): the aligned edge matrix V_m = upper_inverse(A s) @ C of a composed
+  shear, the element's edges R^T V_m and its corners u0 = -R^T d, u0 + edges.
+- rigid compose: [Ra da] [Rb db] on scalars.
+
+The numpy code stays the specification; ``tests/test_fast.py`` and ``tests/test_fast_frames.py`` hold the kernels
+to it (1e-12), at and across every threshold above. The deviations are rounding-level: libm vs numpy
+transcendentals, scalar vs BLAS summation order.
+
+``so3_coefficients_polynomial`` is the one variant with its own sines: a branch-free polynomial (musl's kernels
+after a Cody-Waite reduction, within 3e-16 of libm while th / 2 < ``POLYNOMIAL_MAX_HALF_ANGLE``), so that a loop
+computing it for a chunk of elements vectorises; ``deform._fast_update``'s rigid kernel uses it.
+
+numba's cache of a kernel is keyed on the kernel's own file only; ``kernel_cache.guard`` (run at the end of every
+kernel module, this one included) discards cached machine code built from an older version of this module.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel_cache import guard
+from .se3 import _A, _B, _C, _E
+from .triangular_functions import _SERIES_SPREAD, _SERIES_TERMS
+
+# the reference's series coefficients (frozen into the kernels as constants) and thresholds (groups.se3)
+_SA = np.array(_A)
+_SB = np.array(_B)
+_SC = np.array(_C)
+_SE = np.array(_E)
+_FACT = np.array([float(math.factorial(k)) for k in range(_SERIES_TERMS + 2)])
+_SPREAD = float(_SERIES_SPREAD)
+_NTERMS = int(_SERIES_TERMS)
+RODRIGUES_SERIES = 1.0  # a, b, c by their series below this angle (se3.rodrigues_coefficients)
+VINV_SERIES = 0.1  # e by its series below this angle (SE3.log)
+ROTVEC_SERIES = 1e-4  # |quaternion vector part| below which quaternion_to_rotvec takes its series
+
+# musl's __sin / __cos on [-pi/4, pi/4] and the Cody-Waite reduction by pi/2 (n * _PIO2_1 exact for n < 2^20)
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+_INVPIO2, _PIO2_1, _PIO2_1T = 6.36619772367581382433e-01, 1.57079632673412561417e00, 6.07710050650619224932e-11
+POLYNOMIAL_MAX_HALF_ANGLE = 1e5
+
+
+@njit(cache=True)
+def horner(x, c):
+    """groups.se3._series: sum_k c[k] x^k by Horner from the top coefficient."""
+    out = 0.0
+    for k in range(len(c) - 1, -1, -1):
+        out = out * x + c[k]
+    return out
+
+
+# ---- SO(3) and SE(3) (groups.se3, App. A.3.1-A.3.2) -------------------------------------------------------------
+
+
+@njit(cache=True)
+def so3_coefficients(theta):
+    """Rodrigues' (a, b, c) at theta >= 0 (se3.rodrigues_coefficients)."""
+    if theta < RODRIGUES_SERIES:
+        t2 = theta * theta
+        return horner(t2, _SA), horner(t2, _SB), horner(t2, _SC)
+    st = math.sin(theta)
+    sh = math.sin(0.5 * theta)
+    return st / theta, 2.0 * (sh * sh) / (theta * theta), (theta - st) / (theta * theta * theta)
+
+
+@njit(cache=True, error_model="numpy")
+def so3_coefficients_polynomial(theta):
+    """Rodrigues' (a, b) at theta >= 0 without a branch or a libm call: both the series and the closed form
+    (sin(th) = 2 sin(th/2) cos(th/2), sines by ``sin_cos_polynomial``) are evaluated and one is selected."""
+    t2 = theta * theta
+    ha = horner(t2, _SA)
+    hb = horner(t2, _SB)
+    sh, ch = sin_cos_polynomial(0.5 * theta)
+    sa = 2.0 * sh * ch / theta
+    sb = 2.0 * (sh * sh) / (theta * theta)
+    a = ha if theta < RODRIGUES_SERIES else sa
+    b = hb if theta < RODRIGUES_SERIES else sb
+    return a, b
+
+
+@njit(cache=True, error_model="numpy")
+def sin_cos_polynomial(x):
+    """sin(x) and cos(x) for |x| < POLYNOMIAL_MAX_HALF_ANGLE, branch-free (musl's kernels, quadrant by select)."""
+    n = math.floor(x * _INVPIO2 + 0.5)
+    r = (x - n * _PIO2_1) - n * _PIO2_1T
+    z = r * r
+    sr = r + z * r * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    hz = 0.5 * z
+    v = 1.0 - hz
+    cr = v + (((1.0 - v) - hz) + z * (z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))))
+    q = n - 4.0 * math.floor(0.25 * n)  # the quadrant as a float: an integer here stops the vectoriser
+    s = sr if q == 0.0 else (cr if q == 1.0 else (-sr if q == 2.0 else -cr))
+    c = cr if q == 0.0 else (-sr if q == 1.0 else (-cr if q == 2.0 else sr))
+    return s, c
+
+
+@njit(cache=True)
+def sin_cos1(x):
+    """sin(x) and cos(x) - 1 from Rodrigues' coefficients: x a(|x|) and -x^2 b(|x|) (exact as x -> 0)."""
+    a, b, _ = so3_coefficients(abs(x))
+    return x * a, -(x * x) * b
+
+
+@njit(cache=True)
+def so3_matrix(w0, w1, w2, a, b, diag):
+    """R = b w w^T + a [w]x + diag I (row-major), diag = 1 - b th^2: so3_exp from its coefficients."""
+    return (
+        b * (w0 * w0) + diag, b * (w0 * w1) + a * -w2, b * (w0 * w2) + a * w1,
+        b * (w1 * w0) + a * w2, b * (w1 * w1) + diag, b * (w1 * w2) + a * -w0,
+        b * (w2 * w0) + a * -w1, b * (w2 * w1) + a * w0, b * (w2 * w2) + diag,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def so3_exp(w0, w1, w2):
+    """so3_exp of the rotation vector w: R (row-major, 9 scalars)."""
+    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    a, b, _ = so3_coefficients(theta)
+    return so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
+
+
+@njit(cache=True)
+def se3_exp(w0, w1, w2, v0, v1, v2):
+    """SE3.exp of (omega, v): R (row-major) and d = V v, V = I + b W + c W^2 (12 scalars)."""
+    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    a, b, c = so3_coefficients(theta)
+    c0 = w1 * v2 - w2 * v1
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    cc0 = w1 * c2 - w2 * c1
+    cc1 = w2 * c0 - w0 * c2
+    cc2 = w0 * c1 - w1 * c0
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
+    return (
+        r00, r01, r02, r10, r11, r12, r20, r21, r22,
+        v0 + b * c0 + c * cc0, v1 + b * c1 + c * cc1, v2 + b * c2 + c * cc2,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def rotation_to_quaternion(r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """se3.rotation_to_quaternion (Shepperd): the largest of (m00, m11, m22, tr), first on ties; w >= 0."""
+    tr = r00 + r11 + r22
+    k, best = 0, r00
+    if r11 > best:
+        k, best = 1, r11
+    if r22 > best:
+        k, best = 2, r22
+    if tr > best:
+        k = 3
+    if k == 0:
+        s = 2.0 * math.sqrt(max(1 + 2 * r00 - tr, 0.0))
+        qx, qy, qz, qw = 0.25 * s, (r01 + r10) / s, (r02 + r20) / s, (r21 - r12) / s
+    elif k == 1:
+        s = 2.0 * math.sqrt(max(1 + 2 * r11 - tr, 0.0))
+        qx, qy, qz, qw = (r01 + r10) / s, 0.25 * s, (r12 + r21) / s, (r02 - r20) / s
+    elif k == 2:
+        s = 2.0 * math.sqrt(max(1 + 2 * r22 - tr, 0.0))
+        qx, qy, qz, qw = (r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s
+    else:
+        s = 2.0 * math.sqrt(max(1 + tr, 0.0))
+        qx, qy, qz, qw = (r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s, 0.25 * s
+    qn = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    qx, qy, qz, qw = qx / qn, qy / qn, qz / qn, qw / qn
+    if qw < 0:
+        return -qx, -qy, -qz, -qw
+    return qx, qy, qz, qw
+
+
+@njit(cache=True)
+def quaternion_to_rotvec(qx, qy, qz, qw):
+    """se3.quaternion_to_rotvec of a unit quaternion with w >= 0: (w0, w1, w2, theta)."""
+    n = math.sqrt(qx * qx + qy * qy + qz * qz)
+    theta = 2.0 * math.atan2(n, qw)
+    if n < ROTVEC_SERIES:
+        nw = n / qw
+        ratio = 2.0 / qw * (1.0 - nw * nw / 3.0)
+    else:
+        ratio = theta / n
+    return qx * ratio, qy * ratio, qz * ratio, theta
+
+
+@njit(cache=True)
+def se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
+    """SE3.log: omega from Shepperd's quaternion, v = V^-1 d, V^-1 = I - W/2 + e W^2 (6 scalars)."""
+    qx, qy, qz, qw = rotation_to_quaternion(r00, r01, r02, r10, r11, r12, r20, r21, r22)
+    w0, w1, w2, theta = quaternion_to_rotvec(qx, qy, qz, qw)
+    if theta < VINV_SERIES:
+        e = horner(theta * theta, _SE)
+    else:
+        half = 0.5 * theta
+        e = (1.0 - half / math.tan(half)) / (theta * theta)
+    c0 = w1 * d2 - w2 * d1
+    c1 = w2 * d0 - w0 * d2
+    c2 = w0 * d1 - w1 * d0
+    cc0 = w1 * c2 - w2 * c1
+    cc1 = w2 * c0 - w0 * c2
+    cc2 = w0 * c1 - w1 * c0
+    return w0, w1, w2, d0 - 0.5 * c0 + e * cc0, d1 - 0.5 * c1 + e * cc1, d2 - 0.5 * c2 + e * cc2
+
+
+@njit(cache=True)
+def rigid_compose(
+    a00, a01, a02, a10, a11, a12, a20, a21, a22, ad0, ad1, ad2,
+    b00, b01, b02, b10, b11, b12, b20, b21, b22, bd0, bd1, bd2,
+):  # fmt: skip
+    """[Ra da] @ [Rb db] = [Ra Rb, Ra db + da], all entries as scalars (SE3.compose)."""
+    return (
+        a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21, a00 * b02 + a01 * b12 + a02 * b22,
+        a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21, a10 * b02 + a11 * b12 + a12 * b22,
+        a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21, a20 * b02 + a21 * b12 + a22 * b22,
+        a00 * bd0 + a01 * bd1 + a02 * bd2 + ad0,
+        a10 * bd0 + a11 * bd1 + a12 * bd2 + ad1,
+        a20 * bd0 + a21 * bd1 + a22 * bd2 + ad2,
+    )  # fmt: skip
+
+
+# ---- unit quaternions (groups.quaternions) ----------------------------------------------------------------------
+
+
+@njit(cache=True)
+def quaternion_exp(w0, w1, w2):
+    """The unit quaternion (x, y, z, w) of the rotation vector w: (sin(th/2)/th w, cos(th/2)), th = |w|."""
+    h = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+    a, b, _ = so3_coefficients(h)
+    f = 0.5 * a  # sin(h) / (2 h)
+    return f * w0, f * w1, f * w2, 1.0 - (h * h) * b
+
+
+@njit(cache=True)
+def quaternion_multiply(ax, ay, az, aw, bx, by, bz, bw):
+    """Hamilton product a b of quaternions (x, y, z, w)."""
+    return (
+        aw * bx + bw * ax + ay * bz - az * by,
+        aw * by + bw * ay + az * bx - ax * bz,
+        aw * bz + bw * az + ax * by - ay * bx,
+        aw * bw - ax * bx - ay * by - az * bz,
+    )
+
+
+@njit(cache=True)
+def quaternion_matrix(qx, qy, qz, qw):
+    """Rotation matrix (row-major) of a unit quaternion."""
+    return (
+        1.0 - 2.0 * (qy * qy + qz * qz), 2.0 * (qx * qy - qz * qw), 2.0 * (qx * qz + qy * qw),
+        2.0 * (qx * qy + qz * qw), 1.0 - 2.0 * (qx * qx + qz * qz), 2.0 * (qy * qz - qx * qw),
+        2.0 * (qx * qz - qy * qw), 2.0 * (qy * qz + qx * qw), 1.0 - 2.0 * (qx * qx + qy * qy),
+    )  # fmt: skip
+
+
+# ---- divided differences (groups.triangular_functions) ----------------------------------------------------------
+
+
+@njit(cache=True)
+def _sort3(l0, l1, l2, d01, d12, d02):
+    """Sorted points x0 <= x1 <= x2 with f[x0, x1] and f[x1, x2], from the three (symmetric) f[li, lj]."""
+    if l0 <= l1:
+        if l1 <= l2:
+            return l0, l1, l2, d01, d12
+        if l0 <= l2:
+            return l0, l2, l1, d02, d12
+        return l2, l0, l1, d02, d01
+    if l0 <= l2:
+        return l1, l0, l2, d01, d02
+    if l1 <= l2:
+        return l1, l2, l0, d12, d02
+    return l2, l1, l0, d12, d01
+
+
+@njit(cache=True)
+def _taylor(m, em, k, is_log):
+    """k-th Taylor coefficient at m: Log.taylor (is_log) or Exp.taylor (em = exp(m))."""
+    if is_log:
+        return (1.0 if k % 2 == 1 else -1.0) / (k * m**k)
+    return em / _FACT[k]
+
+
+@njit(cache=True)
+def _series_dd2(x0, x1, x2, m, em, is_log):
+    """ScalarFunction.dd2's series about the mean: sum_k taylor(m, k + 2) h_k(x - m)."""
+    e0, e1, e2_ = x0 - m, x1 - m, x2 - m
+    e2 = e0 * e1 + e1 * e2_ + e2_ * e0
+    e3 = e0 * e1 * e2_
+    h0, h1, h2 = 1.0, 0.0, -e2  # h_{k-3}, h_{k-2}, h_{k-1} once the loop starts
+    total = 0.0 + _taylor(m, em, 2, is_log) * h0
+    total = total + _taylor(m, em, 3, is_log) * h1
+    total = total + _taylor(m, em, 4, is_log) * h2
+    for k in range(3, _NTERMS):
+        h3 = -e2 * h1 + e3 * h0
+        total = total + _taylor(m, em, k + 2, is_log) * h3
+        h0, h1, h2 = h1, h2, h3
+    return total
+
+
+@njit(cache=True)
+def _sinhc(u):
+    if abs(u) < 1e-3:
+        u2 = u * u
+        return 1.0 + u2 / 6.0 * (1.0 + u2 / 20.0 * (1.0 + u2 / 42.0))
+    return math.sinh(u) / u
+
+
+@njit(cache=True)
+def _atanhc(u):
+    if abs(u) < 1e-3:
+        u2 = u * u
+        return 1.0 + u2 * (1.0 / 3.0 + u2 * (1.0 / 5.0 + u2 / 7.0))
+    return math.atanh(u) / u
+
+
+@njit(cache=True)
+def exp_dd1(a, b):
+    """exp[a, b] = e^((a+b)/2) sinh(u)/u, u = (b-a)/2."""
+    return math.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
+
+
+@njit(cache=True)
+def _log_dd1(a, b, log_a, log_b):
+    s = a + b
+    u = (b - a) / s
+    if abs(u) < 0.5:
+        return 2.0 * _atanhc(u) / s
+    return (log_b - log_a) / (b - a)
+
+
+@njit(cache=True)
+def _exp_dd2(l0, l1, l2, d01, d12, d02):
+    x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
+    m = (x0 + x1 + x2) / 3.0
+    if x2 - x0 < _SPREAD:
+        return _series_dd2(x0, x1, x2, m, math.exp(m), False)
+    return (dhi - dlo) / (x2 - x0)
+
+
+@njit(cache=True)
+def _log_dd2(l0, l1, l2, d01, d12, d02):
+    x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
+    m = (x0 + x1 + x2) / 3.0
+    if (x2 - x0) / m < _SPREAD:
+        return _series_dd2(x0, x1, x2, m, 1.0, True)
+    return (dhi - dlo) / (x2 - x0)
+
+
+# ---- G_A (groups.shear via triangular_function, App. A.3.3-A.3.4) -----------------------------------------------
+
+
+@njit(cache=True)
+def shear_log(a1, a2, a3, a4, a5):
+    """ShearTet.log of [[1, a1, a3], [0, a2, a4], [0, 0, a5]] -> tangent (a1, a2, a3, a4, a5)."""
+    la2, la5 = math.log(a2), math.log(a5)
+    d01 = _log_dd1(1.0, a2, 0.0, la2)
+    d12 = _log_dd1(a2, a5, la2, la5)
+    d02 = _log_dd1(1.0, a5, 0.0, la5)
+    f02 = a3 * d02 + a1 * a4 * _log_dd2(1.0, a2, a5, d01, d12, d02)
+    return a1 * d01, la2, f02, a4 * d12, la5
+
+
+@njit(cache=True)
+def shear_exp(x1, x2, x3, x4, x5):
+    """ShearTet.exp of [[0, x1, x3], [0, x2, x4], [0, 0, x5]] -> (A_01, A_11, A_02, A_12, A_22), A_00 = 1."""
+    d01 = exp_dd1(0.0, x2)
+    d12 = exp_dd1(x2, x5)
+    d02 = exp_dd1(0.0, x5)
+    f02 = x3 * d02 + x1 * x4 * _exp_dd2(0.0, x2, x5, d01, d12, d02)
+    return x1 * d01, math.exp(x2), f02, x4 * d12, math.exp(x5)
+
+
+@njit(cache=True)
+def shear_tri_exp(x1, x2):
+    """ShearTri.exp of [[0, x1], [0, x2]] -> (A_01, A_11), A_00 = 1."""
+    return x1 * exp_dd1(0.0, x2), math.exp(x2)
+
+
+@njit(cache=True)
+def shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5):
+    """ShearTet.inverse(A) @ B for unit-(0, 0) shears given as (A_01, A_11, A_02, A_12, A_22)."""
+    i01 = -a1 / a2
+    i11 = 1.0 / a2
+    i12 = -a4 / (a2 * a5)
+    i22 = 1.0 / a5
+    i02 = (a1 * a4 - a2 * a3) / (a2 * a5)
+    return b1 + i01 * b2, i11 * b2, b3 + i01 * b4 + i02 * b5, i11 * b4 + i12 * b5, i22 * b5
+
+
+@njit(cache=True)
+def shear_compose_tri(a00, a01, a10, a11, y01, y11):
+    """Upper triangle (k00, k01, k11) of A @ Y, Y = [[1, y01], [0, y11]] (ShearTri.compose)."""
+    return a00, a00 * y01 + a01 * y11, a10 * y01 + a11 * y11
+
+
+@njit(cache=True)
+def shear_compose_tet(a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22):
+    """Upper triangle (k00, k01, k02, k11, k12, k22) of A @ Y, Y unit upper triangular at (0, 0)."""
+    return (
+        a00,
+        a00 * y01 + a01 * y11,
+        a00 * y02 + a01 * y12 + a02 * y22,
+        a10 * y01 + a11 * y11,
+        a10 * y02 + a11 * y12 + a12 * y22,
+        a20 * y02 + a21 * y12 + a22 * y22,
+    )
+
+
+# ---- decode: V_m = upper_inverse(K s) @ C, edges R^T V_m, corners (elements.encode.decode) ------------------
+
+
+@njit(cache=True)
+def decode_tri(k00, k01, k11, sc, c00, c01, c10, c11):
+    """V_m (2 x 2, row-major) of an upper-triangular K = [[k00, k01], [0, k11]] scaled by sc."""
+    x00, x11 = 1.0 / (k00 * sc), 1.0 / (k11 * sc)
+    x01 = -(k01 * sc) * x00 * x11
+    return x00 * c00 + x01 * c10, x00 * c01 + x01 * c11, x11 * c10, x11 * c11
+
+
+@njit(cache=True)
+def decode_tet(k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22):
+    """V_m (3 x 3, row-major) of an upper-triangular K (entries k_ij, i <= j) scaled by sc."""
+    u01, u02, u12 = k01 * sc, k02 * sc, k12 * sc
+    x00, x11, x22 = 1.0 / (k00 * sc), 1.0 / (k11 * sc), 1.0 / (k22 * sc)
+    x01 = -u01 * x00 * x11
+    x12 = -u12 * x11 * x22
+    x02 = -(u01 * x12 + u02 * x22) * x00
+    return (
+        x00 * c00 + x01 * c10 + x02 * c20,
+        x00 * c01 + x01 * c11 + x02 * c21,
+        x00 * c02 + x01 * c12 + x02 * c22,
+        x11 * c10 + x12 * c20,
+        x11 * c11 + x12 * c21,
+        x11 * c12 + x12 * c22,
+        x22 * c20,
+        x22 * c21,
+        x22 * c22,
+    )
+
+
+@njit(cache=True)
+def edges_tri(a00, a01, a10, a11, y01, y11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12):
+    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m: shear A composed with exp Y = [[1, y01],
+    [0, y11]], scale sc, decoded against C; only R's first two rows are read."""
+    k00, k01, k11 = shear_compose_tri(a00, a01, a10, a11, y01, y11)
+    v00, v01, v10, v11 = decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)
+    return (
+        r00 * v00 + r10 * v10, r01 * v00 + r11 * v10, r02 * v00 + r12 * v10,
+        r00 * v01 + r10 * v11, r01 * v01 + r11 * v11, r02 * v01 + r12 * v11,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def edges_tet(
+    a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22, sc,
+    c00, c01, c02, c10, c11, c12, c20, c21, c22, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+):  # fmt: skip
+    """A tet's three edges (e1, e2, e3 as 9 scalars) R^T V_m: shear A composed with exp Y (unit upper triangular
+    at (0, 0)), scale sc, decoded against C."""
+    k00, k01, k02, k11, k12, k22 = shear_compose_tet(
+        a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22
+    )
+    v00, v01, v02, v10, v11, v12, v20, v21, v22 = decode_tet(
+        k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
+    )
+    return (
+        r00 * v00 + r10 * v10 + r20 * v20, r01 * v00 + r11 * v10 + r21 * v20, r02 * v00 + r12 * v10 + r22 * v20,
+        r00 * v01 + r10 * v11 + r20 * v21, r01 * v01 + r11 * v11 + r21 * v21, r02 * v01 + r12 * v11 + r22 * v21,
+        r00 * v02 + r10 * v12 + r20 * v22, r01 * v02 + r11 * v12 + r21 * v22, r02 * v02 + r12 * v12 + r22 * v22,
+    )  # fmt: skip
+
+
+@njit(cache=True)
+def first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
+    """u0 = -R^T d: the corner the element's frame places at the canonical origin."""
+    return -(r00 * d0 + r10 * d1 + r20 * d2), -(r01 * d0 + r11 * d1 + r21 * d2), -(r02 * d0 + r12 * d1 + r22 * d2)
+
+
+guard(__name__)
