@@ -27,9 +27,10 @@ _SUFFIX = ".sources"  # <module stem>.sources, next to <module stem>.<function>-
 
 
 def _dispatchers(module: ModuleType) -> list:
+    """The numba functions defined in ``module`` (not those it imports)."""
     from numba.core.dispatcher import Dispatcher
 
-    return [v for v in vars(module).values() if isinstance(v, Dispatcher)]
+    return [v for v in vars(module).values() if isinstance(v, Dispatcher) and v.py_func.__module__ == module.__name__]
 
 
 def _constant(value) -> bytes | None:
