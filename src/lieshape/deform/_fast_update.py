@@ -39,6 +39,8 @@ from ..groups.kernels import (
     edges_tet,
     edges_tri,
     rigid_compose,
+    shear_compose_tet,
+    shear_compose_tri,
     shear_exp,
     shear_tri_exp,
     so3_coefficients,
@@ -290,7 +292,36 @@ def _rigid_rhs(Nc, Wc, dk, fc, libm, b, buf, out):
                     b[r, 2] += out[(3 * a + 2) * CH + j]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _blend(geo, i, col, dk, shear, parts):
+    """Element i's blended tangent sum_h W_ih d_h, W_i from column ``col`` of its table row: the rotation part,
+    then the first ``parts`` (3 or 6) shear and scale parts when ``shear`` (else 0)."""
+    w0 = 0.0
+    w1 = 0.0
+    w2 = 0.0
+    x1 = 0.0
+    x2 = 0.0
+    x3 = 0.0
+    x4 = 0.0
+    x5 = 0.0
+    x6 = 0.0
+    for h in range(dk.shape[0]):
+        c = geo[i, col + h]
+        w0 += c * dk[h, 0]
+        w1 += c * dk[h, 1]
+        w2 += c * dk[h, 2]
+        if shear:
+            x1 += c * dk[h, 6]
+            x2 += c * dk[h, 7]
+            x3 += c * dk[h, 8]
+            if parts == 6:
+                x4 += c * dk[h, 9]
+                x5 += c * dk[h, 10]
+                x6 += c * dk[h, 11]
+    return w0, w1, w2, x1, x2, x3, x4, x5, x6
+
+
+@njit(cache=True, inline="always")
 def _rotation_rows(geo, i, w0, w1, w2, rows):
     """The first ``rows`` rows of R_E,i R_exp(w) (row-major 3 x 3, the others 0): the table row starts with the
     base rotation's first ``rows`` rows (``_columns``)."""
@@ -308,23 +339,8 @@ def _tri_rhs(geo, fi, dk, shear, C, b):
     """The general kernel for triangles: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(3)``)."""
     c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
     b[:] = 0.0
-    k = dk.shape[0]
     for i in range(geo.shape[0]):
-        w0 = 0.0
-        w1 = 0.0
-        w2 = 0.0
-        x1 = 0.0
-        x2 = 0.0
-        x3 = 0.0
-        for h in range(k):
-            c = geo[i, _TRI_W + h]
-            w0 += c * dk[h, 0]
-            w1 += c * dk[h, 1]
-            w2 += c * dk[h, 2]
-            if shear:
-                x1 += c * dk[h, 6]
-                x2 += c * dk[h, 7]
-                x3 += c * dk[h, 8]
+        w0, w1, w2, x1, x2, x3, _, _, _ = _blend(geo, i, _TRI_W, dk, shear, 3)
         r00, r01, r02, r10, r11, r12, _, _, _ = _rotation_rows(geo, i, w0, w1, w2, 2)
         if shear:
             y01, y11 = shear_tri_exp(x1, x2)
@@ -333,10 +349,8 @@ def _tri_rhs(geo, fi, dk, shear, C, b):
             y01, y11 = 0.0, 1.0
             sc = geo[i, _TRI_SCALE]
         A = _TRI_SHEAR
-        f0, f1, f2, g0, g1, g2 = edges_tri(
-            geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], y01, y11, sc, c00, c01, c10, c11,
-            r00, r01, r02, r10, r11, r12,
-        )  # fmt: skip
+        k00, k01, k11 = shear_compose_tri(geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], y01, y11)
+        f0, f1, f2, g0, g1, g2 = edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12)
         for a in range(3):
             r = fi[i, a]
             if r >= 0:
@@ -353,29 +367,8 @@ def _tet_rhs(geo, fi, dk, shear, C, b):
     c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
     c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
     b[:] = 0.0
-    k = dk.shape[0]
     for i in range(geo.shape[0]):
-        w0 = 0.0
-        w1 = 0.0
-        w2 = 0.0
-        x1 = 0.0
-        x2 = 0.0
-        x3 = 0.0
-        x4 = 0.0
-        x5 = 0.0
-        x6 = 0.0
-        for h in range(k):
-            c = geo[i, _TET_W + h]
-            w0 += c * dk[h, 0]
-            w1 += c * dk[h, 1]
-            w2 += c * dk[h, 2]
-            if shear:
-                x1 += c * dk[h, 6]
-                x2 += c * dk[h, 7]
-                x3 += c * dk[h, 8]
-                x4 += c * dk[h, 9]
-                x5 += c * dk[h, 10]
-                x6 += c * dk[h, 11]
+        w0, w1, w2, x1, x2, x3, x4, x5, x6 = _blend(geo, i, _TET_W, dk, shear, 6)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_rows(geo, i, w0, w1, w2, 3)
         if shear:
             y01, y11, y02, y12, y22 = shear_exp(x1, x2, x3, x4, x5)
@@ -384,10 +377,13 @@ def _tet_rhs(geo, fi, dk, shear, C, b):
             y01, y11, y02, y12, y22 = 0.0, 1.0, 0.0, 0.0, 1.0
             sc = geo[i, _TET_SCALE]
         A = _TET_SHEAR
-        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+        k00, k01, k02, k11, k12, k22 = shear_compose_tet(
             geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], geo[i, A + 4], geo[i, A + 5],
-            geo[i, A + 6], geo[i, A + 7], geo[i, A + 8], y01, y11, y02, y12, y22, sc,
-            c00, c01, c02, c10, c11, c12, c20, c21, c22, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+            geo[i, A + 6], geo[i, A + 7], geo[i, A + 8], y01, y11, y02, y12, y22,
+        )  # fmt: skip
+        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+            k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
+            r00, r01, r02, r10, r11, r12, r20, r21, r22,
         )  # fmt: skip
         for a in range(4):
             r = fi[i, a]

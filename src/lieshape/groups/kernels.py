@@ -18,13 +18,19 @@ operation by operation and branch by branch, with the reference's series coeffic
   shear, the element's edges R^T V_m and its corners u0 = -R^T d, u0 + edges.
 - rigid compose: [Ra da] [Rb db] on scalars.
 
+Every helper is ``inline="always"``: numba inlines it into the calling kernel's own IR (a call into another
+compiled function is otherwise not inlined, and a loop with a call in it does not vectorise). A helper takes at
+most 30 arguments, the most CPython passes without packing them into a tuple, which numba cannot inline.
+
 The numpy code stays the specification; ``tests/test_fast.py`` and ``tests/test_fast_frames.py`` hold the kernels
 to it (1e-12), at and across every threshold above. The deviations are rounding-level: libm vs numpy
 transcendentals, scalar vs BLAS summation order.
 
-``so3_coefficients_polynomial`` is the one variant with its own sines: a branch-free polynomial (musl's kernels
-after a Cody-Waite reduction, within 3e-16 of libm while th / 2 < ``POLYNOMIAL_MAX_HALF_ANGLE``), so that a loop
-computing it for a chunk of elements vectorises; ``deform._fast_update``'s rigid kernel uses it.
+Two variants trade the reference's form for speed, each documented where it is defined: ``sin_cos1`` (a shorter
+series below a smaller angle, for a sine per corner) and ``so3_coefficients_polynomial`` (its own sines: a
+branch-free polynomial, musl's kernels after a Cody-Waite reduction, within 3e-16 of libm while th / 2 <
+``POLYNOMIAL_MAX_HALF_ANGLE``, so that a loop computing it for a chunk of elements vectorises; the rigid kernel of
+``deform._fast_update`` uses it).
 
 numba's cache of a kernel is keyed on the kernel's own file only; ``kernel_cache.guard`` (run at the end of every
 kernel module, this one included) discards cached machine code built from an older version of this module.
@@ -52,6 +58,9 @@ _NTERMS = int(_SERIES_TERMS)
 RODRIGUES_SERIES = 1.0  # a, b, c by their series below this angle (se3.rodrigues_coefficients)
 VINV_SERIES = 0.1  # e by its series below this angle (SE3.log)
 ROTVEC_SERIES = 1e-4  # |quaternion vector part| below which quaternion_to_rotvec takes its series
+SIN_COS_SERIES, SIN_COS_TERMS = 0.5, 7  # sin_cos1: the short series below this angle
+_SA_SHORT = _SA[:SIN_COS_TERMS].copy()
+_SB_SHORT = _SB[:SIN_COS_TERMS].copy()
 
 # musl's __sin / __cos on [-pi/4, pi/4] and the Cody-Waite reduction by pi/2 (n * _PIO2_1 exact for n < 2^20)
 _S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
@@ -62,7 +71,7 @@ _INVPIO2, _PIO2_1, _PIO2_1T = 6.36619772367581382433e-01, 1.57079632673412561417
 POLYNOMIAL_MAX_HALF_ANGLE = 1e5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def horner(x, c):
     """groups.se3._series: sum_k c[k] x^k by Horner from the top coefficient."""
     out = 0.0
@@ -74,7 +83,7 @@ def horner(x, c):
 # ---- SO(3) and SE(3) (groups.se3, App. A.3.1-A.3.2) -------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def so3_coefficients(theta):
     """Rodrigues' (a, b, c) at theta >= 0 (se3.rodrigues_coefficients)."""
     if theta < RODRIGUES_SERIES:
@@ -85,7 +94,7 @@ def so3_coefficients(theta):
     return st / theta, 2.0 * (sh * sh) / (theta * theta), (theta - st) / (theta * theta * theta)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def so3_coefficients_polynomial(theta):
     """Rodrigues' (a, b) at theta >= 0 without a branch or a libm call: both the series and the closed form
     (sin(th) = 2 sin(th/2) cos(th/2), sines by ``sin_cos_polynomial``) are evaluated and one is selected."""
@@ -100,7 +109,7 @@ def so3_coefficients_polynomial(theta):
     return a, b
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def sin_cos_polynomial(x):
     """sin(x) and cos(x) for |x| < POLYNOMIAL_MAX_HALF_ANGLE, branch-free (musl's kernels, quadrant by select)."""
     n = math.floor(x * _INVPIO2 + 0.5)
@@ -116,14 +125,18 @@ def sin_cos_polynomial(x):
     return s, c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def sin_cos1(x):
-    """sin(x) and cos(x) - 1 from Rodrigues' coefficients: x a(|x|) and -x^2 b(|x|) (exact as x -> 0)."""
-    a, b, _ = so3_coefficients(abs(x))
-    return x * a, -(x * x) * b
+    """sin(x) and cos(x) - 1 (exact as x -> 0): x a(x) and -x^2 b(x) by the first ``SIN_COS_TERMS`` terms of
+    Rodrigues' series below |x| = ``SIN_COS_SERIES`` (truncation < 1e-16 there), libm beyond. The cheaper
+    companion of ``so3_coefficients`` for kernels that need a sine per corner (the winding kernel's chords)."""
+    if abs(x) >= SIN_COS_SERIES:
+        return math.sin(x), math.cos(x) - 1.0
+    y = x * x
+    return x * horner(y, _SA_SHORT), -y * horner(y, _SB_SHORT)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def so3_matrix(w0, w1, w2, a, b, diag):
     """R = b w w^T + a [w]x + diag I (row-major), diag = 1 - b th^2: so3_exp from its coefficients."""
     return (
@@ -133,7 +146,16 @@ def so3_matrix(w0, w1, w2, a, b, diag):
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def cross_twice(w0, w1, w2, v0, v1, v2):
+    """W v and W^2 v = w x (w x v), W = [w]x: the terms of V v and V^-1 v."""
+    c0 = w1 * v2 - w2 * v1
+    c1 = w2 * v0 - w0 * v2
+    c2 = w0 * v1 - w1 * v0
+    return c0, c1, c2, w1 * c2 - w2 * c1, w2 * c0 - w0 * c2, w0 * c1 - w1 * c0
+
+
+@njit(cache=True, inline="always")
 def so3_exp(w0, w1, w2):
     """so3_exp of the rotation vector w: R (row-major, 9 scalars)."""
     theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
@@ -141,17 +163,12 @@ def so3_exp(w0, w1, w2):
     return so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def se3_exp(w0, w1, w2, v0, v1, v2):
     """SE3.exp of (omega, v): R (row-major) and d = V v, V = I + b W + c W^2 (12 scalars)."""
     theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
     a, b, c = so3_coefficients(theta)
-    c0 = w1 * v2 - w2 * v1
-    c1 = w2 * v0 - w0 * v2
-    c2 = w0 * v1 - w1 * v0
-    cc0 = w1 * c2 - w2 * c1
-    cc1 = w2 * c0 - w0 * c2
-    cc2 = w0 * c1 - w1 * c0
+    c0, c1, c2, cc0, cc1, cc2 = cross_twice(w0, w1, w2, v0, v1, v2)
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
     return (
         r00, r01, r02, r10, r11, r12, r20, r21, r22,
@@ -159,7 +176,7 @@ def se3_exp(w0, w1, w2, v0, v1, v2):
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rotation_to_quaternion(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     """se3.rotation_to_quaternion (Shepperd): the largest of (m00, m11, m22, tr), first on ties; w >= 0."""
     tr = r00 + r11 + r22
@@ -189,7 +206,7 @@ def rotation_to_quaternion(r00, r01, r02, r10, r11, r12, r20, r21, r22):
     return qx, qy, qz, qw
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quaternion_to_rotvec(qx, qy, qz, qw):
     """se3.quaternion_to_rotvec of a unit quaternion with w >= 0: (w0, w1, w2, theta)."""
     n = math.sqrt(qx * qx + qy * qy + qz * qz)
@@ -202,7 +219,7 @@ def quaternion_to_rotvec(qx, qy, qz, qw):
     return qx * ratio, qy * ratio, qz * ratio, theta
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
     """SE3.log: omega from Shepperd's quaternion, v = V^-1 d, V^-1 = I - W/2 + e W^2 (6 scalars)."""
     qx, qy, qz, qw = rotation_to_quaternion(r00, r01, r02, r10, r11, r12, r20, r21, r22)
@@ -212,16 +229,11 @@ def se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
     else:
         half = 0.5 * theta
         e = (1.0 - half / math.tan(half)) / (theta * theta)
-    c0 = w1 * d2 - w2 * d1
-    c1 = w2 * d0 - w0 * d2
-    c2 = w0 * d1 - w1 * d0
-    cc0 = w1 * c2 - w2 * c1
-    cc1 = w2 * c0 - w0 * c2
-    cc2 = w0 * c1 - w1 * c0
+    c0, c1, c2, cc0, cc1, cc2 = cross_twice(w0, w1, w2, d0, d1, d2)
     return w0, w1, w2, d0 - 0.5 * c0 + e * cc0, d1 - 0.5 * c1 + e * cc1, d2 - 0.5 * c2 + e * cc2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def rigid_compose(
     a00, a01, a02, a10, a11, a12, a20, a21, a22, ad0, ad1, ad2,
     b00, b01, b02, b10, b11, b12, b20, b21, b22, bd0, bd1, bd2,
@@ -240,7 +252,7 @@ def rigid_compose(
 # ---- unit quaternions (groups.quaternions) ----------------------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quaternion_exp(w0, w1, w2):
     """The unit quaternion (x, y, z, w) of the rotation vector w: (sin(th/2)/th w, cos(th/2)), th = |w|."""
     h = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
@@ -249,7 +261,7 @@ def quaternion_exp(w0, w1, w2):
     return f * w0, f * w1, f * w2, 1.0 - (h * h) * b
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quaternion_multiply(ax, ay, az, aw, bx, by, bz, bw):
     """Hamilton product a b of quaternions (x, y, z, w)."""
     return (
@@ -260,7 +272,7 @@ def quaternion_multiply(ax, ay, az, aw, bx, by, bz, bw):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def quaternion_matrix(qx, qy, qz, qw):
     """Rotation matrix (row-major) of a unit quaternion."""
     return (
@@ -273,7 +285,7 @@ def quaternion_matrix(qx, qy, qz, qw):
 # ---- divided differences (groups.triangular_functions) ----------------------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sort3(l0, l1, l2, d01, d12, d02):
     """Sorted points x0 <= x1 <= x2 with f[x0, x1] and f[x1, x2], from the three (symmetric) f[li, lj]."""
     if l0 <= l1:
@@ -289,7 +301,7 @@ def _sort3(l0, l1, l2, d01, d12, d02):
     return l2, l1, l0, d12, d01
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _taylor(m, em, k, is_log):
     """k-th Taylor coefficient at m: Log.taylor (is_log) or Exp.taylor (em = exp(m))."""
     if is_log:
@@ -297,7 +309,7 @@ def _taylor(m, em, k, is_log):
     return em / _FACT[k]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _series_dd2(x0, x1, x2, m, em, is_log):
     """ScalarFunction.dd2's series about the mean: sum_k taylor(m, k + 2) h_k(x - m)."""
     e0, e1, e2_ = x0 - m, x1 - m, x2 - m
@@ -314,7 +326,7 @@ def _series_dd2(x0, x1, x2, m, em, is_log):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sinhc(u):
     if abs(u) < 1e-3:
         u2 = u * u
@@ -322,7 +334,7 @@ def _sinhc(u):
     return math.sinh(u) / u
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _atanhc(u):
     if abs(u) < 1e-3:
         u2 = u * u
@@ -330,13 +342,13 @@ def _atanhc(u):
     return math.atanh(u) / u
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def exp_dd1(a, b):
     """exp[a, b] = e^((a+b)/2) sinh(u)/u, u = (b-a)/2."""
     return math.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _log_dd1(a, b, log_a, log_b):
     s = a + b
     u = (b - a) / s
@@ -345,7 +357,7 @@ def _log_dd1(a, b, log_a, log_b):
     return (log_b - log_a) / (b - a)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _exp_dd2(l0, l1, l2, d01, d12, d02):
     x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
     m = (x0 + x1 + x2) / 3.0
@@ -354,7 +366,7 @@ def _exp_dd2(l0, l1, l2, d01, d12, d02):
     return (dhi - dlo) / (x2 - x0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _log_dd2(l0, l1, l2, d01, d12, d02):
     x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
     m = (x0 + x1 + x2) / 3.0
@@ -366,7 +378,7 @@ def _log_dd2(l0, l1, l2, d01, d12, d02):
 # ---- G_A (groups.shear via triangular_function, App. A.3.3-A.3.4) -----------------------------------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_log(a1, a2, a3, a4, a5):
     """ShearTet.log of [[1, a1, a3], [0, a2, a4], [0, 0, a5]] -> tangent (a1, a2, a3, a4, a5)."""
     la2, la5 = math.log(a2), math.log(a5)
@@ -377,7 +389,7 @@ def shear_log(a1, a2, a3, a4, a5):
     return a1 * d01, la2, f02, a4 * d12, la5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_exp(x1, x2, x3, x4, x5):
     """ShearTet.exp of [[0, x1, x3], [0, x2, x4], [0, 0, x5]] -> (A_01, A_11, A_02, A_12, A_22), A_00 = 1."""
     d01 = exp_dd1(0.0, x2)
@@ -387,13 +399,13 @@ def shear_exp(x1, x2, x3, x4, x5):
     return x1 * d01, math.exp(x2), f02, x4 * d12, math.exp(x5)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_tri_exp(x1, x2):
     """ShearTri.exp of [[0, x1], [0, x2]] -> (A_01, A_11), A_00 = 1."""
     return x1 * exp_dd1(0.0, x2), math.exp(x2)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5):
     """ShearTet.inverse(A) @ B for unit-(0, 0) shears given as (A_01, A_11, A_02, A_12, A_22)."""
     i01 = -a1 / a2
@@ -404,13 +416,13 @@ def shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5):
     return b1 + i01 * b2, i11 * b2, b3 + i01 * b4 + i02 * b5, i11 * b4 + i12 * b5, i22 * b5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_compose_tri(a00, a01, a10, a11, y01, y11):
     """Upper triangle (k00, k01, k11) of A @ Y, Y = [[1, y01], [0, y11]] (ShearTri.compose)."""
     return a00, a00 * y01 + a01 * y11, a10 * y01 + a11 * y11
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def shear_compose_tet(a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22):
     """Upper triangle (k00, k01, k02, k11, k12, k22) of A @ Y, Y unit upper triangular at (0, 0)."""
     return (
@@ -426,7 +438,7 @@ def shear_compose_tet(a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02
 # ---- decode: V_m = upper_inverse(K s) @ C, edges R^T V_m, corners (elements.encode.decode) ------------------
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def decode_tri(k00, k01, k11, sc, c00, c01, c10, c11):
     """V_m (2 x 2, row-major) of an upper-triangular K = [[k00, k01], [0, k11]] scaled by sc."""
     x00, x11 = 1.0 / (k00 * sc), 1.0 / (k11 * sc)
@@ -434,7 +446,7 @@ def decode_tri(k00, k01, k11, sc, c00, c01, c10, c11):
     return x00 * c00 + x01 * c10, x00 * c01 + x01 * c11, x11 * c10, x11 * c11
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def decode_tet(k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22):
     """V_m (3 x 3, row-major) of an upper-triangular K (entries k_ij, i <= j) scaled by sc."""
     u01, u02, u12 = k01 * sc, k02 * sc, k12 * sc
@@ -455,11 +467,10 @@ def decode_tet(k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c
     )
 
 
-@njit(cache=True)
-def edges_tri(a00, a01, a10, a11, y01, y11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12):
-    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m: shear A composed with exp Y = [[1, y01],
-    [0, y11]], scale sc, decoded against C; only R's first two rows are read."""
-    k00, k01, k11 = shear_compose_tri(a00, a01, a10, a11, y01, y11)
+@njit(cache=True, inline="always")
+def edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12):
+    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m, V_m = upper_inverse(K sc) @ C, K the composed
+    shear (``shear_compose_tri``); only R's first two rows are read."""
     v00, v01, v10, v11 = decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)
     return (
         r00 * v00 + r10 * v10, r01 * v00 + r11 * v10, r02 * v00 + r12 * v10,
@@ -467,16 +478,13 @@ def edges_tri(a00, a01, a10, a11, y01, y11, sc, c00, c01, c10, c11, r00, r01, r0
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def edges_tet(
-    a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22, sc,
-    c00, c01, c02, c10, c11, c12, c20, c21, c22, r00, r01, r02, r10, r11, r12, r20, r21, r22,
+    k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
+    r00, r01, r02, r10, r11, r12, r20, r21, r22,
 ):  # fmt: skip
-    """A tet's three edges (e1, e2, e3 as 9 scalars) R^T V_m: shear A composed with exp Y (unit upper triangular
-    at (0, 0)), scale sc, decoded against C."""
-    k00, k01, k02, k11, k12, k22 = shear_compose_tet(
-        a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22
-    )
+    """A tet's three edges (e1, e2, e3 as 9 scalars) R^T V_m, V_m = upper_inverse(K sc) @ C, K the composed shear
+    (``shear_compose_tet``)."""
     v00, v01, v02, v10, v11, v12, v20, v21, v22 = decode_tet(
         k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
     )
@@ -487,7 +495,7 @@ def edges_tet(
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
     """u0 = -R^T d: the corner the element's frame places at the canonical origin."""
     return -(r00 * d0 + r10 * d1 + r20 * d2), -(r01 * d0 + r11 * d1 + r21 * d2), -(r02 * d0 + r12 * d1 + r22 * d2)

@@ -29,7 +29,17 @@ from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
 from ..groups import Element
 from ..groups.kernel_cache import guard
-from ..groups.kernels import edges_tet, edges_tri, first_corner, rigid_compose, se3_exp, shear_exp, shear_tri_exp
+from ..groups.kernels import (
+    edges_tet,
+    edges_tri,
+    first_corner,
+    rigid_compose,
+    se3_exp,
+    shear_compose_tet,
+    shear_compose_tri,
+    shear_exp,
+    shear_tri_exp,
+)
 from .encoding import MeshTangent
 
 __all__ = ["FastFrames", "FastPoisson", "corners_at", "tangent_corners"]
@@ -207,10 +217,8 @@ def _tri_kernel(E, A, s, D, t, C, out):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
         y01, y11 = shear_tri_exp(t * D[i, 6], t * D[i, 7])
         sc = s[i] * math.exp(t * D[i, 8])
-        f0, f1, f2, g0, g1, g2 = edges_tri(
-            A[i, 0, 0], A[i, 0, 1], A[i, 1, 0], A[i, 1, 1], y01, y11, sc, c00, c01, c10, c11,
-            r00, r01, r02, r10, r11, r12,
-        )  # fmt: skip
+        k00, k01, k11 = shear_compose_tri(A[i, 0, 0], A[i, 0, 1], A[i, 1, 0], A[i, 1, 1], y01, y11)
+        f0, f1, f2, g0, g1, g2 = edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12)
         p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
         out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
         out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f0, p1 + f1, p2 + f2
@@ -227,9 +235,12 @@ def _tet_kernel(E, A, s, D, t, C, out):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
         y01, y11, y02, y12, y22 = shear_exp(t * D[i, 6], t * D[i, 7], t * D[i, 8], t * D[i, 9], t * D[i, 10])
         sc = s[i] * math.exp(t * D[i, 11])
-        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+        k00, k01, k02, k11, k12, k22 = shear_compose_tet(
             A[i, 0, 0], A[i, 0, 1], A[i, 0, 2], A[i, 1, 0], A[i, 1, 1], A[i, 1, 2], A[i, 2, 0], A[i, 2, 1], A[i, 2, 2],
-            y01, y11, y02, y12, y22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
+            y01, y11, y02, y12, y22,
+        )  # fmt: skip
+        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+            k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
             r00, r01, r02, r10, r11, r12, r20, r21, r22,
         )  # fmt: skip
         p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
