@@ -18,19 +18,20 @@ operation by operation and branch by branch, with the reference's series coeffic
   shear, the element's edges R^T V_m and its corners u0 = -R^T d, u0 + edges.
 - rigid compose: [Ra da] [Rb db] on scalars.
 
-Every helper is ``inline="always"``: numba inlines it into the calling kernel's own IR (a call into another
-compiled function is otherwise not inlined, and a loop with a call in it does not vectorise). A helper takes at
-most 30 arguments, the most CPython passes without packing them into a tuple, which numba cannot inline.
+Every helper but ``sin_cos1`` is ``inline="always"``: numba inlines it into the calling kernel's own IR (a call
+into another compiled function is otherwise not inlined, and a loop with a call in it does not vectorise). A
+helper takes at most 30 arguments, the most CPython passes without packing them into a tuple, which numba cannot
+inline.
 
 The numpy code stays the specification; ``tests/test_fast.py`` and ``tests/test_fast_frames.py`` hold the kernels
 to it (1e-12), at and across every threshold above. The deviations are rounding-level: libm vs numpy
 transcendentals, scalar vs BLAS summation order.
 
-Two variants trade the reference's form for speed, each documented where it is defined: ``sin_cos1`` (a shorter
-series below a smaller angle, for a sine per corner) and ``so3_coefficients_polynomial`` (its own sines: a
-branch-free polynomial, musl's kernels after a Cody-Waite reduction, within 3e-16 of libm while th / 2 <
-``POLYNOMIAL_MAX_HALF_ANGLE``, so that a loop computing it for a chunk of elements vectorises; the rigid kernel of
-``deform._fast_update`` uses it).
+Two variants trade the reference's form for speed, each documented where it is defined: ``sinc_cos1`` (a
+shorter series below a smaller angle, for sines per element and per corner) and ``so3_coefficients_polynomial``
+(its own sines: a branch-free polynomial, musl's kernels after a Cody-Waite reduction, within 3e-16 of libm while
+th / 2 < ``POLYNOMIAL_MAX_HALF_ANGLE``, so that a loop computing it for a chunk of elements vectorises; the rigid
+kernel of ``deform._fast_update`` uses it).
 
 numba's cache of a kernel is keyed on the kernel's own file only; ``kernel_cache.guard`` (run at the end of every
 kernel module, this one included) discards cached machine code built from an older version of this module.
@@ -59,8 +60,8 @@ RODRIGUES_SERIES = 1.0  # a, b, c by their series below this angle (se3.rodrigue
 VINV_SERIES = 0.1  # e by its series below this angle (SE3.log)
 ROTVEC_SERIES = 1e-4  # |quaternion vector part| below which quaternion_to_rotvec takes its series
 SIN_COS_SERIES, SIN_COS_TERMS = 0.5, 7  # sin_cos1: the short series below this angle
-_SA_SHORT = _SA[:SIN_COS_TERMS].copy()
-_SB_SHORT = _SB[:SIN_COS_TERMS].copy()
+_SA_SHORT = tuple(_A[:SIN_COS_TERMS])
+_SB_SHORT = tuple(_B[:SIN_COS_TERMS])
 
 # musl's __sin / __cos on [-pi/4, pi/4] and the Cody-Waite reduction by pi/2 (n * _PIO2_1 exact for n < 2^20)
 _S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
@@ -126,14 +127,23 @@ def sin_cos_polynomial(x):
 
 
 @njit(cache=True, inline="always")
-def sin_cos1(x):
-    """sin(x) and cos(x) - 1 (exact as x -> 0): x a(x) and -x^2 b(x) by the first ``SIN_COS_TERMS`` terms of
+def sinc_cos1(x):
+    """sin(x) / x and cos(x) - 1 (exact as x -> 0): a(x) and -x^2 b(x) by the first ``SIN_COS_TERMS`` terms of
     Rodrigues' series below |x| = ``SIN_COS_SERIES`` (truncation < 1e-16 there), libm beyond. The cheaper
-    companion of ``so3_coefficients`` for kernels that need a sine per corner (the winding kernel's chords)."""
+    companion of ``so3_coefficients`` for kernels that need sines per element and per corner (unit quaternions,
+    the winding kernel's chords)."""
     if abs(x) >= SIN_COS_SERIES:
-        return math.sin(x), math.cos(x) - 1.0
+        return math.sin(x) / x, math.cos(x) - 1.0
     y = x * x
-    return x * horner(y, _SA_SHORT), -y * horner(y, _SB_SHORT)
+    return horner(y, _SA_SHORT), -y * horner(y, _SB_SHORT)
+
+
+@njit(cache=True)
+def sin_cos1(x):
+    """sin(x) and cos(x) - 1 (``sinc_cos1``). A call, not inlined: the winding kernel evaluates it twice per corner
+    and its corner loop runs faster with the smaller body."""
+    s, c = sinc_cos1(x)
+    return x * s, c
 
 
 @njit(cache=True, inline="always")
@@ -256,9 +266,16 @@ def rigid_compose(
 def quaternion_exp(w0, w1, w2):
     """The unit quaternion (x, y, z, w) of the rotation vector w: (sin(th/2)/th w, cos(th/2)), th = |w|."""
     h = 0.5 * math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    a, b, _ = so3_coefficients(h)
-    f = 0.5 * a  # sin(h) / (2 h)
-    return f * w0, f * w1, f * w2, 1.0 - (h * h) * b
+    s, c = sinc_cos1(h)
+    f = 0.5 * s  # sin(h) / (2 h)
+    return f * w0, f * w1, f * w2, 1.0 + c
+
+
+@njit(cache=True, inline="always")
+def quaternion_about(angle, a0, a1, a2):
+    """The unit quaternion of the rotation by ``angle`` about the unit axis a: (sin(angle/2) a, cos(angle/2))."""
+    s, c = sin_cos1(0.5 * angle)
+    return s * a0, s * a1, s * a2, 1.0 + c
 
 
 @njit(cache=True, inline="always")

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from ..groups.kernel_cache import guard
-from ..groups.kernels import quaternion_exp, quaternion_matrix, quaternion_multiply, se3_exp, sin_cos1
+from ..groups.kernels import quaternion_about, quaternion_exp, quaternion_matrix, quaternion_multiply, se3_exp, sin_cos1
 
 
 @njit(cache=True)
@@ -32,8 +32,7 @@ def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, x
     for i in range(m):
         a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
         # R = R_a(t Phi) exp(t w): the product of two unit quaternions, then its matrix
-        tp = t * Phi[i]
-        ax, ay, az, aw = quaternion_exp(tp * a0, tp * a1, tp * a2)
+        ax, ay, az, aw = quaternion_about(t * Phi[i], a0, a1, a2)
         bx, by, bz, bw = quaternion_exp(t * w_swing[i, 0], t * w_swing[i, 1], t * w_swing[i, 2])
         qx, qy, qz, qw = quaternion_multiply(ax, ay, az, aw, bx, by, bz, bw)
         r00, r01, r02, r10, r11, r12, r20, r21, r22 = quaternion_matrix(qx, qy, qz, qw)
