@@ -513,6 +513,19 @@ def edges_tet(
 
 
 @njit(cache=True, inline="always")
+def aligned_axes(e1x, e1y, e1z, e2x, e2y, e2z):
+    """The aligned frame of an element with first edges e1, e2 (elements.frames.aligned_frame, Gram-Schmidt): its
+    first two axes x = e1 / |e1| and y (e2 without its x part, normalised), and V_m's entries l1 = |e1|,
+    dx = e2 . x, l2 = |e2 - dx x| (9 scalars: x, y, l1, dx, l2)."""
+    l1 = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    xx, xy, xz = e1x / l1, e1y / l1, e1z / l1
+    dx = e2x * xx + e2y * xy + e2z * xz
+    gx, gy, gz = e2x - dx * xx, e2y - dx * xy, e2z - dx * xz
+    l2 = math.sqrt(gx * gx + gy * gy + gz * gz)
+    return xx, xy, xz, gx / l2, gy / l2, gz / l2, l1, dx, l2
+
+
+@njit(cache=True, inline="always")
 def first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2):
     """u0 = -R^T d: the corner the element's frame places at the canonical origin."""
     return -(r00 * d0 + r10 * d1 + r20 * d2), -(r01 * d0 + r11 * d1 + r21 * d2), -(r02 * d0 + r12 * d1 + r22 * d2)

@@ -41,6 +41,7 @@ from ..groups.kernels import (
     shear_tri_exp,
 )
 from .encoding import MeshTangent
+from .reconstruct import PoissonReconstructor
 
 __all__ = ["FastFrames", "FastPoisson", "corners_at", "tangent_corners"]
 
@@ -109,7 +110,7 @@ class FastFrames:
         base = tangent.base
         self._base = Element(*(np.ascontiguousarray(a, dtype=float) for a in base))
         self._D = np.ascontiguousarray(tangent.D, dtype=float)
-        self.fast = getattr(reconstructor, "name", None) == "poisson" and not reconstructor.constrained.size
+        self.fast = isinstance(reconstructor, PoissonReconstructor) and not reconstructor.constrained.size
         if not self.fast:
             return
         F = reconstructor.F
@@ -148,7 +149,7 @@ class FastPoisson:
     (interpolation frames, transferred poses)."""
 
     def __init__(self, reconstructor, weights=None):
-        if getattr(reconstructor, "name", None) != "poisson" or reconstructor.constrained.size:
+        if not isinstance(reconstructor, PoissonReconstructor) or reconstructor.constrained.size:
             raise LieshapeError("FastPoisson needs an unconstrained PoissonReconstructor")
         self.reconstructor = reconstructor
         self.placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame

@@ -35,6 +35,7 @@ from ..elements import decode, encode, group_of
 from ..elements.frames import aligned_frame
 from ..errors import LieshapeError
 from ..groups.kernel_cache import guard
+from ..groups.kernels import aligned_axes
 
 __all__ = ["MODES", "FrameRelative", "reference_corners"]
 
@@ -161,24 +162,15 @@ def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover
                 c1[a] += V[F[i, q], a]
             c1[a] /= k
         # aligned frame of the pose element: rows x, y, z (elements.frames)
-        ex = V[F[i, 1], 0] - V[p0, 0]
-        ey = V[F[i, 1], 1] - V[p0, 1]
-        ez = V[F[i, 1], 2] - V[p0, 2]
-        l1 = np.sqrt(ex * ex + ey * ey + ez * ez)
-        R[0, 0] = ex / l1
-        R[0, 1] = ey / l1
-        R[0, 2] = ez / l1
-        fx = V[F[i, 2], 0] - V[p0, 0]
-        fy = V[F[i, 2], 1] - V[p0, 1]
-        fz = V[F[i, 2], 2] - V[p0, 2]
-        dx = fx * R[0, 0] + fy * R[0, 1] + fz * R[0, 2]
-        gx = fx - dx * R[0, 0]
-        gy = fy - dx * R[0, 1]
-        gz = fz - dx * R[0, 2]
-        l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
-        R[1, 0] = gx / l2
-        R[1, 1] = gy / l2
-        R[1, 2] = gz / l2
+        p1, p2 = F[i, 1], F[i, 2]
+        R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], l1, dx, l2 = aligned_axes(
+            V[p1, 0] - V[p0, 0],
+            V[p1, 1] - V[p0, 1],
+            V[p1, 2] - V[p0, 2],
+            V[p2, 0] - V[p0, 0],
+            V[p2, 1] - V[p0, 1],
+            V[p2, 2] - V[p0, 2],
+        )
         R[2, 0] = R[0, 1] * R[1, 2] - R[0, 2] * R[1, 1]
         R[2, 1] = R[0, 2] * R[1, 0] - R[0, 0] * R[1, 2]
         R[2, 2] = R[0, 0] * R[1, 1] - R[0, 1] * R[1, 0]
@@ -264,14 +256,14 @@ def _tri_kernel(V, F, K1, K2, rho, cP0, cQ0, mode, out):  # pragma: no cover - c
     """Triangles, modes 0 (transfer) and 1 (rotation only): ``_kernel`` with every intermediate a scalar."""
     for i in range(F.shape[0]):
         a, b, c = F[i, 0], F[i, 1], F[i, 2]
-        e1x, e1y, e1z = V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2]
-        e2x, e2y, e2z = V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
-        l1 = np.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
-        xx, xy, xz = e1x / l1, e1y / l1, e1z / l1
-        dx = e2x * xx + e2y * xy + e2z * xz
-        gx, gy, gz = e2x - dx * xx, e2y - dx * xy, e2z - dx * xz
-        l2 = np.sqrt(gx * gx + gy * gy + gz * gz)
-        yx, yy, yz = gx / l2, gy / l2, gz / l2
+        xx, xy, xz, yx, yy, yz, l1, dx, l2 = aligned_axes(
+            V[b, 0] - V[a, 0],
+            V[b, 1] - V[a, 1],
+            V[b, 2] - V[a, 2],
+            V[c, 0] - V[a, 0],
+            V[c, 1] - V[a, 1],
+            V[c, 2] - V[a, 2],
+        )
         if mode == 0:  # W = K2 V_m, V_m = [[l1, dx], [0, l2]]
             w00 = K2[i, 0, 0] * l1
             w01 = K2[i, 0, 0] * dx + K2[i, 0, 1] * l2
