@@ -192,3 +192,55 @@ def test_endpoints():
     out = lie_path_fast(T0, T1, [0.0, 1.0])
     assert np.allclose(out[0], T0, rtol=0, atol=1e-11 * np.abs(T0).max())
     assert np.allclose(out[1], T1, rtol=0, atol=1e-11 * np.abs(T1).max())
+
+
+# ---- the scalar helpers of groups.kernels, one by one, at and across their thresholds ----------------------------
+
+HELPER_ANGLES = [0.0, 1e-12, 1e-8, 1e-4 - 1e-12, 1e-4, 0.1 - 1e-12, 0.1, 0.5 - 1e-12, 0.5, 0.5 + 1e-12]
+HELPER_ANGLES += [1.0 - 1e-12, 1.0, 1.0 + 1e-12, 2.0, np.pi - 1e-6, np.pi - 1e-9, np.pi]
+
+
+def _helper_cases(rng):
+    axes = np.vstack([np.eye(3), _unit(rng, 3)])
+    return [(a * axis, rng.normal(size=3)) for a in HELPER_ANGLES for axis in axes]
+
+
+def test_helpers_se3_exp_log_match_the_reference():
+    from lieshape.groups import SE3
+    from lieshape.groups import kernels as K
+
+    cases = _helper_cases(np.random.default_rng(9))
+    xi = np.array([np.concatenate(c) for c in cases])
+    ref = SE3.exp(xi)
+    for x, g in zip(xi, ref, strict=True):
+        out = np.array(K.se3_exp(*x))
+        assert np.abs(out[:9] - g[:3, :3].ravel()).max() < TOL * np.linalg.norm(g)
+        assert np.abs(out[9:] - g[:3, 3]).max() < TOL * np.linalg.norm(g)
+        R = g[:3, :3].ravel()
+        np.testing.assert_allclose(np.array(K.so3_exp(*x[:3])), R, rtol=0, atol=TOL)
+    logs = SE3.log(ref)
+    for g, lg in zip(ref, logs, strict=True):
+        out = np.array(K.se3_log(*g[:3, :3].ravel(), *g[:3, 3]))
+        if np.linalg.norm(lg[:3]) < np.pi - 1e-3:  # at pi the axis sign is a coin flip in either code
+            assert np.abs(out - lg).max() < TOL * max(1.0, np.linalg.norm(lg))
+
+
+def test_helpers_quaternions_and_sines_match_the_reference():
+    from lieshape.groups import kernels as K
+    from lieshape.groups.quaternions import quaternion_matrix
+
+    for w, _ in _helper_cases(np.random.default_rng(10)):
+        q = np.array(K.quaternion_exp(*w))
+        np.testing.assert_allclose(np.array(K.quaternion_matrix(*q)), so3_exp(w).ravel(), rtol=0, atol=TOL)
+        np.testing.assert_allclose(quaternion_matrix(q).ravel(), so3_exp(w).ravel(), rtol=0, atol=TOL)
+        theta = float(np.linalg.norm(w))
+        if theta > 0:
+            qa = np.array(K.quaternion_about(theta, *(w / theta)))
+            np.testing.assert_allclose(qa, q, rtol=0, atol=TOL)
+    for x in HELPER_ANGLES + [-a for a in HELPER_ANGLES]:
+        s, c1 = K.sin_cos1(x)
+        assert abs(s - np.sin(x)) <= 1e-16 + 1e-15 * abs(np.sin(x))
+        assert abs(c1 - (-2.0 * np.sin(0.5 * x) ** 2)) <= 1e-16 + 1e-15 * abs(c1)
+        a, b, c = K.so3_coefficients(abs(x))
+        ap, bp = K.so3_coefficients_polynomial(abs(x))
+        assert abs(a - ap) <= 1e-15 and abs(b - bp) <= 1e-15
