@@ -143,6 +143,14 @@ def reference_corners(P0, P1, Q0, mode: str = "transfer") -> np.ndarray:
     return X - X.mean(axis=1, keepdims=True) + c[:, None]
 
 
+@njit(cache=True, inline="always")
+def _axes(V, a, b, c):
+    """``aligned_axes`` of the element with corners V[a], V[b], V[c] (first edges b - a, c - a)."""
+    return aligned_axes(
+        V[b, 0] - V[a, 0], V[b, 1] - V[a, 1], V[b, 2] - V[a, 2], V[c, 0] - V[a, 0], V[c, 1] - V[a, 1], V[c, 2] - V[a, 2]
+    )
+
+
 @njit(cache=True, fastmath=True)
 def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover - compiled
     m, k = F.shape
@@ -162,15 +170,7 @@ def _kernel(V, F, K1, K2, rho, cP0, cQ0, offset, mode, out):  # pragma: no cover
                 c1[a] += V[F[i, q], a]
             c1[a] /= k
         # aligned frame of the pose element: rows x, y, z (elements.frames)
-        p1, p2 = F[i, 1], F[i, 2]
-        R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], l1, dx, l2 = aligned_axes(
-            V[p1, 0] - V[p0, 0],
-            V[p1, 1] - V[p0, 1],
-            V[p1, 2] - V[p0, 2],
-            V[p2, 0] - V[p0, 0],
-            V[p2, 1] - V[p0, 1],
-            V[p2, 2] - V[p0, 2],
-        )
+        R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], l1, dx, l2 = _axes(V, p0, F[i, 1], F[i, 2])
         R[2, 0] = R[0, 1] * R[1, 2] - R[0, 2] * R[1, 1]
         R[2, 1] = R[0, 2] * R[1, 0] - R[0, 0] * R[1, 2]
         R[2, 2] = R[0, 0] * R[1, 1] - R[0, 1] * R[1, 0]
@@ -256,14 +256,7 @@ def _tri_kernel(V, F, K1, K2, rho, cP0, cQ0, mode, out):  # pragma: no cover - c
     """Triangles, modes 0 (transfer) and 1 (rotation only): ``_kernel`` with every intermediate a scalar."""
     for i in range(F.shape[0]):
         a, b, c = F[i, 0], F[i, 1], F[i, 2]
-        xx, xy, xz, yx, yy, yz, l1, dx, l2 = aligned_axes(
-            V[b, 0] - V[a, 0],
-            V[b, 1] - V[a, 1],
-            V[b, 2] - V[a, 2],
-            V[c, 0] - V[a, 0],
-            V[c, 1] - V[a, 1],
-            V[c, 2] - V[a, 2],
-        )
+        xx, xy, xz, yx, yy, yz, l1, dx, l2 = _axes(V, a, b, c)
         if mode == 0:  # W = K2 V_m, V_m = [[l1, dx], [0, l2]]
             w00 = K2[i, 0, 0] * l1
             w01 = K2[i, 0, 0] * dx + K2[i, 0, 1] * l2
