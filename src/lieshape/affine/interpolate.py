@@ -13,7 +13,6 @@ from ..elements import check_affine, element_maps, encode, triangle_fourth_verte
 from ..errors import LieshapeError
 from ..registry import AFFINE_INTERPOLATION
 from .lie import interpolate_elements as lie_interpolate_elements
-from .lie import lie_path
 
 METHODS = AFFINE_INTERPOLATION.names
 
@@ -23,8 +22,6 @@ def _method(name: str):
     if name == "lie":
         from . import fast
 
-        if not fast.available():
-            return lie_path
         return lambda T0, T1, t: (fast.lie_path_fast(T0, T1, t), np.ones(len(T0), dtype=bool))
     from .baselines import BASELINES  # scipy.linalg: not loaded for the command line's start-up
 
