@@ -33,7 +33,7 @@ def _dispatchers(module: ModuleType) -> list:
     return [v for v in vars(module).values() if isinstance(v, Dispatcher) and v.py_func.__module__ == module.__name__]
 
 
-def _constant(value) -> bytes | None:
+def _constant(value: object) -> bytes | None:
     if isinstance(value, bool | int | float | complex):
         return repr(value).encode()
     if isinstance(value, np.ndarray) and value.dtype != object:
@@ -93,7 +93,7 @@ def guard(name: str) -> bool:
     where = cache_dir(module)
     if where is None:
         return False
-    stem = Path(module.__file__).stem
+    stem = Path(str(module.__file__)).stem
     stamp = where / (stem + _SUFFIX)
     current = fingerprint(module)
     try:

@@ -17,32 +17,32 @@ from ..errors import LieshapeError, NumericalError
 
 
 class SparseSolver:
-    """Factor K (n x n, symmetric positive definite) once; ``solve(B)`` for B (n,) or (n, r)."""
+    """Factor K (n x n, symmetric positive definite) once (cholespy); ``solve(B)`` for B (n,) or (n, r)."""
 
     def __init__(self, K: sp.spmatrix):
+        from cholespy import CholeskySolverD, MatrixType
+
         K = sp.coo_matrix(K)
         self.n = K.shape[0]
-        try:
-            from cholespy import CholeskySolverD, MatrixType
+        self._chol = CholeskySolverD(
+            self.n, K.row.astype(np.int32), K.col.astype(np.int32), K.data.astype(np.float64), MatrixType.COO
+        )
 
-            self._chol = CholeskySolverD(
-                self.n, K.row.astype(np.int32), K.col.astype(np.int32), K.data.astype(np.float64), MatrixType.COO
-            )
-            self.backend = "cholespy"
-        except ImportError:  # pragma: no cover - cholespy is a dependency; this keeps a source install working
-            import scipy.sparse.linalg as spla
-
-            self._lu = spla.splu(K.tocsc(), permc_spec="COLAMD")
-            self.backend = "splu"
-
-    def solve(self, B: np.ndarray) -> np.ndarray:
+    def solve(self, B: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """K^-1 B. ``out`` (n, r), C-contiguous float64 and distinct from B, receives it without a new array when
+        B is (n, r) C-contiguous float64 too (a per-frame solve allocates nothing)."""
         B = np.asarray(B, dtype=np.float64)
-        if self.backend == "cholespy":
-            b = np.ascontiguousarray(B if B.ndim == 2 else B[:, None])
-            x = np.zeros_like(b)
-            self._chol.solve(b, x)
-            return x if B.ndim == 2 else x[:, 0]
-        return self._lu.solve(B)
+        if out is not None and B.ndim == 2 and B.flags.c_contiguous:
+            self._chol.solve(B, out)
+            return out
+        b = np.ascontiguousarray(B if B.ndim == 2 else B[:, None])
+        x = np.zeros_like(b)
+        self._chol.solve(b, x)
+        x = x if B.ndim == 2 else x[:, 0]
+        if out is not None:
+            out[...] = x
+            return out
+        return x
 
 
 def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):

@@ -18,6 +18,7 @@ import numpy as np
 from ..elements import decode, element_maps
 from ..errors import LieshapeError
 from .encoding import MeshTangent
+from .reconstruct import LeastSquaresReconstructor
 
 __all__ = ["PLACEMENT_ANGLE", "check_pair", "placement_weights", "reconstruct_at"]
 
@@ -47,6 +48,6 @@ def reconstruct_at(tangent: MeshTangent, reconstructor, t: float, canonical=None
     fused ``fast_frames.FastFrames`` reproduces."""
     elements = tangent.at(t)
     corners = decode(elements, canonical)
-    if reconstructor.name == "ls":
+    if isinstance(reconstructor, LeastSquaresReconstructor):
         return reconstructor(corners, linear=element_maps(elements, canonical)[:, :3, :3])
     return reconstructor(corners, translation_weights=weights)

@@ -101,14 +101,7 @@ class PoissonReconstructor:
     def solve_free(self, rhs: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """x_free = K_ff^-1 rhs for rhs (n_free, 3), with the factorisation made once. ``out`` (n_free, 3),
         C-contiguous float64, receives the solution without a new array when given (both must be distinct)."""
-        if out is None:
-            return self._solver.solve(rhs)
-        chol = getattr(self._solver, "_chol", None)  # cholespy solves into a given array
-        if chol is not None and rhs.flags.c_contiguous and rhs.dtype == np.float64:
-            chol.solve(rhs, out)
-        else:
-            out[...] = self._solver.solve(rhs)
-        return out
+        return self._solver.solve(rhs, out)
 
     def placement(self, translation_weights=None) -> list[tuple]:
         """How each free component is placed: (members, corner weights (m k,), vertex weights (n,), total), so that
