@@ -87,9 +87,11 @@ def test_every_kernel_module_depends_on_the_group_kernels():
     from lieshape.deform import _fast_update
     from lieshape.meshes import _winding_kernel, fast_frames
 
+    shear = {"lieshape.groups.shear_kernels"}  # G_A's helpers: every kernel but the winding kernel's composes shears
     for module in (fast, _fast_update, _winding_kernel, fast_frames):
         names = [m.__name__ for m in kernel_cache.dependencies(module)]
-        assert names == sorted({module.__name__, "lieshape.groups.kernels"})
+        expected = {module.__name__, "lieshape.groups.kernels"} | (set() if module is _winding_kernel else shear)
+        assert names == sorted(expected)
         if not os.environ.get("NUMBA_CACHE_DIR"):
             assert kernel_cache.cache_dir(module) == Path(module.__file__).parent / "__pycache__"
 

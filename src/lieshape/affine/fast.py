@@ -21,7 +21,8 @@ import numpy as np
 from numba import njit
 
 from ..groups.kernel_cache import guard
-from ..groups.kernels import rigid_compose, se3_exp, se3_log, shear_between, shear_compose_tet, shear_exp, shear_log
+from ..groups.kernels import rigid_compose, se3_exp, se3_log
+from ..groups.shear_kernels import shear_between, shear_compose_tet, shear_exp, shear_log
 from .lie import _as_times
 
 __all__ = ["lie_from_identity_fast", "lie_path_fast"]

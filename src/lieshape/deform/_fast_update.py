@@ -39,15 +39,12 @@ from ..groups.kernels import (
     edges_tet,
     edges_tri,
     rigid_compose,
-    shear_compose_tet,
-    shear_compose_tri,
-    shear_exp,
-    shear_tri_exp,
     so3_coefficients,
     so3_coefficients_polynomial,
     so3_exp,
     so3_matrix,
 )
+from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
 from ..meshes.reconstruct import _gradient_blocks
 
 _CHUNK = 512

@@ -29,17 +29,8 @@ from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
 from ..groups import Element
 from ..groups.kernel_cache import guard
-from ..groups.kernels import (
-    edges_tet,
-    edges_tri,
-    first_corner,
-    rigid_compose,
-    se3_exp,
-    shear_compose_tet,
-    shear_compose_tri,
-    shear_exp,
-    shear_tri_exp,
-)
+from ..groups.kernels import edges_tet, edges_tri, first_corner, rigid_compose, se3_exp
+from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
 from .base import reconstruct_at
 from .encoding import MeshTangent
 from .reconstruct import PoissonReconstructor

@@ -1,0 +1,191 @@
+"""G_A's closed forms on scalars, for numba kernels (thesis App. A.3.3-A.3.4): the divided differences of exp and
+log and the unit-(0, 0) shear's exp, log, inverse-compose and compose, beside ``groups.kernels`` (SO(3), SE(3),
+quaternions, decode), as the numpy reference is split (``groups.shear`` via ``groups.triangular_functions``).
+
+Each helper is an ``@njit(inline="always")`` function of scalars returning scalars (tuples), inlined into the
+calling kernel's own IR like those of ``groups.kernels``; it mirrors the numpy reference operation by operation and
+branch by branch, with the reference's series coefficients and thresholds:
+
+- G_A (``groups.shear`` via ``groups.triangular_functions``, App. A.3.3-A.3.4): exp and log of the unit
+  upper-triangular-(0, 0) shear by divided differences; sinh(u)/u and atanh(u)/u by their series for
+  |u| < 1e-3, the log divided difference's |u| < 0.5 switch, second divided differences by the farthest-pair
+  recurrence or by the series about the mean below a spread of ``_SERIES_SPREAD``.
+
+The numpy code stays the specification; ``test_fast.py`` and ``test_fast_frames.py`` (tests) hold the kernels
+to it (1e-12), at and across every threshold above.
+
+numba's cache of a kernel is keyed on the kernel's own file only; ``kernel_cache.guard`` (run at the end of every
+kernel module, this one included) discards cached machine code built from an older version of this module.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .kernel_cache import guard
+from .triangular_functions import _SERIES_SPREAD, _SERIES_TERMS
+
+# the reference's series coefficients (frozen into the kernels as constants) and thresholds
+# (groups.triangular_functions)
+_FACT = np.array([float(math.factorial(k)) for k in range(_SERIES_TERMS + 2)])
+_SPREAD = float(_SERIES_SPREAD)
+_NTERMS = int(_SERIES_TERMS)
+
+
+# ---- divided differences (groups.triangular_functions) ----------------------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def _sort3(l0, l1, l2, d01, d12, d02):
+    """Sorted points x0 <= x1 <= x2 with f[x0, x1] and f[x1, x2], from the three (symmetric) f[li, lj]."""
+    if l0 <= l1:
+        if l1 <= l2:
+            return l0, l1, l2, d01, d12
+        if l0 <= l2:
+            return l0, l2, l1, d02, d12
+        return l2, l0, l1, d02, d01
+    if l0 <= l2:
+        return l1, l0, l2, d01, d02
+    if l1 <= l2:
+        return l1, l2, l0, d12, d02
+    return l2, l1, l0, d12, d01
+
+
+@njit(cache=True, inline="always")
+def _taylor(m, em, k, is_log):
+    """k-th Taylor coefficient at m: Log.taylor (is_log) or Exp.taylor (em = exp(m))."""
+    if is_log:
+        return (1.0 if k % 2 == 1 else -1.0) / (k * m**k)
+    return em / _FACT[k]
+
+
+@njit(cache=True, inline="always")
+def _series_dd2(x0, x1, x2, m, em, is_log):
+    """ScalarFunction.dd2's series about the mean: sum_k taylor(m, k + 2) h_k(x - m)."""
+    e0, e1, e2_ = x0 - m, x1 - m, x2 - m
+    e2 = e0 * e1 + e1 * e2_ + e2_ * e0
+    e3 = e0 * e1 * e2_
+    h0, h1, h2 = 1.0, 0.0, -e2  # h_{k-3}, h_{k-2}, h_{k-1} once the loop starts
+    total = 0.0 + _taylor(m, em, 2, is_log) * h0
+    total = total + _taylor(m, em, 3, is_log) * h1
+    total = total + _taylor(m, em, 4, is_log) * h2
+    for k in range(3, _NTERMS):
+        h3 = -e2 * h1 + e3 * h0
+        total = total + _taylor(m, em, k + 2, is_log) * h3
+        h0, h1, h2 = h1, h2, h3
+    return total
+
+
+@njit(cache=True, inline="always")
+def _sinhc(u):
+    if abs(u) < 1e-3:
+        u2 = u * u
+        return 1.0 + u2 / 6.0 * (1.0 + u2 / 20.0 * (1.0 + u2 / 42.0))
+    return math.sinh(u) / u
+
+
+@njit(cache=True, inline="always")
+def _atanhc(u):
+    if abs(u) < 1e-3:
+        u2 = u * u
+        return 1.0 + u2 * (1.0 / 3.0 + u2 * (1.0 / 5.0 + u2 / 7.0))
+    return math.atanh(u) / u
+
+
+@njit(cache=True, inline="always")
+def exp_dd1(a, b):
+    """exp[a, b] = e^((a+b)/2) sinh(u)/u, u = (b-a)/2."""
+    return math.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
+
+
+@njit(cache=True, inline="always")
+def _log_dd1(a, b, log_a, log_b):
+    s = a + b
+    u = (b - a) / s
+    if abs(u) < 0.5:
+        return 2.0 * _atanhc(u) / s
+    return (log_b - log_a) / (b - a)
+
+
+@njit(cache=True, inline="always")
+def _exp_dd2(l0, l1, l2, d01, d12, d02):
+    x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
+    m = (x0 + x1 + x2) / 3.0
+    if x2 - x0 < _SPREAD:
+        return _series_dd2(x0, x1, x2, m, math.exp(m), False)
+    return (dhi - dlo) / (x2 - x0)
+
+
+@njit(cache=True, inline="always")
+def _log_dd2(l0, l1, l2, d01, d12, d02):
+    x0, x1, x2, dlo, dhi = _sort3(l0, l1, l2, d01, d12, d02)
+    m = (x0 + x1 + x2) / 3.0
+    if (x2 - x0) / m < _SPREAD:
+        return _series_dd2(x0, x1, x2, m, 1.0, True)
+    return (dhi - dlo) / (x2 - x0)
+
+
+# ---- G_A (groups.shear via triangular_function, App. A.3.3-A.3.4) -----------------------------------------------
+
+
+@njit(cache=True, inline="always")
+def shear_log(a1, a2, a3, a4, a5):
+    """ShearTet.log of [[1, a1, a3], [0, a2, a4], [0, 0, a5]] -> tangent (a1, a2, a3, a4, a5)."""
+    la2, la5 = math.log(a2), math.log(a5)
+    d01 = _log_dd1(1.0, a2, 0.0, la2)
+    d12 = _log_dd1(a2, a5, la2, la5)
+    d02 = _log_dd1(1.0, a5, 0.0, la5)
+    f02 = a3 * d02 + a1 * a4 * _log_dd2(1.0, a2, a5, d01, d12, d02)
+    return a1 * d01, la2, f02, a4 * d12, la5
+
+
+@njit(cache=True, inline="always")
+def shear_exp(x1, x2, x3, x4, x5):
+    """ShearTet.exp of [[0, x1, x3], [0, x2, x4], [0, 0, x5]] -> (A_01, A_11, A_02, A_12, A_22), A_00 = 1."""
+    d01 = exp_dd1(0.0, x2)
+    d12 = exp_dd1(x2, x5)
+    d02 = exp_dd1(0.0, x5)
+    f02 = x3 * d02 + x1 * x4 * _exp_dd2(0.0, x2, x5, d01, d12, d02)
+    return x1 * d01, math.exp(x2), f02, x4 * d12, math.exp(x5)
+
+
+@njit(cache=True, inline="always")
+def shear_tri_exp(x1, x2):
+    """ShearTri.exp of [[0, x1], [0, x2]] -> (A_01, A_11), A_00 = 1."""
+    return x1 * exp_dd1(0.0, x2), math.exp(x2)
+
+
+@njit(cache=True, inline="always")
+def shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5):
+    """ShearTet.inverse(A) @ B for unit-(0, 0) shears given as (A_01, A_11, A_02, A_12, A_22)."""
+    i01 = -a1 / a2
+    i11 = 1.0 / a2
+    i12 = -a4 / (a2 * a5)
+    i22 = 1.0 / a5
+    i02 = (a1 * a4 - a2 * a3) / (a2 * a5)
+    return b1 + i01 * b2, i11 * b2, b3 + i01 * b4 + i02 * b5, i11 * b4 + i12 * b5, i22 * b5
+
+
+@njit(cache=True, inline="always")
+def shear_compose_tri(a00, a01, a10, a11, y01, y11):
+    """Upper triangle (k00, k01, k11) of A @ Y, Y = [[1, y01], [0, y11]] (ShearTri.compose)."""
+    return a00, a00 * y01 + a01 * y11, a10 * y01 + a11 * y11
+
+
+@njit(cache=True, inline="always")
+def shear_compose_tet(a00, a01, a02, a10, a11, a12, a20, a21, a22, y01, y11, y02, y12, y22):
+    """Upper triangle (k00, k01, k02, k11, k12, k22) of A @ Y, Y unit upper triangular at (0, 0)."""
+    return (
+        a00,
+        a00 * y01 + a01 * y11,
+        a00 * y02 + a01 * y12 + a02 * y22,
+        a10 * y01 + a11 * y11,
+        a10 * y02 + a11 * y12 + a12 * y22,
+        a20 * y02 + a21 * y12 + a22 * y22,
+    )
+
+
+guard(__name__)
