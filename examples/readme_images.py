@@ -1,7 +1,7 @@
 """Make the README's pictures again:
 
 - ``docs/images/gui.png``: ``lieshape gui`` in headless Chromium (Playwright + Debian's /usr/bin/chromium, software
-  WebGL; the launch flags of tests/test_gui_browser.py) on the default bar, a fixed handle at the bottom and the
+  WebGL; the launch flags of tests/gui/test_app_in_browser.py) on the default bar, a fixed handle at the bottom and the
   top handle twisted 540 degrees;
 - ``docs/images/render.png``: ``lieshape render`` of the rest bar and the bar twisted 540 degrees by
   ``lieshape deform``, coloured by area distortion, handles shown;

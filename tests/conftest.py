@@ -28,7 +28,7 @@ def every_glb_is_valid(request):
     yield
     written = sorted(tmp_path.rglob("*.glb")) if tmp_path is not None else []
     if written:
-        from test_gltf import validate
+        from _gltf import validate
 
         validate(*written)
 

@@ -7,7 +7,7 @@ every time t scale, exp, compose with p0 and write the 4x4 map A S E into a prea
 array (eqs. 2.2 and 2.4). The from-identity kernel skips p0.
 
 The group algebra (SE(3) and G_A exp and log, rigid and shear composition) is ``groups.kernels``', which mirrors
-the numpy reference branch by branch; this module adds the decomposition and the output. ``tests/test_fast.py``
+the numpy reference branch by branch; this module adds the decomposition and the output. ``tests/affine/test_fast.py``
 holds the kernels to the reference (agreement to 1e-12 relative to the map norm). The only deviations are
 rounding-level: libm vs numpy transcendentals, BLAS vs scalar summation order, and divided differences that the
 reference evaluates twice being computed once (they are exactly symmetric in their arguments).

@@ -21,8 +21,8 @@ into another compiled function is otherwise not inlined, and a loop with a call 
 helper takes at most 30 arguments, the most CPython passes without packing them into a tuple, which numba cannot
 inline.
 
-The numpy code stays the specification; ``tests/test_fast.py`` and ``tests/test_fast_frames.py`` hold the kernels
-to it (1e-12), at and across every threshold above. The deviations are rounding-level: libm vs numpy
+The numpy code stays the specification; ``tests/affine/test_fast.py`` and ``tests/meshes/test_fast_frames.py`` hold
+the kernels to it (1e-12), at and across every threshold above. The deviations are rounding-level: libm vs numpy
 transcendentals, scalar vs BLAS summation order.
 
 Two variants trade the reference's form for speed, each documented where it is defined: ``sinc_cos1`` (a

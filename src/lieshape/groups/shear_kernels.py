@@ -11,8 +11,8 @@ branch by branch, with the reference's series coefficients and thresholds:
   |u| < 1e-3, the log divided difference's |u| < 0.5 switch, second divided differences by the farthest-pair
   recurrence or by the series about the mean below a spread of ``_SERIES_SPREAD``.
 
-The numpy code stays the specification; ``test_fast.py`` and ``test_fast_frames.py`` (tests) hold the kernels
-to it (1e-12), at and across every threshold above.
+The numpy code stays the specification; ``tests/affine/test_fast.py`` and ``tests/meshes/test_fast_frames.py`` hold
+the kernels to it (1e-12), at and across every threshold above.
 
 numba's cache of a kernel is keyed on the kernel's own file only; ``kernel_cache.guard`` (run at the end of every
 kernel module, this one included) discards cached machine code built from an older version of this module.

@@ -3,7 +3,7 @@
 One loop over the elements with scalar intermediates: the twist R_a(t Phi) and the swing exp(t w) as unit
 quaternions, the straight stretch (1 - t) I + t U, the chord correction, and the centroid's screw path exp(t xi)
 (SE(3), with the V matrix). The group algebra is ``groups.kernels``' (the series and thresholds of ``groups.se3``);
-``tests/test_winding.py`` compares the kernel with the numpy reference ``corners_reference``.
+``tests/meshes/test_winding.py`` compares the kernel with the numpy reference ``corners_reference``.
 """
 
 from __future__ import annotations

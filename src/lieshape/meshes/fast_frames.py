@@ -9,7 +9,7 @@ the corners with the rigid part. No per-element arrays; the only allocation is t
 The group algebra is ``groups.kernels``' (SE(3) and shear exponentials, rigid and shear composition, decode into
 edges and corners): the same Taylor series, thresholds and branches as the numpy reference, operation by
 operation (``ProductGroup.compose``, ``upper_inverse``, ``decode``); the only deviations are rounding-level (libm
-vs numpy transcendentals, BLAS vs scalar summation order). ``tests/test_fast_frames.py`` holds the two together:
+vs numpy transcendentals, BLAS vs scalar summation order). ``tests/meshes/test_fast_frames.py`` holds the two together:
 agreement to 1e-12 of the mesh size.
 
 ``FastFrames`` is the whole per-frame pipeline of ``MeshInterpolation`` with Poisson reconstruction (corners,

@@ -37,8 +37,8 @@ base components stay where Alg. 5 puts them. ``stitch="chain"`` (beyond the thes
 see ``SegmentedInterpolation``. A wrong branch of log g_j is a rigid error at each t, which the overlap alignment
 removes whenever the component touches a correctly placed base; it stands only where nothing is stitched.
 
-Limits (tests/test_segmented.py): a base component turned by about 2 pi k (k != 0) looks still to both tests and to
-Alg. 5, so it stays put while the truth turns it by 2 pi k t (twists by 2 pi and 3 pi: 17-24 % of the diagonal),
+Limits (tests/meshes/test_segmented.py): a base component turned by about 2 pi k (k != 0) looks still to both tests
+and to Alg. 5, so it stays put while the truth turns it by 2 pi k t (twists by 2 pi and 3 pi: 17-24 % of the diagonal),
 and a large component between two base components is aligned to both at once. ``stitch="chain"`` anchored at the
 still end fixes those (0.4-2.2 % on the triangle meshes, 4.2 % on the coarse tet bar at 2 pi). The normal test
 misses faces turned about their own normal (a tube bent by 1.5 pi: 70 %); ``criterion="rotation"`` does not.

@@ -5,18 +5,9 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
+from _linalg import biharmonic_matrix
 from lieshape.linalg.dense import lower_symmetric_product, submatrix
 from lieshape.linalg.green import GreenFunctions
-from lieshape.meshes.dual_laplacian import dual_laplacian
-from lieshape.shapes import bar
-
-
-def biharmonic_matrix(segments=(12, 3, 3)):
-    V, F = bar(segments=segments)
-    L, M = dual_laplacian(V, F)
-    Q = (L @ sp.diags(1.0 / M.diagonal()) @ L).tocsr()
-    free = np.arange(5, Q.shape[0])  # pin a few elements: Q restricted is positive definite
-    return Q[free][:, free].tocsr()
 
 
 def test_rows_match_dense_inverse_and_grow_incrementally():

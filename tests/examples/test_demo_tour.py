@@ -1,7 +1,7 @@
 """``examples/demo_tour.py --quick`` (``make demo`` on small meshes): it runs, its ``index.html`` works offline and
 refers only to files that exist, its pictures are not blank, and every ``.glb`` passes the Khronos glTF validator
 (``tests/gltf_validate.mjs``; without node and ``npm ci`` this test fails, as the glTF tests do). The page's WebGL
-player draws every animation in headless Chromium (as tests/test_gui_browser.py: Debian's /usr/bin/chromium,
+player draws every animation in headless Chromium (as tests/gui/test_app_in_browser.py: Debian's /usr/bin/chromium,
 skipped with LIESHAPE_SKIP_BROWSER=1)."""
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from test_gltf import validate
+from _gltf import validate
 
 pytestmark = pytest.mark.slow  # the whole quick tour in a subprocess, then Chromium
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 TOUR = ROOT / "examples" / "demo_tour.py"
 
 
@@ -118,10 +118,10 @@ def test_the_tours_affine_compare_report(tour):
 def test_demo_page_player_draws_every_animation(tour):
     import io
 
+    from _browser import need_browser
     from lieshape.gui.headless import launch
-    from test_gui_browser import _need_browser
 
-    sync_playwright = _need_browser()
+    sync_playwright = need_browser()
     out, _ = tour
     players = _refs(out).players
     errors = []

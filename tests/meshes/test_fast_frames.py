@@ -4,7 +4,7 @@
 ``MeshInterpolation.__call__``, for triangle and tet meshes. Agreement is max |fast - reference| over all corners
 (vertices), divided by the mesh size (the diagonal of the reference's bounding box), below 1e-12. Inputs: random
 element soups, real meshes under twists and bends, and tangents on every threshold of the exp closed forms (the
-adversarial values of ``tests/test_fast.py``: rotation angles at, near and across 0, 1 and pi; shear
+adversarial values of ``tests/affine/test_fast.py``: rotation angles at, near and across 0, 1 and pi; shear
 log-diagonals equal to each other and to 0, or nearly so; large shear).
 """
 
@@ -74,7 +74,7 @@ def _random_tangent(rng, n: int, k: int) -> np.ndarray:
     return D
 
 
-# ---- adversarial tangents (the values of tests/test_fast.py, as exp arguments) ---------------------------------
+# ---- adversarial tangents (the values of tests/affine/test_fast.py, as exp arguments) -------------------------------
 
 ANGLES = (0.0, 1e-12, 1e-8, 1e-4, 0.1, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, np.pi - 1e-6, np.pi - 1e-9, np.pi, 4.0)
 _GAPS = (1e-14, 1e-10, 1e-6, 1e-3, 2e-3)

@@ -18,28 +18,13 @@ import os
 import numpy as np
 import pytest
 
+from _browser import need_browser
 from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, open_app, wait_for  # noqa: F401 (shared)
 
 pytestmark = pytest.mark.slow  # the app driven in headless Chromium
 
 W, H = 1280, 800
 TIMEOUT = 90.0  # seconds for any one state to be reached (software WebGL is slow)
-
-
-def _need_browser():
-    if os.environ.get("LIESHAPE_SKIP_BROWSER") == "1":
-        pytest.skip("LIESHAPE_SKIP_BROWSER=1")
-    if not os.path.exists(CHROMIUM):
-        pytest.fail(
-            f"{CHROMIUM} not found: the browser test needs Debian's chromium (apt-get install -y chromium; "
-            ".ci/run installs it), or set LIESHAPE_SKIP_BROWSER=1 to skip it",
-            pytrace=False,
-        )
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError as exc:
-        pytest.fail(f"the browser test needs the playwright package (pip install playwright): {exc}", pytrace=False)
-    return sync_playwright
 
 
 def _wait(cond, what: str, timeout: float = TIMEOUT):
@@ -115,7 +100,7 @@ def _visible_faces(V, F, camera):
 
 
 def test_gui_in_chromium(tmp_path):
-    sync_playwright = _need_browser()
+    sync_playwright = need_browser()
     from lieshape.deform.deformer import Deformer
     from lieshape.deform.handles import read_handles
     from lieshape.gui.app import GuiApp

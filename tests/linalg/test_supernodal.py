@@ -5,10 +5,10 @@ import pytest
 import scipy.sparse as sp
 
 import lieshape.linalg.supernodal as sn_mod
+from _linalg import biharmonic_matrix
 from lieshape.errors import LieshapeError
 from lieshape.linalg.green import GreenFunctions
 from lieshape.linalg.supernodal import SupernodalLDL
-from test_green import biharmonic_matrix
 
 
 def test_solve_matches_scipy():
