@@ -26,7 +26,7 @@ demo: $(STAMP) $(NODE_STAMP)
 
 test: $(STAMP) $(NODE_STAMP)
 	@bash tools/system-packages.sh test
-	$(BIN)/python -m pytest -n auto --dist loadfile  # one worker a core; a test file's tests share one worker
+	$(BIN)/python -m pytest -n auto --dist loadgroup  # one worker a core; tests marked xdist_group share one
 
 bench: $(STAMP)
 	$(BIN)/lieshape bench affine

@@ -20,7 +20,8 @@ from PIL import Image
 
 from _gltf import validate
 
-pytestmark = pytest.mark.slow  # the whole quick tour in a subprocess, then Chromium
+# the whole quick tour in a subprocess, then Chromium; one worker runs all of it (the tour fixture runs once)
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("demo-tour")]
 
 ROOT = Path(__file__).resolve().parents[2]
 TOUR = ROOT / "examples" / "demo_tour.py"
