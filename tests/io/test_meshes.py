@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from lieshape.errors import DegenerateElementError, LieshapeError
-from lieshape.io import meshes
+from lieshape.io import meshes, validate
 from lieshape.io.data import data_dir
 from lieshape.io.meshes import (
     SURFACE_FORMATS,
@@ -56,7 +56,7 @@ def cube_tets():
     V = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
     V = V + rng.normal(scale=0.01, size=V.shape)
     T = np.array([[0, 1, 2, 4], [3, 1, 7, 2], [5, 1, 4, 7], [6, 2, 7, 4], [1, 2, 4, 7]])
-    vol = meshes._signed_measure(V, T)
+    vol = validate._signed_measure(V, T)
     T[vol < 0] = T[vol < 0][:, [0, 1, 3, 2]]
     V = np.vstack([V, [[2.0, 2.0, 2.0]]])
     return _permuted(V, T)
@@ -456,7 +456,7 @@ def test_inverted_tets(tmp_path):
     assert exc.value.indices.tolist() == [0, 3]
     with pytest.warns(MeshRepairWarning, match="2 inverted tets flipped"):
         V2, T2 = read_mesh(path, repair=True)
-    assert (meshes._signed_measure(V2, T2) > 0).all()
+    assert (validate._signed_measure(V2, T2) > 0).all()
     np.testing.assert_array_equal(np.sort(T2, axis=1), np.sort(T, axis=1))
 
 

@@ -17,8 +17,9 @@ import numpy as np
 
 from ..errors import LieshapeError
 from .arrays import StrPath
-from .meshes import DEGENERATE_TOL, MESH_FORMATS, _geometry_ok, _read_raw, _validate
+from .meshes import MESH_FORMATS, _read_raw
 from .progress import progress as _bar
+from .validate import DEGENERATE_TOL, _geometry_ok, _validate
 
 
 def natural_key(text: str) -> list[int | str]:
