@@ -7,11 +7,10 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
-from ..io.frames import write_frames
 from ..io.meshes import read_mesh, write_mesh
 from ..registry import DEFORMATION, HANDLE_WEIGHTS
-from .meshes import FrameTap, add_preview, check_preview, write_preview
-from .options import add_method_option
+from .meshes import add_exports, add_preview, check_exports, check_preview, export_up, write_preview, write_sequence
+from .options import add_method_option, say_up_notes
 
 
 def register(sub) -> None:
@@ -33,11 +32,7 @@ def register(sub) -> None:
     p.add_argument("--components", type=int, default=1, help="principal directions kept (--data-driven)")
     p.add_argument("--blend", type=float, default=1.0, help="0: Alg. 1 result, 1: its projection (--data-driven)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
-    p.add_argument(
-        "--glb",
-        metavar="FILE.glb",
-        help="also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)",
-    )
+    add_exports(p, "also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)")
     add_preview(p, "rest and result side by side (--frames: up to 5 evenly chosen, rest first), handles coloured")
     p.set_defaults(func=cmd_deform)
 
@@ -46,12 +41,10 @@ def cmd_deform(args) -> int:
     from ..deform.deformer import Deformer
     from ..deform.handles import handle_targets, read_handles
 
-    if args.glb is not None:
-        from ..io.gltf import check_glb_path
-
-        check_glb_path(args.glb)
+    check_exports(args)
     check_preview(args.preview)
     V, F = read_mesh(args.mesh, repair=args.repair)
+    up = export_up(args, V, F)
     dim = 12 if F.shape[1] == 4 else 9
 
     def centroid(el):
@@ -101,21 +94,28 @@ def cmd_deform(args) -> int:
         if args.glb is not None:
             from ..io.gltf import write_glb
 
-            write_glb(args.glb, [V, result], F, times=[0.0, 1.0])
+            write_glb(args.glb, [V, result], F, times=[0.0, 1.0], up=up)
             print(f"wrote {args.glb}")
+        if args.usd is not None:
+            from ..io.usd import write_usd
+
+            write_usd(args.usd, [V, result], F, [0.0, 1.0], up=up, blendshapes=args.usd_blendshapes,
+                      shape_names=[args.method] if args.usd_blendshapes else None)  # fmt: skip
+            print(f"wrote {args.usd}")
         if args.preview is not None:
-            write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]], up=args.preview_up)
+            write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]], up=up)
+        say_up_notes(args)
         return 0
     ext = Path(args.mesh).suffix.lower()
     meta = {"mesh": args.mesh, "handles": args.handles, "method": args.method}
     # the preview: up to 5 evenly chosen frames (t = 0 is the rest pose; drawn first when it is no frame)
-    tap = FrameTap(lambda e: frame(e["t"]), len(times), args.preview is not None)
-    write_frames(args.output, ({"t": float(t)} for t in times), tap, F, ext, meta=meta,
-                 desc="deform", glb=args.glb)  # fmt: skip
+    entries = [{"t": float(t)} for t in times]
+    tap = write_sequence(args, entries, lambda e: frame(e["t"]), F, ext, up, meta=meta, desc="deform")
     print(f"wrote {len(times)} frames to {args.output}")
     if args.preview is not None:
         panels = [(X, F, "rest" if times[i] == 0 else f"{args.method} t = {times[i]:.2g}", hel) for i, X in tap.kept]
         if times[0] != 0:
             panels.insert(0, (V, F, "rest", hel))
-        write_preview(args.preview, [panels], up=args.preview_up)
+        write_preview(args.preview, [panels], up=up)
+    say_up_notes(args)
     return 0

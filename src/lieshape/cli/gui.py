@@ -7,9 +7,7 @@ import sys
 
 from ..errors import LieshapeError
 from ..registry import HANDLE_WEIGHTS
-from .options import add_method_option
-
-UP = ("+z", "+y", "+x", "-z", "-y", "-x")
+from .options import add_method_option, add_up_option, resolve_up, say_up_notes
 
 
 def register(sub) -> None:
@@ -22,7 +20,7 @@ def register(sub) -> None:
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
     p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
     add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "handle weights (bbw: lieshape deform's default)")
-    p.add_argument("--up", choices=UP, default="+z", help="the up axis (default +z; write --up=-y for a minus)")
+    add_up_option(p, "the mesh's up axis, also the default rotation axis of handles (a switch in the page changes it)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
     p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")
     p.set_defaults(func=cmd_gui)
@@ -52,10 +50,12 @@ def cmd_gui(args) -> int:
         name = Path(args.mesh).name
     else:
         V, F, name = default_mesh()
+    up = resolve_up(args, V, F)
+    say_up_notes(args)
     from ..gui.app import GuiApp
 
     try:
-        app = GuiApp(V, F, name=name, host=args.host, port=args.port, weights=args.weights, up=args.up)
+        app = GuiApp(V, F, name=name, host=args.host, port=args.port, weights=args.weights, up=up)
     except OSError as exc:
         raise LieshapeError(f"cannot serve on {args.host}:{args.port} ({exc.strerror or exc})") from None
     try:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import os
 from pathlib import Path
 
@@ -11,7 +12,7 @@ from ..errors import LieshapeError
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
-from .options import add_method_option
+from .options import add_method_option, add_up_option, resolve_up, say_up_notes
 
 
 def register(sub) -> None:
@@ -46,12 +47,52 @@ def _outputs(p) -> None:
     p.add_argument("-o", "--output", required=True, help="output folder: frame_0000.<ext> ..., frames.json")
     p.add_argument("--format", help="output extension (default: the input's), e.g. obj, ply, vtu")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
-    p.add_argument(
-        "--glb",
-        metavar="FILE.glb",
-        help="also write all frames as one animated glTF binary (morph targets; tetrahedra: their boundary)",
-    )
+    add_exports(p, "also write all frames as one animated glTF binary (morph targets; tetrahedra: their boundary)")
     add_preview(p)
+
+
+def add_exports(p, glb_help: str) -> None:
+    """``--glb``, ``--usd``, ``--usd-blendshapes`` and ``--up``: the sequence exports and their up axis."""
+    p.add_argument("--glb", metavar="FILE.glb", help=glb_help + "; written y up (glTF's convention)")
+    p.add_argument(
+        "--usd",
+        metavar="FILE.usd",
+        help="also write the frames as one USD stage (.usd, .usda, .usdc): a point cache (time-sampled points of "
+        "one UsdGeom.Mesh), upAxis and metersPerUnit set",
+    )
+    p.add_argument(
+        "--usd-blendshapes",
+        action="store_true",
+        help="--usd writes UsdSkel blend shapes (one per frame, named) and their weight animation instead",
+    )
+    add_up_option(p)
+
+
+def check_exports(args) -> None:
+    """Refuse bad ``--glb`` / ``--usd`` paths and a bad ``--up`` before any work."""
+    from ..io.up_axis import parse_up
+
+    if getattr(args, "glb", None) is not None:
+        from ..io.gltf import check_glb_path
+
+        check_glb_path(args.glb)
+    if getattr(args, "usd", None) is not None:
+        from ..io.usd import check_usd_path
+
+        check_usd_path(args.usd)
+    elif getattr(args, "usd_blendshapes", False):
+        raise LieshapeError("--usd-blendshapes: give the stage's file with --usd FILE.usd")
+    for option, text in (("--up", getattr(args, "up", None)), ("--preview-up", getattr(args, "preview_up", None))):
+        if text is not None:
+            parse_up(text, option)
+
+
+def export_up(args, V, F) -> str:
+    """The up axis when something is drawn or exported (``--preview``, ``--glb``, ``--usd``), else ``+z``
+    (nothing is guessed or said then)."""
+    if any(getattr(args, k, None) is not None for k in ("preview", "glb", "usd")):
+        return resolve_up(args, V, F)
+    return "+z"
 
 
 PREVIEW_PANELS = 5  # frames shown side by side in a sequence's --preview
@@ -62,9 +103,7 @@ def add_preview(p, what: str = "a row of up to 5 evenly chosen frames") -> None:
     p.add_argument(
         "--preview", metavar="FILE.png", help=f"also draw a picture of the result (off-screen, pyvista): {what}"
     )
-    p.add_argument(
-        "--preview-up", choices=("z", "y", "x"), default="z", help="the meshes' up axis in --preview (y: most OBJ)"
-    )
+    p.add_argument("--preview-up", help=argparse.SUPPRESS)  # deprecated: --up
 
 
 def check_preview(path) -> Path | None:
@@ -167,12 +206,24 @@ def _same_connectivity(path0, F0, path1, F1) -> None:
         raise LieshapeError(f"{path1}: connectivity differs from {path0}'s (same elements in the same order needed)")
 
 
-def _write_times(args, t: list[float], at, F, ext: str, meta: dict, desc: str) -> int:
-    """Write the frames ``at(t)`` for every t (folder, frames.json, --glb, --preview) and say so."""
-    tap = FrameTap(lambda e: at(e["t"]), len(t), args.preview is not None)
-    write_frames(args.output, ({"t": x} for x in t), tap, F, ext, meta=meta, desc=desc, glb=args.glb)
+def write_sequence(args, entries: list[dict], frame, F, ext: str, up: str, **kw) -> FrameTap:
+    """Write the frames ``frame(entry)`` (folder, frames.json, --glb, --usd) keeping the preview's frames; the tap
+    (``kw``: write_frames' other keywords, e.g. ``meta``, ``desc``, ``rest``, the tap's ``k``)."""
+    tap = FrameTap(frame, len(entries), args.preview is not None, **({"k": kw.pop("k")} if "k" in kw else {}))
+    write_frames(args.output, entries, tap, F, ext, glb=args.glb, usd=args.usd,
+                 usd_blendshapes=args.usd_blendshapes, up=up, **kw)  # fmt: skip
+    for path in (args.glb, args.usd):
+        if path is not None:
+            print(f"wrote {path}")
+    return tap
+
+
+def _write_times(args, t: list[float], at, F, ext: str, meta: dict, desc: str, up: str) -> int:
+    """Write the frames ``at(t)`` for every t (folder, frames.json, --glb, --usd, --preview) and say so."""
+    tap = write_sequence(args, [{"t": x} for x in t], lambda e: at(e["t"]), F, ext, up, meta=meta, desc=desc)
     print(f"wrote {len(t)} frames to {args.output}")
-    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=args.preview_up)
+    sequence_preview(args.preview, tap, F, lambda i: f"t = {t[i]:g}", up=up)
+    say_up_notes(args)
     return 0
 
 
@@ -180,6 +231,7 @@ def cmd_interpolate(args) -> int:
     from ..meshes.methods import interpolation
 
     t = times_of(args)
+    check_exports(args)
     check_preview(args.preview)
     V0, F = read_mesh(args.source, repair=args.repair)
     V1, F1 = read_mesh(args.target, repair=args.repair)
@@ -187,9 +239,10 @@ def cmd_interpolate(args) -> int:
     if len(V0) != len(V1):
         raise LieshapeError(f"{args.target}: {len(V1)} vertices, {args.source} has {len(V0)}")
     ext = output_extension(args, args.source, F)
+    up = export_up(args, V0, F)
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
-    return _write_times(args, t, path, F, ext, meta, "interpolate")
+    return _write_times(args, t, path, F, ext, meta, "interpolate", up)
 
 
 def cmd_morph(args) -> int:
@@ -198,6 +251,7 @@ def cmd_morph(args) -> int:
     if len(args.weights) != len(args.targets):
         raise LieshapeError(f"--weights: {len(args.weights)} weights for {len(args.targets)} targets")
     t = times_of(args)
+    check_exports(args)
     check_preview(args.preview)
     V0, F = read_mesh(args.base, repair=args.repair)
     targets = []
@@ -206,6 +260,7 @@ def cmd_morph(args) -> int:
         _same_connectivity(args.base, F, path, Fk)
         targets.append(Vk)
     ext = output_extension(args, args.base, F)
+    up = export_up(args, V0, F)
     morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
     meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
-    return _write_times(args, t, morph, F, ext, meta, "morph")
+    return _write_times(args, t, morph, F, ext, meta, "morph", up)

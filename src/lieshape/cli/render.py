@@ -11,6 +11,7 @@ from ..errors import LieshapeError
 from ..io.arrays import load_array
 from ..io.json_files import read_json
 from ..io.meshes import read_mesh
+from .options import add_up_option, resolve_up, say_up_notes
 
 LAYOUTS = ("row", "grid")
 
@@ -39,7 +40,7 @@ def register(sub) -> None:
     p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
     p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels")
     p.add_argument("--view", type=float, nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees")
-    p.add_argument("--up", choices=("z", "y", "x"), default="z", help="the meshes' up axis (default z; y for most OBJ)")
+    add_up_option(p)
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     p.set_defaults(func=cmd_render)
@@ -112,6 +113,7 @@ def cmd_render(args) -> int:
     if args.titles is not None and args.titles and len(args.titles) != n:
         raise LieshapeError(f"--titles: give one title per mesh ({n}), got {len(args.titles)}")
     meshes = [read_mesh(path, repair=args.repair) for path in args.meshes]
+    up = resolve_up(args, *meshes[0])
 
     kw = {}
     if args.scalars:
@@ -142,10 +144,11 @@ def cmd_render(args) -> int:
         turntable=args.turntable,
         size=args.size,
         view=args.view,
-        up=args.up,
+        up=up,
         fps=args.fps,
         **kw,
     )
+    say_up_notes(args)
     frames = args.turntable or (n if out.suffix.lower() != ".png" else 1)
     print(f"wrote {out}" + (f" ({frames} frames)" if out.suffix.lower() != ".png" else ""))
     return 0

@@ -8,12 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
-from ..io.frames import write_frames
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence, sequence_paths
 from ..registry import HANDLE_WEIGHTS, TRANSFER
-from .meshes import FrameTap, _outputs, check_preview, output_extension, write_preview
-from .options import add_method_option
+from .meshes import _outputs, check_exports, check_preview, export_up, output_extension, write_preview, write_sequence
+from .options import add_method_option, say_up_notes
 
 
 def register(sub) -> None:
@@ -60,9 +59,11 @@ def _pose_paths(specs: list[str]) -> list[Path]:
 def cmd_transfer(args) -> int:
     from ..transfer import make_transfer, marker_correspondence, read_markers
 
+    check_exports(args)
     check_preview(args.preview)
     VP0, FP = read_mesh(args.source_ref, repair=args.repair)
     VQ0, FQ = read_mesh(args.target_ref, repair=args.repair)
+    up = export_up(args, VQ0, FQ)
     paths = _pose_paths(args.source)
     _, poses, FS = read_sequence(paths)
     if FS.shape != FP.shape or not np.array_equal(FS, FP):
@@ -105,9 +106,8 @@ def cmd_transfer(args) -> int:
         "setup_seconds": round(setup, 4),
     }
     entries = [{"source": str(p), "index": i} for i, p in enumerate(paths)]
-    tap = FrameTap(lambda e: tr(poses[e["index"]]), len(entries), args.preview is not None, k=4)
-    write_frames(args.output, entries, tap, FQ, ext, meta=meta, desc="transfer",
-                 glb=args.glb)  # fmt: skip
+    tap = write_sequence(args, entries, lambda e: tr(poses[e["index"]]), FQ, ext, up, meta=meta, desc="transfer",
+                         rest=VQ0, k=4)  # fmt: skip
     print(f"wrote {len(paths)} transferred poses to {args.output}")
     if args.preview is not None:  # source poses above, their transfers below
         write_preview(
@@ -116,6 +116,7 @@ def cmd_transfer(args) -> int:
                 [(poses[i], FP, f"source {i}: {paths[i].name[-24:]}") for i, _ in tap.kept],
                 [(X, FQ, f"result {i}") for i, X in tap.kept],
             ],
-            up=args.preview_up,
+            up=up,
         )
+    say_up_notes(args)
     return 0

@@ -27,6 +27,7 @@ import traceback
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.up_axis import UP_AXES, axis_vector, guess_up, parse_up
 from ..registry import HANDLE_WEIGHTS
 from .deform_tab import DeformTab
 from .extras import find_transfer
@@ -68,15 +69,15 @@ class GuiApp:
         port: int = 8080,
         weights: str = "biharmonic",
         transfer=_AUTO,
-        up: str = "+z",
+        up: str | None = None,
         verbose: bool = False,
     ):
         import viser
 
         HANDLE_WEIGHTS.check(weights)
         self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
-        self.server.scene.set_up_direction(up)
-        self.up = up
+        self.up = guess_up(V, F).up if up is None else parse_up(up)
+        self.server.scene.set_up_direction(self.up)
         self.weights = weights
         self.scene_lock = threading.RLock()
         self._handlers = 0  # GUI callbacks running now (wait_idle waits for them: they submit the jobs)
@@ -228,6 +229,8 @@ class GuiApp:
         self.message_md = gui.add_markdown(" ")
         self.view = gui.add_dropdown("View", VIEWS, initial_value="deformation")
         self.view.on_update(self.guard("view")(lambda e: self.show_view(self.view.value)))
+        self.up_pick = gui.add_dropdown("Up axis", UP_AXES, initial_value=self.up)
+        self.up_pick.on_update(self.guard("up axis")(lambda e: self.set_up(self.up_pick.value)))
         group = gui.add_tab_group()
         for tab in self.tabs:
             with group.add_tab(tab.title):
@@ -251,22 +254,42 @@ class GuiApp:
         """Show a new rest mesh: new session, no handles (runs in the caller's thread)."""
         with self.scene_lock:
             self.V, self.F, self.name = V, F, name
-            self.session = HandleSession(V, F)
+            self.session = HandleSession(V, F, axis=axis_vector(self.up))
             self.engine = DeformEngine(V, F, self.weights)
             self.tris, self.owner = surface_of(F)
             lo, hi = V.min(axis=0), V.max(axis=0)
             self.diag = float(np.linalg.norm(hi - lo)) or 1.0
             for tab in self.tabs:
                 tab.reset()
-            center = 0.5 * (lo + hi)
-            eye = center + 1.3 * self.diag * _view_direction(self.up)
-            self.server.initial_camera.look_at = tuple(center)
-            self.server.initial_camera.position = tuple(eye)
-            for c in self.server.get_clients().values():
-                c.camera.look_at = tuple(center)
-                c.camera.position = tuple(eye)
+            self._look()
         self.show_view("deformation")
         self.update_status()
+
+    def _look(self) -> None:
+        """Point the initial and every client's camera at the mesh, from the side with the up axis upward."""
+        lo, hi = self.V.min(axis=0), self.V.max(axis=0)
+        center = 0.5 * (lo + hi)
+        eye = center + 1.3 * self.diag * _view_direction(self.up)
+        self.server.initial_camera.up = tuple(axis_vector(self.up))
+        self.server.initial_camera.look_at = tuple(center)
+        self.server.initial_camera.position = tuple(eye)
+        for c in self.server.get_clients().values():
+            c.camera.look_at = tuple(center)
+            c.camera.position = tuple(eye)
+
+    def set_up(self, up: str) -> None:
+        """Change the up axis at any time (the "Up axis" switch): the scene's up direction, the camera, and the
+        rotation axis of new handles and of the motion panel when no handle is selected."""
+        up = parse_up(up)
+        with self.scene_lock:
+            self.up = up
+            self.server.scene.set_up_direction(up)
+            self.session.default_axis = axis_vector(up)
+            if self.session.selected is None:
+                self.deform_tab.axis_in.value = tuple(axis_vector(up))
+            if self.up_pick.value != up:
+                self.up_pick.value = up  # calls back here once more; harmless
+            self._look()
 
     def open_mesh(self, V: np.ndarray, F: np.ndarray, name: str) -> None:
         """Show a new rest mesh, in the deformation worker (after the refreshes asked for before)."""

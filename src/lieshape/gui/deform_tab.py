@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.up_axis import axis_vector
 from .picking import pick_element
 from .session import WEIGHTS
 from .tab import Tab
@@ -59,7 +60,7 @@ class DeformTab(Tab):
         self.button(gui, "Fixed / moving", self._on_toggle_fixed)
         self.button(gui, "Remove handle", self._on_remove)
         with gui.add_folder("Motion of the selected handle"):
-            self.axis_in = gui.add_vector3("Axis", (0.0, 0.0, 1.0), step=0.1)
+            self.axis_in = gui.add_vector3("Axis", tuple(axis_vector(self.app.up)), step=0.1)
             self.angle_in = gui.add_number("Angle (deg)", 0.0, step=1.0)
             self.translate_in = gui.add_vector3("Translate", (0.0, 0.0, 0.0), step=0.01)
             self.button(gui, "Apply motion", self._on_apply_motion)

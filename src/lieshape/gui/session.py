@@ -117,9 +117,10 @@ def quaternion_matrix(wxyz) -> np.ndarray:
 class HandleSession:
     """Handles on one rest mesh (V, F) with undo. Thread-safe: every method holds ``lock`` (an RLock)."""
 
-    def __init__(self, V, F, max_undo: int = 200):
+    def __init__(self, V, F, max_undo: int = 200, axis=(0.0, 0.0, 1.0)):
         self.V = np.asarray(V, dtype=float)
         self.F = np.asarray(F, dtype=np.int64)
+        self.default_axis = np.asarray(axis, dtype=float)  # a new handle's rotation axis: the app's up axis
         self.handles: list[HandleSpec] = []
         self.selected: int | None = None
         self.max_undo = max_undo
@@ -241,7 +242,7 @@ class HandleSession:
             el = self._elements(elements)
             self._check_free(el, None)
             self._push()
-            self.handles.append(HandleSpec(el, self.centroid(el), fixed=bool(fixed)))
+            self.handles.append(HandleSpec(el, self.centroid(el), fixed=bool(fixed), axis=self.default_axis.copy()))
             self.selected = len(self.handles) - 1
             return self.selected
 

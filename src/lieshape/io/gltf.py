@@ -7,7 +7,10 @@ morph targets (POSITION and NORMAL deltas from frame 0), named ``frame_0001`` ..
 names Blender and three.js use); one animation whose sampler (LINEAR by default, or STEP) sets the weights to the
 one-hot vector of frame k at ``times[k]``. LINEAR weights between two one-hot keys blend the two frames linearly, so
 the animation passes through every frame exactly. All data are float32 (uint16/uint32 indices) in the one binary
-chunk, streamed to the file array by array. Coordinates are written as given: glTF means +Y up, metres.
+chunk, streamed to the file array by array. glTF is +Y up, in metres: frames are given with their own up axis
+(``up``, default ``+z``, lieshape's convention) and written turned by ``io.up_axis.rotation(up, "+y")`` (z up:
+(x, y, z) -> (x, z, -y)), so that Blender's importer, which turns y up back to z up, shows them as they were;
+``read_glb(path, up=...)`` turns them back.
 
 The weights animation is dense (K x (K - 1) floats): fine for hundreds of frames (500 frames: 1 MB), quadratic beyond.
 """
@@ -24,8 +27,9 @@ from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
 from .arrays import StrPath, atomic_write
+from .up_axis import rotate
 
-__all__ = ["GlbFrames", "read_glb", "read_glb_frames", "write_glb"]
+__all__ = ["GlbFrames", "read_glb", "read_glb_frames", "surface_frames", "write_glb"]
 
 _FLOAT, _UINT16, _UINT32 = 5126, 5123, 5125
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
@@ -59,6 +63,7 @@ def write_glb(
     name: str = "lieshape",
     normals: bool = True,
     interpolation: str = "LINEAR",
+    up: str = "+z",
 ) -> Path:
     """Write the vertex arrays ``frames`` (each (n, 3), same n) with faces F as one animated ``.glb``, atomically.
 
@@ -74,6 +79,7 @@ def write_glb(
     name : name of the scene's node, mesh and animation.
     normals : write per-vertex normals (area weighted) for the base, and their deltas for each morph target.
     interpolation : ``"LINEAR"`` (blend neighbouring frames) or ``"STEP"`` (hold each frame) weights sampler.
+    up : the frames' up axis (``io.up_axis``); they are written turned to glTF's +Y up.
 
     A single frame gives a still mesh (no morph targets, no animation). Returns the path.
 
@@ -91,7 +97,8 @@ def write_glb(
     p = check_glb_path(path)
     if interpolation not in INTERPOLATIONS:
         raise LieshapeError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {interpolation!r}")
-    X, tris = _check_frames(frames, F)
+    X, tris = surface_frames(frames, F)
+    X = [rotate(Xk, up, "+y") for Xk in X]
     K = len(X)
     if times is None:
         t = uniform_times(K, 24.0 if fps is None else fps)
@@ -201,10 +208,11 @@ class GlbFrames(NamedTuple):
     times: np.ndarray | None
 
 
-def read_glb(path: StrPath) -> GlbFrames:
+def read_glb(path: StrPath, up: str = "+z") -> GlbFrames:
     """Read back a ``.glb`` as written by ``write_glb`` (first mesh, first primitive; morph targets in order).
 
-    Frame k > 0 is the base plus target k - 1's POSITION deltas, summed in float32 as a viewer would.
+    Frame k > 0 is the base plus target k - 1's POSITION deltas, summed in float32 as a viewer would, then turned
+    from glTF's +Y up to ``up`` (``"+y"``: the file's coordinates as they are).
     """
     import pygltflib
 
@@ -253,6 +261,7 @@ def read_glb(path: StrPath) -> GlbFrames:
         if pos is None:
             raise LieshapeError(f"{p}: morph target {k} has no POSITION deltas")
         frames.append((base + accessor(pos).astype(np.float32)).astype(float))
+    frames = [rotate(Xk, "+y", up) for Xk in frames]
     times = None
     for anim in gltf.animations or []:
         for ch in anim.channels:
@@ -264,12 +273,15 @@ def read_glb(path: StrPath) -> GlbFrames:
     return GlbFrames(frames, faces, times)
 
 
-def read_glb_frames(path: StrPath) -> list[np.ndarray]:
-    """The frames of a ``.glb`` written by ``write_glb``: ``read_glb(path).frames``."""
-    return read_glb(path).frames
+def read_glb_frames(path: StrPath, up: str = "+z") -> list[np.ndarray]:
+    """The frames of a ``.glb`` written by ``write_glb``: ``read_glb(path, up).frames``."""
+    return read_glb(path, up).frames
 
 
-def _check_frames(frames: Sequence[ArrayLike] | None, F: ArrayLike) -> tuple[list[np.ndarray], np.ndarray]:
+def surface_frames(frames: Sequence[ArrayLike] | None, F: ArrayLike) -> tuple[list[np.ndarray], np.ndarray]:
+    """The checked frames (float (n, 3) arrays, all finite, one shape) and triangles of a sequence for a
+    surface-only format (glTF, USD): triangles as given; tetrahedra as their boundary, with only the vertices it
+    uses, in increasing order of their index. LieshapeError naming the first problem."""
     if frames is None:
         raise LieshapeError("no frames to write")
     X = [np.asarray(f, dtype=float) for f in frames]

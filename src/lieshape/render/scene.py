@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.up_axis import parse_up, rotate
 from . import offscreen
 from .surface import check_mesh, surface
 from .writers import output_format, write_frames
@@ -59,7 +60,7 @@ def render_meshes(
     scalar_title: str | None = None,
     edges: bool | None = None,
     fps: float = 10.0,
-    up: str = "z",
+    up: str = "+z",
 ) -> Path:
     """Draw ``meshes`` [(V, F), ...] and write ``path`` (.png, .gif or .mp4) atomically; returns the path.
 
@@ -78,15 +79,15 @@ def render_meshes(
     - ``view``: camera (elevation, azimuth) in degrees, z up; ``edges``: draw element edges (default: on meshes
       with at most 3000 triangles).
 
-    - ``up``: the meshes' up axis, ``"z"`` (default), ``"y"`` (most OBJ / glTF data) or ``"x"``: the meshes are
-      turned (a cyclic permutation of the axes, a proper rotation) so that it points up in the picture.
+    - ``up``: the meshes' up axis, ``"+z"`` (default), ``"+y"`` (most OBJ / glTF data), ``"-y"``, ... (any
+      spelling of ``io.up_axis``): the meshes are turned by ``io.up_axis.rotation(up, "+z")`` so that it points up
+      in the picture (y up as Blender imports it: the front of a y-up model, +z, faces the viewer's -y).
 
     Bad arguments raise :class:`~lieshape.errors.LieshapeError`; nothing is written then.
     """
     suffix = output_format(path)
-    if up not in UP_AXES:
-        raise LieshapeError(f"up: expected one of {', '.join(UP_AXES)}, got {up!r}")
-    meshes = [(np.asarray(V)[:, list(UP_AXES[up])], F) for V, F in meshes]
+    up = parse_up(up, "up")
+    meshes = [(rotate(V, up, "+z"), F) for V, F in meshes]
     n = len(meshes)
     if n == 0:
         raise LieshapeError("render_meshes: no meshes to draw")
@@ -175,9 +176,6 @@ def render_rows(path, rows: list[dict]) -> Path:
         y += im.shape[0]
     write_png(path, canvas)
     return Path(path)
-
-
-UP_AXES = {"z": (0, 1, 2), "y": (2, 0, 1), "x": (1, 2, 0)}  # columns that become (x, y, z) of the picture
 
 
 def preview(path, V, F, *, scalars=None, handles=None, title=None, color=None, size=(800, 600), **kw) -> Path:
