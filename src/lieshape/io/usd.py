@@ -45,10 +45,10 @@ def check_usd_path(path: StrPath, option: str = "--usd") -> Path:
     """``path`` as a Path when a USD stage can be written there (suffix ``.usd``/``.usda``/``.usdc``, not a folder,
     in a folder that exists or can be made and is writable); else LieshapeError, before any work is done."""
     p = Path(path)
-    if p.suffix.lower() not in USD_SUFFIXES:
-        raise LieshapeError(f"{p}: {option} writes a USD stage: the file name must end in {', '.join(USD_SUFFIXES)}")
     if p.is_dir():
         raise LieshapeError(f"{p}: {option} needs a file name, this is a folder")
+    if p.suffix.lower() not in USD_SUFFIXES:
+        raise LieshapeError(f"{p}: {option} writes a USD stage: the file name must end in {', '.join(USD_SUFFIXES)}")
     parent = p.parent
     while not parent.exists() and parent != parent.parent:
         parent = parent.parent
