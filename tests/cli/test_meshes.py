@@ -86,3 +86,22 @@ def test_bad_inputs_one_line_exit_2_and_nothing_written(twisted_bar, capsys):
         assert len(err) == 1 and needle in err[0] and "Traceback" not in err[0]
         assert not out.exists()
     assert not [p for p in d.iterdir() if p.name.startswith(".out")]  # no temporary folder left behind
+
+
+def test_up_option_spellings_and_deprecated_ones(twisted_bar, capsys):
+    """--up +z / --up=-y are quiet; a bare axis (render's old spelling) and --preview-up work with a one-line note;
+    a bad axis is one error line, exit 2, nothing written."""
+    d, _, _ = twisted_bar
+    args = ["interpolate", str(d / "a.obj"), str(d / "b.obj"), "--t", "0", "1", "--glb", str(d / "a.glb"), "-o"]
+    assert main(args + [str(d / "o1"), "--up", "+z"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(args + [str(d / "o2"), "--up=-y"]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(args + [str(d / "o3"), "--up", "z"]) == 0
+    assert capsys.readouterr().err == "lieshape: note: --up z is deprecated: write --up +z\n"
+    assert main(args + [str(d / "o4"), "--preview-up", "y"]) == 0
+    assert capsys.readouterr().err == "lieshape: note: --preview-up is deprecated: write --up +y\n"
+    assert main(args + [str(d / "o5"), "--up", "up"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("lieshape: error: --up: expected an up axis") and err.count("\n") == 1
+    assert not (d / "o5").exists()

@@ -501,3 +501,34 @@ def test_app_without_transfer_says_so():
         assert app.transfer is None and "no deformation transfer" in app.transfer_why
     finally:
         app.stop()
+
+
+def test_up_axis_guessed_switched_and_followed_by_new_handles():
+    """A y-up mesh is guessed y up; new handles turn about the up axis; the switch changes it at any time."""
+    from lieshape.gui.app import GuiApp
+    from lieshape.io.up_axis import rotate
+
+    V, F = bar(segments=(6, 1, 1))
+    app = GuiApp(rotate(V, "+z", "+y"), F, port=0, transfer=None)
+    try:
+        assert app.up == "+y" and app.up_pick.value == "+y"
+        assert tuple(app.deform_tab.axis_in.value) == (0.0, 1.0, 0.0)
+        app.session.add_handle([0], fixed=False)
+        np.testing.assert_array_equal(app.session.snapshot()[0].axis, [0, 1, 0])
+        app.session.selected = None
+        app.up_pick.value = "-x"  # the switch in the page
+        app.wait_idle()
+        assert app.up == "-x" and tuple(app.deform_tab.axis_in.value) == (-1.0, 0.0, 0.0)
+        top = int(np.argmax(V[F].mean(axis=1)[:, 2]))
+        app.session.add_handle([top], fixed=False)
+        np.testing.assert_array_equal(app.session.snapshot()[1].axis, [-1, 0, 0])
+        np.testing.assert_array_equal(app.session.snapshot()[0].axis, [0, 1, 0])  # existing handles keep theirs
+        app.set_up("z")
+        assert app.up == "+z" and app.up_pick.value == "+z"
+    finally:
+        app.stop()
+    app = GuiApp(V, F, port=0, transfer=None, up="-y")
+    try:
+        assert app.up == "-y" and tuple(app.deform_tab.axis_in.value) == (0.0, -1.0, 0.0)
+    finally:
+        app.stop()

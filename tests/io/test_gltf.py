@@ -22,6 +22,7 @@ from lieshape.errors import LieshapeError
 from lieshape.io.frames import glb_times, write_frames
 from lieshape.io.gltf import read_glb, read_glb_frames, write_glb
 from lieshape.io.meshes import read_mesh, write_mesh
+from lieshape.io.up_axis import rotate, rotation
 
 EPS = np.finfo(np.float32).eps
 
@@ -254,6 +255,47 @@ def test_cli_deform_glb_with_and_without_frames(tmp_path):
     assert main(base + ["-o", str(tmp_path / "x.obj"), "--glb", str(tmp_path / "x.txt")]) == 2
     assert not (tmp_path / "x.obj").exists()
     assert all(clean(r) for r in validate(tmp_path / "one.glb", tmp_path / "frames.glb"))
+
+
+def test_written_y_up_for_any_importer(tmp_path, twist_frames):
+    """glTF is y up: z-up frames are written turned by (x, y, z) -> (x, z, -y). An importer that takes the file's
+    coordinates as they are (trimesh) sees the bar standing along +y; read back with the y-up convention applied
+    (Blender's import: (x, y, z) -> (x, -z, y)) every frame equals the source."""
+    trimesh = pytest.importorskip("trimesh")
+    frames, F = twist_frames
+    path = write_glb(tmp_path / "bar.glb", frames, F)  # up="+z": lieshape's own meshes
+    R = rotation("+z", "+y")
+    raw = trimesh.load(path, force="mesh", process=False)
+    assert np.abs(np.asarray(raw.vertices) - frames[0] @ R.T).max() <= 2 * EPS * 4
+    extent = np.ptp(np.asarray(raw.vertices), axis=0)
+    assert extent[1] == pytest.approx(4.0) and extent[1] > 5 * max(extent[0], extent[2])  # standing along +y
+    file_coords = read_glb(path, up="+y").frames
+    blender = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])  # Blender's glTF import: y up -> z up
+    for got, want in zip(file_coords, frames, strict=True):
+        assert np.abs(got @ blender.T - want).max() <= 2 * EPS * 4
+    for got, want in zip(read_glb(path).frames, frames, strict=True):
+        assert np.abs(got - want).max() <= 2 * EPS * 4
+    ypath = write_glb(tmp_path / "ybar.glb", [X @ R.T for X in frames], F, up="+y")  # y-up data: as it is
+    assert all(np.array_equal(a, b) for a, b in zip(read_glb(ypath, up="+y").frames, file_coords, strict=True))
+    assert all(clean(r) for r in validate(path, ypath))
+
+
+@pytest.mark.parametrize("up", ["+z", "+y", "-y"])
+def test_cli_glb_follows_the_guessed_up_axis(tmp_path, capsys, up):
+    """The bar written with up axis ``up`` and exported with no --up: guessed, said in one line, and the .glb
+    stands along glTF's +y (the -y bar: its own turn, the bar being symmetric)."""
+    V, F = shapes.bar(segments=(10, 2, 2))
+    Vu = rotate(V, "+z", up)
+    write_mesh(tmp_path / "a.obj", Vu, F)
+    write_mesh(tmp_path / "b.obj", rotate(shapes.twist(V, np.pi / 2), "+z", up), F)
+    args = ["interpolate", str(tmp_path / "a.obj"), str(tmp_path / "b.obj"), "--t", "0", "1", "-o"]
+    assert main(args + [str(tmp_path / "o"), "--glb", str(tmp_path / "a.glb")]) == 0
+    guessed = "+y" if up == "-y" else up
+    err = capsys.readouterr().err
+    assert err.startswith(f"lieshape: up axis {guessed} (guessed") and err.count("\n") == 1, err
+    raw = read_glb(tmp_path / "a.glb", up="+y").frames[0]
+    np.testing.assert_allclose(raw, rotate(Vu, guessed, "+y"), atol=1e-5)
+    assert np.ptp(raw, axis=0)[1] == pytest.approx(4.0, abs=1e-5)
 
 
 def _glb_json(path) -> dict:

@@ -36,10 +36,10 @@ def resolve_up(args, V, F) -> str:
     text, legacy = getattr(args, "up", None), getattr(args, "preview_up", None)
     notes = []
     if text is None and legacy is not None:
-        notes.append(f"--preview-up is deprecated: write --up {parse_up(legacy, '--preview-up')}")
+        notes.append(f"note: --preview-up is deprecated: write --up {parse_up(legacy, '--preview-up')}")
         text = legacy
     elif text is not None and text.strip().lower() in ("x", "y", "z"):
-        notes.append(f"--up {text} is deprecated: write --up {parse_up(text)}")
+        notes.append(f"note: --up {text} is deprecated: write --up {parse_up(text)}")
     if text is not None:
         up = parse_up(text, "--up")
     else:

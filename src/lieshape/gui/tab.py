@@ -37,6 +37,7 @@ class App(Protocol):
     F: np.ndarray
     name: str
     diag: float
+    up: str  # the up axis (io.up_axis): the scene's, and the default rotation axis of handles
     tris: np.ndarray
     owner: np.ndarray
     session: HandleSession

@@ -99,7 +99,15 @@ def glb_times(entries: list[dict], fps: float = 24.0) -> np.ndarray:
     return np.arange(len(entries), dtype=float) / fps
 
 
-def _write_usd(path: StrPath, entries: list[dict], vertices: list[np.ndarray], F, blendshapes: bool, rest, up: str):
+def _write_usd(
+    path: StrPath,
+    entries: list[dict],
+    vertices: list[np.ndarray],
+    F: np.ndarray,
+    blendshapes: bool,
+    rest: np.ndarray | None,
+    up: str,
+) -> None:
     """The USD stage of a sequence: a point cache at ``glb_times``; or blend shapes, one per frame after the first
     (of ``rest`` and then every frame when a rest mesh is given, the rest shown one frame step before the first)."""
     from .usd import write_usd

@@ -31,6 +31,8 @@ extent; else ``+``.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -100,21 +102,11 @@ def rotate(V: ArrayLike, source: str, target: str) -> np.ndarray:
     return V @ rotation(source, target).T
 
 
-class UpGuess(tuple):
-    """``(up, reason)``: the guessed up axis and why, in a few words (for the one line the commands print)."""
+class UpGuess(NamedTuple):
+    """The guessed up axis and why, in a few words (for the one line the commands print)."""
 
-    __slots__ = ()
-
-    def __new__(cls, up: str, reason: str):
-        return super().__new__(cls, (up, reason))
-
-    @property
-    def up(self) -> str:
-        return self[0]
-
-    @property
-    def reason(self) -> str:
-        return self[1]
+    up: str
+    reason: str
 
 
 def guess_up(V: ArrayLike, F: ArrayLike) -> UpGuess:

@@ -155,7 +155,7 @@ def write_usd(
     mesh.CreateDoubleSidedAttr(True)
     points, extent = mesh.CreatePointsAttr(), mesh.CreateExtentAttr()
 
-    def box(Xk: np.ndarray):
+    def box(Xk: np.ndarray) -> object:
         lo, hi = Xk.min(axis=0), Xk.max(axis=0)
         return Vt.Vec3fArray([Gf.Vec3f(*map(float, lo)), Gf.Vec3f(*map(float, hi))])
 
