@@ -41,6 +41,10 @@ def say(message: str) -> None:
     print(f"[{time.perf_counter() - T0:6.1f} s] {message}", flush=True)
 
 
+UP = "+z"  # the bundled meshes' up axis (said, so that no guess is printed); the .glb files are written y up
+PLAYER_UP = "+y"  # glTF's up axis: the page's player shows the .glb files with it upward
+
+
 def run(*argv, quiet: bool = True) -> float:
     """``lieshape ARGV`` in this process (its "wrote ..." lines kept back when ``quiet``); the seconds it took."""
     argv = [str(a) for a in argv]
@@ -120,7 +124,7 @@ def deform_item(
     glb, preview = d / f"{slug}.glb", d / "lie_frames.png"
     say(f"{title}: lieshape deform --frames {frames} ({len(F)} faces, 2 handles)")
     t_lie = run("deform", rest, "--handles", hpath, "--frames", frames, "-o", d / "lie", "--glb", glb,
-                "--preview", preview)  # fmt: skip
+                "--preview", preview, "--up", UP)  # fmt: skip
     last = d / "lie" / f"frame_{frames - 1:04d}.obj"
     say(f"{title}: lieshape deform --method lie-refined, then --method arap")
     refined, arap = d / "lie_refined.obj", d / "arap.obj"
@@ -133,7 +137,8 @@ def deform_item(
     say(f"{title}: lieshape render --area-distortion")
     area = d / "area_distortion.png"
     run("render", rest, last, refined, arap, "-o", area, "--area-distortion", rest, "--handles", hpath,
-        "--titles", "rest", "lie (Alg. 1)", "lie-refined", "libigl ARAP (10 it.)", "--size", "1800", "500")  # fmt: skip
+        "--titles", "rest", "lie (Alg. 1)", "lie-refined", "libigl ARAP (10 it.)", "--size", "1800", "500",
+        "--up", UP)  # fmt: skip
     caption = (
         f"{what} <b>Lie (Alg. 1)</b>: handle error {_sci(lie_m['handle_error_rel_bbox'])} of the bounding-box "
         f"diagonal, {lie_m['flipped_count']} flipped faces, ARAP energy {lie_m['arap_energy_rel']:.4f}, areas "
@@ -219,7 +224,7 @@ def interpolation(out: Path, quick: bool) -> Item:
         say(f"in-betweening: lieshape interpolate --method {method} --frames {frames} --range -0.25 1.25")
         folder, glb, preview = d / method, d / f"{method}.glb", d / f"{method}.png"
         seconds += run("interpolate", a, b, "--method", method, "--frames", frames, "--range", "-0.25", "1.25",
-                       "-o", folder, "--glb", glb, "--preview", preview)  # fmt: skip
+                       "-o", folder, "--glb", glb, "--preview", preview, "--up", UP)  # fmt: skip
         listing = json.loads((folder / "frames.json").read_text())["frames"]
         err = {}
         for entry in listing:
@@ -407,7 +412,7 @@ VIEWER_JS = r"""
   function mat(eye, c, aspect) {
     const f = [c[0] - eye[0], c[1] - eye[1], c[2] - eye[2]], fl = Math.hypot(...f);
     f.forEach((v, i) => (f[i] = v / fl));
-    let s = [f[1], -f[0], 0]; // f x up, up = +z
+    let s = [f[1] * U[2] - f[2] * U[1], f[2] * U[0] - f[0] * U[2], f[0] * U[1] - f[1] * U[0]]; // f x up
     const sl = Math.hypot(...s) || 1; s = s.map((v) => v / sl);
     const u = [s[1] * f[2] - s[2] * f[1], s[2] * f[0] - s[0] * f[2], s[0] * f[1] - s[1] * f[0]];
     const near = view.dist * geo.radius * 0.05, far = view.dist * geo.radius * 4;
@@ -442,7 +447,8 @@ VIEWER_JS = r"""
     if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; }
     gl.viewport(0, 0, W, H); gl.clearColor(1, 1, 1, 1); gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     gl.enable(gl.DEPTH_TEST); gl.useProgram(prog);
-    const dir = [Math.cos(view.el) * Math.cos(view.az), Math.cos(view.el) * Math.sin(view.az), Math.sin(view.el)];
+    const a = Math.cos(view.el) * Math.cos(view.az), b = Math.cos(view.el) * Math.sin(view.az), c = Math.sin(view.el);
+    const dir = [0, 1, 2].map((i) => a * E1[i] + b * E2[i] + c * U[i]); // about the up axis U
     const eye = dir.map((v, i) => geo.center[i] + view.dist * geo.radius * v);
     gl.uniformMatrix4fv(loc.mvp, false, mat(eye, geo.center, W / H)); gl.uniform3fv(loc.eye, dir);
     gl.bindBuffer(gl.ARRAY_BUFFER, posBuf); gl.bufferData(gl.ARRAY_BUFFER, cur, gl.DYNAMIC_DRAW);
@@ -524,6 +530,17 @@ def write_viewer_data(out: Path, glbs: list[str]) -> list[tuple[str, str]]:
     return pairs
 
 
+def player_basis(up: str) -> str:
+    """The player's camera frame for up axis ``up`` as JavaScript constants ``E1, E2, U`` (the images of x, y, z
+    under ``io.up_axis.rotation("+z", up)``): the camera turns about U, and y-up files converted from z-up meshes
+    look as the z-up meshes did."""
+    from lieshape.io.up_axis import rotation
+
+    R = rotation("+z", up)
+    e1, e2, u = ([float(x) for x in R[:, j]] for j in range(3))
+    return f"const E1 = {json.dumps(e1)}, E2 = {json.dumps(e2)}, U = {json.dumps(u)};\n"
+
+
 def _viewer(out: Path, items: list[Item]) -> list[str]:
     glbs = [(href, f"{it.title}: {label}") for it in items for href, label in it.links if href.endswith(".glb")]
     if not glbs:
@@ -543,7 +560,7 @@ def _viewer(out: Path, items: list[Item]) -> list[str]:
         '<span id="glb-info" class="meta"></span></p>',
         '<canvas id="glb-canvas" style="width: 100%; height: 520px; border: 1px solid #ddd; touch-action: none">'
         "</canvas>",
-        f"<script>{VIEWER_JS}</script>",
+        f"<script>{player_basis(PLAYER_UP)}{VIEWER_JS}</script>",
     ]
 
 
@@ -556,8 +573,8 @@ def write_index(out: Path, items: list[Item], quick: bool, total: float) -> Path
         "<h1>lieshape tour</h1>",
         f'<p class="meta">lieshape {esc(__version__)}, written by <code>examples/demo_tour.py'
         f"{' --quick' if quick else ''}</code> in {total:.0f} s. The <code>.glb</code> files are animated glTF "
-        "(morph targets): they play in Blender (File &rsaquo; Import &rsaquo; glTF) and any glTF viewer; coordinates "
-        "are z up. The meshes are OBJ.</p>",
+        "(morph targets): they play in Blender (File &rsaquo; Import &rsaquo; glTF) and any glTF viewer, written y up "
+        "as glTF means (the meshes are z up; Blender shows them upright). The meshes are OBJ.</p>",
         "<ul>"
         + "".join(f'<li><a href="#item{i}">{esc(it.title)}</a></li>' for i, it in enumerate(items))
         + '<li><a href="#player">The animations, played here</a></li></ul>',
