@@ -183,3 +183,16 @@ def test_preview_up_axis(bars):
         rows, cols = np.nonzero(_ink(_img(png)))
         heights[up] = (rows.max() - rows.min()) / max(cols.max() - cols.min(), 1)
     assert heights["y"] > 3.0 > heights["z"], heights
+
+
+def test_preview_guesses_the_up_axis(bars, capsys):
+    """No --up: a bar along -x is guessed x up (its sign cannot be told) and drawn standing; said in one line."""
+    d = bars
+    V, F = shapes.bar(segments=(12, 2, 2))
+    write_mesh(d / "x.obj", V[:, [2, 1, 0]] * np.array([-1.0, 1.0, 1.0]), F)  # the bar along -x
+    png = d / "guess.png"
+    args = ["interpolate", str(d / "x.obj"), str(d / "x.obj"), "--t", "0", "-o", str(d / "og")]
+    assert main(args + ["--preview", str(png)]) == 0
+    assert capsys.readouterr().err.startswith("lieshape: up axis +x (guessed: two bounding-box extents agree")
+    rows, cols = np.nonzero(_ink(_img(png)))
+    assert (rows.max() - rows.min()) / max(cols.max() - cols.min(), 1) > 3.0
