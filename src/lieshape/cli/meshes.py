@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import os
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.arrays import check_output_file
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
@@ -114,15 +114,7 @@ def check_preview(path) -> Path | None:
     p = Path(path)
     if p.suffix.lower() != ".png":
         raise LieshapeError(f"{p}: --preview writes a PNG: the file name must end in .png")
-    if p.is_dir():
-        raise LieshapeError(f"{p}: --preview needs a file name, this is a folder")
-    parent = p.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise LieshapeError(f"{p}: cannot write the preview: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise LieshapeError(f"{p}: cannot write the preview: permission denied")
+    check_output_file(p, "--preview", "preview")
     from ..render import ensure_offscreen
 
     ensure_offscreen()  # no OpenGL: say what to install now, not after the meshes are made

@@ -56,6 +56,23 @@ def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:
         raise
 
 
+def check_output_file(path: StrPath, option: str, noun: str) -> Path:
+    """``path`` as a Path when a file can be written there (not a folder, in a folder that exists or can be made,
+    writable); else LieshapeError, e.g. ``FILE: --usd needs a file name, this is a folder`` or ``FILE: cannot
+    write the USD stage: permission denied`` (``option`` and ``noun`` name what is written)."""
+    p = Path(path)
+    if p.is_dir():
+        raise LieshapeError(f"{p}: {option} needs a file name, this is a folder")
+    parent = p.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise LieshapeError(f"{p}: cannot write the {noun}: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
+        raise LieshapeError(f"{p}: cannot write the {noun}: permission denied")
+    return p
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

@@ -20,7 +20,6 @@ The file is written to a temporary file beside ``path`` (same suffix, so the sam
 
 from __future__ import annotations
 
-import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .arrays import StrPath, atomic_write
+from .arrays import StrPath, atomic_write, check_output_file
 from .gltf import surface_frames
 from .up_axis import parse_up, rotate
 
@@ -44,18 +43,9 @@ ROOT, MESH, SKELETON, ANIMATION = "/lieshape", "/lieshape/mesh", "/lieshape/skel
 def check_usd_path(path: StrPath, option: str = "--usd") -> Path:
     """``path`` as a Path when a USD stage can be written there (suffix ``.usd``/``.usda``/``.usdc``, not a folder,
     in a folder that exists or can be made and is writable); else LieshapeError, before any work is done."""
-    p = Path(path)
-    if p.is_dir():
-        raise LieshapeError(f"{p}: {option} needs a file name, this is a folder")
+    p = check_output_file(path, option, "USD stage")
     if p.suffix.lower() not in USD_SUFFIXES:
         raise LieshapeError(f"{p}: {option} writes a USD stage: the file name must end in {', '.join(USD_SUFFIXES)}")
-    parent = p.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise LieshapeError(f"{p}: cannot write the USD stage: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise LieshapeError(f"{p}: cannot write the USD stage: permission denied")
     return p
 
 
