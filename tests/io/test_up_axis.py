@@ -71,6 +71,7 @@ REAL = [
 
 
 @pytest.mark.parametrize("rel", [pytest.param(rel, marks=pytest.mark.data(rel)) for rel in REAL])
+@pytest.mark.filterwarnings("ignore:.*repaired")  # the camel has 14 duplicate faces
 def test_real_meshes_are_guessed_y_up(rel):
     V, F = read_mesh(data_dir() / rel, repair=True)
     up, reason = guess_up(V, F)
