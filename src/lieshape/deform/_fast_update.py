@@ -121,6 +121,15 @@ class FastUpdate:
         self._b = np.empty((len(rec.free), 3))
         self._xf = np.empty((len(rec.free), 3))
 
+    def __getstate__(self) -> dict:  # picklable: the lock is per process, made afresh on the other side
+        state = self.__dict__.copy()
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
+
     def _blocks(self) -> np.ndarray:
         """Q_i = w_i B_i^T B_i (na, kv, kv) of the active elements: the blocks of ``PoissonReconstructor.R``."""
         B, w = _gradient_blocks(self._V[self._F[self._act]])

@@ -123,20 +123,33 @@ class ArapDeformer:
         self._b = local[self._b_global].astype(np.int32)
         self._check_components()
         self._V_local = np.ascontiguousarray(self.V[self._used])
-        self._data = None
+        self._etype = etype
         t0 = time.perf_counter()
-        if len(self._b) < len(self._used):  # otherwise every vertex is a handle: nothing to solve
-            igl = _igl()
-            self._data = igl.ARAPData()
-            self._data.energy = etype
-            self._data.max_iter = self.iterations
-            try:
-                igl.arap_precomputation(self._V_local, self._F_local, 3, self._b, self._data)
-            except RuntimeError as exc:
-                raise LieshapeError(
-                    f"libigl ARAP precomputation failed ({exc}); is the rest mesh degenerate?"
-                ) from None
+        self._data = self._precompute()
         self.precompute_seconds = time.perf_counter() - t0
+
+    def _precompute(self):
+        """libigl's ARAP precomputation (its ARAPData), None when every vertex is a handle (nothing to solve)."""
+        if len(self._b) == len(self._used):
+            return None
+        igl = _igl()
+        data = igl.ARAPData()
+        data.energy = self._etype
+        data.max_iter = self.iterations
+        try:
+            igl.arap_precomputation(self._V_local, self._F_local, 3, self._b, data)
+        except RuntimeError as exc:
+            raise LieshapeError(f"libigl ARAP precomputation failed ({exc}); is the rest mesh degenerate?") from None
+        return data
+
+    def __getstate__(self) -> dict:  # picklable: libigl's ARAPData is not; it is precomputed again on unpickling
+        state = self.__dict__.copy()
+        state["_data"] = None
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._data = self._precompute()
 
     @staticmethod
     def _check_iterations(iterations) -> int:

@@ -17,27 +17,46 @@ from ..errors import LieshapeError, NumericalError
 
 
 class SparseSolver:
-    """Factor K (n x n, symmetric positive definite) once (cholespy); ``solve(B)`` for B (n,) or (n, r)."""
+    """Factor K (n x n, symmetric positive definite) once (cholespy); ``solve(B)`` for B (n,) or (n, r).
+
+    Picklable, so that setup objects holding one (reconstructions, transfers, deformers) can be sent to other
+    processes (Dask workers, multiprocessing): cholespy's factor cannot be pickled, so the state keeps K's triplets
+    and drops the factor, which is rebuilt on the first solve after unpickling (one factorisation, the cost of the
+    original one; the solves give the same numbers, the factorisation being deterministic)."""
 
     def __init__(self, K: sp.spmatrix):
-        from cholespy import CholeskySolverD, MatrixType
-
         K = sp.coo_matrix(K)
         self.n = K.shape[0]
-        self._chol = CholeskySolverD(
-            self.n, K.row.astype(np.int32), K.col.astype(np.int32), K.data.astype(np.float64), MatrixType.COO
-        )
+        self._K = (K.row.astype(np.int32), K.col.astype(np.int32), K.data.astype(np.float64))
+        self._chol = self._factor()
+
+    def _factor(self):
+        from cholespy import CholeskySolverD, MatrixType
+
+        return CholeskySolverD(self.n, *self._K, MatrixType.COO)
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_chol"] = None
+        return state
+
+    @property
+    def factor(self):
+        """cholespy's factor, built here on first use after unpickling."""
+        if self._chol is None:
+            self._chol = self._factor()
+        return self._chol
 
     def solve(self, B: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """K^-1 B. ``out`` (n, r), C-contiguous float64 and distinct from B, receives it without a new array when
         B is (n, r) C-contiguous float64 too (a per-frame solve allocates nothing)."""
         B = np.asarray(B, dtype=np.float64)
         if out is not None and B.ndim == 2 and B.flags.c_contiguous:
-            self._chol.solve(B, out)
+            self.factor.solve(B, out)
             return out
         b = np.ascontiguousarray(B if B.ndim == 2 else B[:, None])
         x = np.zeros_like(b)
-        self._chol.solve(b, x)
+        self.factor.solve(b, x)
         x = x if B.ndim == 2 else x[:, 0]
         if out is not None:
             out[...] = x
