@@ -36,6 +36,7 @@ RANKS = {
     "transfer": 7,  # marker correspondence uses deform's weights
     "gui": 8,
     "bench": 8,
+    "batch": 8,  # Dask jobs over transfer; imports dask and zarr inside functions only
     "render": 8,
     "compare": 9,  # reports over bench's scenarios and render's pictures
     "lieshape": 10,

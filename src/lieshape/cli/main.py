@@ -14,7 +14,7 @@ import sys
 import warnings
 
 from ..errors import LieshapeError, NumericalError
-from . import affine, bench, compare, deform, gui, meshes, render, transfer
+from . import affine, batch, bench, compare, deform, gui, meshes, render, transfer
 
 EXIT_BAD_INPUT = 2
 EXIT_NUMERICAL = 3
@@ -44,6 +44,7 @@ def build_parser() -> argparse.ArgumentParser:
     render.register(sub)
     gui.register(sub)
     bench.register(sub)
+    batch.register(sub)
     return parser
 
 

@@ -1,0 +1,194 @@
+"""The job file of ``lieshape batch transfer``: JSON or YAML, checked whole before anything runs.
+
+Example (paths relative to the manifest's folder)::
+
+    {"method": "lie", "block": 16, "dtype": "float64",
+     "source": {"reference": "horse_ref.obj", "poses": ["horse-gallop/*.obj", "more_poses.npy"]},
+     "targets": [{"name": "camel", "reference": "camel_ref.obj", "markers": "horse_camel.cons"},
+                 {"name": "horse-x2", "reference": "horse_x2.obj"}]}
+
+``poses`` items are mesh files, folders or globs (``io.sequences.sequence_paths``), or stacks (.npy of shape
+(k, n, 3), .npz holding one such array): one pose per file, one per stack row. Every pose is named (its path, a
+stack row as ``path[i]``); the store records the names, and failures are reported by them. A target without
+markers must share the source's connectivity (registered meshes).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LieshapeError
+from ..registry import HANDLE_WEIGHTS, TRANSFER
+
+STACK_SUFFIXES = (".npy", ".npz")
+DTYPES = ("float64", "float32")
+
+
+@dataclass(frozen=True)
+class Pose:
+    """One source pose: a mesh file, or row ``index`` of a stack file."""
+
+    path: str
+    index: int | None = None
+
+    @property
+    def name(self) -> str:
+        return self.path if self.index is None else f"{self.path}[{self.index}]"
+
+
+@dataclass(frozen=True)
+class Target:
+    name: str
+    reference: str
+    markers: str | None = None
+    weights: str = "biharmonic"
+    neighbours: int = 1
+
+
+@dataclass
+class TransferJob:
+    """A resolved transfer job: every path absolute, every pose listed."""
+
+    method: str
+    source_reference: str
+    poses: list[Pose]
+    targets: list[Target]
+    block: int = 16
+    dtype: str = "float64"
+    align: bool = False
+    manifest: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def describe(self) -> dict:
+        """Everything that fixes the job's results, JSON-ready: a store is resumed only by the same job."""
+        return {
+            "method": self.method,
+            "source_reference": self.source_reference,
+            "poses": [p.name for p in self.poses],
+            "targets": [t.__dict__ for t in self.targets],
+            "block": self.block,
+            "dtype": self.dtype,
+            "align": self.align,
+        }
+
+
+def read_manifest(path: str | Path) -> TransferJob:
+    """The job of a manifest file; LieshapeError (one line, naming the file and the field) for anything wrong."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise LieshapeError(f"{p}: cannot read the manifest ({exc.strerror or exc})") from None
+    try:
+        if p.suffix.lower() in (".yaml", ".yml"):
+            import yaml
+
+            data = yaml.safe_load(text)
+        else:
+            data = json.loads(text)
+    except Exception as exc:  # json.JSONDecodeError, yaml.YAMLError: the parser's message, first line
+        raise LieshapeError(f"{p}: not a valid manifest ({str(exc).splitlines()[0]})") from None
+    return parse_manifest(data, base=p.parent, name=str(p))
+
+
+def _field(data: dict, key: str, kind, where: str, default=None):
+    value = data.get(key, default)
+    if value is None and default is None:
+        raise LieshapeError(f"{where}: missing {key!r}")
+    if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):
+        raise LieshapeError(f"{where}: {key!r} must be {getattr(kind, '__name__', kind)}, got {value!r}")
+    return value
+
+
+def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> TransferJob:
+    """The job of a manifest's parsed content (a dict); relative paths are taken from ``base``."""
+    if not isinstance(data, dict):
+        raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
+    unknown = set(data) - {"method", "block", "dtype", "align", "source", "targets"}
+    if unknown:
+        raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
+    method = TRANSFER.check(_field(data, "method", str, name, "lie"))
+    block = _field(data, "block", int, name, 16)
+    if block < 1:
+        raise LieshapeError(f"{name}: 'block' must be >= 1, got {block}")
+    dtype = _field(data, "dtype", str, name, "float64")
+    if dtype not in DTYPES:
+        raise LieshapeError(f"{name}: 'dtype' must be one of {', '.join(DTYPES)}, got {dtype!r}")
+    align = _field(data, "align", bool, name, False)
+    source = _field(data, "source", dict, name)
+    where = f"{name}: source"
+    reference = _path(_field(source, "reference", str, where), base, where)
+    specs = source.get("poses")
+    if isinstance(specs, str):
+        specs = [specs]
+    if not isinstance(specs, list) or not specs or not all(isinstance(s, str) for s in specs):
+        raise LieshapeError(f"{where}: 'poses' must be a path or a non-empty list of paths")
+    poses = [pose for spec in specs for pose in _poses(spec, base, where)]
+    raw_targets = _field(data, "targets", list, name)
+    if not raw_targets:
+        raise LieshapeError(f"{name}: 'targets' is empty")
+    targets = [_target(t, i, base, name, method) for i, t in enumerate(raw_targets)]
+    names = [t.name for t in targets]
+    dup = next((n for n in names if names.count(n) > 1), None)
+    if dup is not None:
+        raise LieshapeError(f"{name}: two targets are named {dup!r}")
+    return TransferJob(method, reference, poses, targets, block, dtype, align, manifest=name)
+
+
+def _path(text: str, base: Path, where: str) -> str:
+    p = Path(text) if Path(text).is_absolute() else base / text
+    if not p.exists():
+        raise LieshapeError(f"{where}: {text}: no such file")
+    return str(p)
+
+
+def _poses(spec: str, base: Path, where: str) -> list[Pose]:
+    from ..io.sequences import sequence_paths
+
+    full = spec if Path(spec).is_absolute() else str(base / spec)
+    if Path(full).suffix.lower() in STACK_SUFFIXES and Path(full).is_file():
+        return [Pose(full, i) for i in range(len(load_stack(full)))]
+    try:
+        return [Pose(str(p)) for p in sequence_paths(full)]
+    except LieshapeError as exc:
+        raise LieshapeError(f"{where}: {exc}") from None
+
+
+def load_stack(path: str) -> np.ndarray:
+    """A pose stack (k, n, 3), memory-mapped for .npy; LieshapeError when it is not one."""
+    try:
+        if path.lower().endswith(".npz"):
+            with np.load(path) as z:
+                if len(z.files) != 1:
+                    raise LieshapeError(f"{path}: a pose stack .npz holds one array, found {len(z.files)}")
+                S = z[z.files[0]]
+        else:
+            S = np.load(path, mmap_mode="r")
+    except (OSError, ValueError) as exc:
+        raise LieshapeError(f"{path}: not a readable pose stack ({exc})") from None
+    if S.ndim != 3 or S.shape[2] != 3:
+        raise LieshapeError(f"{path}: a pose stack has shape (k, n, 3), got {S.shape}")
+    return S
+
+
+def _target(t, i: int, base: Path, name: str, method: str) -> Target:
+    where = f"{name}: targets[{i}]"
+    if not isinstance(t, dict):
+        raise LieshapeError(f"{where}: must be a mapping")
+    unknown = set(t) - {"name", "reference", "markers", "weights", "neighbours"}
+    if unknown:
+        raise LieshapeError(f"{where}: unknown field {sorted(unknown)[0]!r}")
+    reference = _path(_field(t, "reference", str, where), base, where)
+    label = _field(t, "name", str, where, Path(reference).stem)
+    if not label or "/" in label or label.startswith("."):
+        raise LieshapeError(f"{where}: name {label!r} is not a plain name")
+    markers = t.get("markers")
+    if markers is not None:
+        markers = _path(_field(t, "markers", str, where), base, where)
+    weights = HANDLE_WEIGHTS.check(_field(t, "weights", str, where, "biharmonic"))
+    neighbours = _field(t, "neighbours", int, where, 1)
+    return Target(label, reference, markers, weights, neighbours)

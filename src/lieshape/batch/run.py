@@ -1,0 +1,263 @@
+"""``batch transfer`` on a Dask client: the task graph, progress, failures and resume.
+
+Tasks (Dask schedules them, moves their results between workers and reruns those of a worker that died):
+
+- ``setup-<target>``: the transfer object of one target (the correspondence, the weights, the factorisation), built
+  once on one worker; Dask hands the result to each worker that runs that target's blocks (pickled without the
+  factor, which each worker rebuilds once on its first solve: ``linalg.cholesky.SparseSolver``);
+- ``poses-<block>``: the source poses of one block, read once for all targets; a pose that cannot be read or has
+  the wrong vertex count becomes a NaN frame and a failure named by the pose;
+- ``chunk-<target>-<block>``: the block carried onto the target (thesis ch. 4: every pose's deformation given to
+  the target reference), written by the worker straight into its own zarr chunk.
+
+The client writes a block's digest into the store after its chunk task returns (``store``), never before, and only
+for a block without failures, so a rerun recomputes exactly the blocks that are missing, torn or incomplete.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import LieshapeError
+from .manifest import Pose, Target, TransferJob, load_stack
+from .store import blocks, digest, open_store, target_arrays, verified_blocks, write_block
+
+
+@dataclass
+class Summary:
+    """What a run did: frames written and skipped (already complete), failures, seconds in the transfer kernel
+    (summed over workers) and wall-clock seconds of the run."""
+
+    frames: int = 0
+    skipped: int = 0
+    failures: list[dict] = field(default_factory=list)
+    kernel_seconds: float = 0.0
+    wall_seconds: float = 0.0
+
+
+# ------------------------------------------------------------------------------------------- worker tasks
+
+
+def build_transfer(method: str, align: bool, VP0, FP, VQ0, FQ, target: Target):
+    """The transfer object of one target (runs on a worker)."""
+    from ..transfer import make_transfer, marker_correspondence, read_markers
+
+    correspondence = None
+    if target.markers is not None:
+        markers = read_markers(target.markers)
+        correspondence = marker_correspondence(
+            VP0, FP, VQ0, FQ, markers, weights=target.weights, neighbours=target.neighbours, name=target.markers
+        )
+    elif not (FP.shape == FQ.shape and np.array_equal(FP, FQ)):
+        raise LieshapeError(f"{target.reference}: connectivity differs from the source's: give the target markers")
+    return make_transfer(method, VP0, FP, VQ0, FQ, correspondence=correspondence, align=align)
+
+
+def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
+    """One source pose (n, 3); LieshapeError when it cannot be read or does not fit the source reference."""
+    from ..io.meshes import read_mesh
+
+    if pose.index is not None:
+        V = np.array(load_stack(pose.path)[pose.index], dtype=np.float64)
+    else:
+        V, FS = read_mesh(pose.path)
+        if FS.shape != F.shape or not np.array_equal(FS, F):
+            raise LieshapeError("faces differ from the source reference's")
+    if V.shape != (n, 3):
+        raise LieshapeError(f"{len(V)} vertices, the source reference has {n}")
+    if not np.isfinite(V).all():
+        raise LieshapeError("non-finite vertex coordinates")
+    return V
+
+
+def load_block(poses: list[Pose], n: int, F: np.ndarray) -> tuple[np.ndarray, list[tuple[str, str]]]:
+    """The block's poses (k, n, 3), NaN where one failed, and the failures as (pose name, message)."""
+    P = np.full((len(poses), n, 3), np.nan)
+    errors = []
+    for i, pose in enumerate(poses):
+        try:
+            P[i] = read_pose(pose, n, F)
+        except Exception as exc:  # any unreadable file is the pose's failure, not the block's
+            errors.append((pose.name, _message(exc)))
+    return P, errors
+
+
+def transfer_block(tr, loaded, store: str, name: str, start: int, n_target: int, dtype: str):
+    """Carry a block onto a target and write it; returns (digest, failures, kernel seconds)."""
+    P, read_errors = loaded
+    X = np.full((len(P), n_target, 3), np.nan)
+    errors = list(read_errors)
+    kernel = 0.0
+    for i in range(len(P)):
+        if np.isnan(P[i, 0, 0]):
+            continue
+        t0 = time.perf_counter()
+        try:
+            X[i] = tr(P[i])
+        except Exception as exc:  # a numerical failure of one pose
+            errors.append((f"frame {start + i}", _message(exc)))
+        kernel += time.perf_counter() - t0
+    write_block(store, name, start, X)
+    return digest(X, dtype), errors, kernel
+
+
+def _message(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    return text
+
+
+# ------------------------------------------------------------------------------------------- the client
+
+
+def _dashboard(client) -> str | None:
+    """The dashboard's address when the scheduler serves one."""
+    try:
+        import bokeh  # noqa: F401  (the dashboard is served only with it)
+
+        return client.dashboard_link if "dashboard" in client.scheduler_info().get("services", {}) else None
+    except Exception:  # no bokeh, or an unusual scheduler: no link
+        return None
+
+
+@contextmanager
+def dask_client(scheduler: str | None = None, workers: int | None = None, threads: int = 1) -> Iterator:
+    """A Dask client: of the scheduler at ``scheduler`` (or ``DASK_SCHEDULER_ADDRESS``), else of a LocalCluster on
+    loopback (``workers`` processes of ``threads`` threads), closed on exit."""
+    import logging
+
+    from distributed import Client, LocalCluster
+
+    address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
+    if address:
+        try:
+            client = Client(address, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            raise LieshapeError(f"cannot reach the Dask scheduler at {address} ({_message(exc)})") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    n = workers or max(1, (os.cpu_count() or 1) // threads)
+    with (
+        LocalCluster(
+            n_workers=n,
+            threads_per_worker=threads,
+            host="127.0.0.1",
+            dashboard_address="127.0.0.1:0",
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        Client(cluster) as client,
+    ):
+        yield client
+
+
+class Progress:
+    """Frames done / total, rate and ETA on stderr, at most one line a second (and the last)."""
+
+    def __init__(self, total: int, label: str, write: Callable[[str], object] | None = None):
+        self.total, self.label, self.done = total, label, 0
+        self.write = write or (lambda s: print(s, file=sys.stderr, flush=True))
+        self.t0 = self.last = time.perf_counter()
+
+    def update(self, n: int) -> None:
+        self.done += n
+        now = time.perf_counter()
+        if now - self.last < 1.0 and self.done < self.total:
+            return
+        self.last = now
+        rate = self.done / max(now - self.t0, 1e-9)
+        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
+        eta_text = time.strftime("%H:%M:%S", time.gmtime(eta)) if np.isfinite(eta) else "?"
+        self.write(f"{self.label}: {self.done}/{self.total} poses, {rate:.1f} poses/s, ETA {eta_text}")
+
+
+def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = False, progress: bool = True) -> Summary:
+    """Run ``job`` on ``client`` into the zarr store ``store`` (created, or resumed when it holds the same job)."""
+    from distributed import as_completed
+
+    from ..io.meshes import read_mesh
+
+    t_start = time.perf_counter()
+    VP0, FP = read_mesh(job.source_reference)
+    root = open_store(store, job.describe(), "transfer")
+    summary = Summary()
+    spans = blocks(len(job.poses), job.block)
+    names = [p.name for p in job.poses]
+    todo: dict[str, tuple] = {}  # target name -> (target, VQ0, FQ, complete array, blocks to compute)
+    for target in job.targets:
+        try:
+            VQ0, FQ = read_mesh(target.reference)
+        except LieshapeError as exc:
+            summary.failures.append({"item": target.name, "error": _message(exc)})
+            continue
+        attrs = {"target": target.name, "reference": target.reference, "markers": target.markers}
+        attrs |= {"method": job.method, "source_reference": job.source_reference, "source_poses": names}
+        V, done = target_arrays(root, target.name, len(names), len(VQ0), job.block, job.dtype, attrs)
+        ok = verified_blocks(V, done, job.block)
+        summary.skipped += sum(e - s for b, (s, e) in enumerate(spans) if b in ok)
+        missing = [b for b in range(len(spans)) if b not in ok]
+        if missing:
+            todo[target.name] = (target, VQ0, FQ, done, missing)
+    total = sum(spans[b][1] - spans[b][0] for *_, missing in todo.values() for b in missing)
+    bar = Progress(total, "batch transfer") if progress else None
+    if progress and _dashboard(client):
+        print(f"batch transfer: dashboard {_dashboard(client)}", file=sys.stderr)
+    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
+    src = client.scatter([VP0, FP], broadcast=True)
+    setups = {
+        name: client.submit(build_transfer, job.method, job.align, *src, VQ0, FQ, target, key=f"setup-{name}-{tag}")
+        for name, (target, VQ0, FQ, _, _) in todo.items()
+    }
+    users: dict[int, int] = {}
+    for *_, missing in todo.values():
+        for b in missing:
+            users[b] = users.get(b, 0) + 1
+    loads = {
+        b: client.submit(load_block, job.poses[spans[b][0] : spans[b][1]], len(VP0), src[1], key=f"poses-{b}-{tag}")
+        for b in sorted(users)
+    }
+    chunks = {}
+    for b in sorted(users):  # block-major: a block's poses are released once every target has it
+        for name, (target, VQ0, _, _, missing) in todo.items():
+            if b in missing:
+                s = spans[b][0]
+                args = (setups[name], loads[b], str(store), name, s, len(VQ0), job.dtype)
+                chunks[client.submit(transfer_block, *args, key=f"chunk-{name}-{b}-{tag}")] = (name, b)
+    failed_targets: set[str] = set()
+    try:
+        for future in as_completed(list(chunks)):
+            name, b = chunks.pop(future)
+            s, e = spans[b]
+            if future.status == "error":
+                if name not in failed_targets:
+                    failed_targets.add(name)
+                    summary.failures.append({"item": name, "error": _message(future.exception())})
+                errors = []
+            else:
+                mark, errors, kernel = future.result()
+                summary.kernel_seconds += kernel
+                summary.frames += e - s
+                if not errors:
+                    todo[name][3][b] = mark  # after the data: the block is complete
+                summary.failures += [{"item": item, "target": name, "error": msg} for item, msg in errors]
+            users[b] -= 1
+            if users[b] == 0:
+                del loads[b]
+            if bar is not None:
+                bar.update(e - s)
+            if fail_fast and summary.failures:
+                first = summary.failures[0]
+                raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")
+    finally:
+        client.cancel(list(chunks) + list(loads.values()) + list(setups.values()))
+        root.attrs["failures"] = summary.failures
+    summary.wall_seconds = time.perf_counter() - t_start
+    return summary

@@ -1,0 +1,90 @@
+"""The zarr store of a batch job, and which of its chunks are complete.
+
+Layout: ``targets/<name>/vertices`` (poses x vertices x 3, the job's dtype, zarr's default compression) chunked by
+``block`` frames, so one chunk holds one target's vertices for one block of source poses; its attributes name the
+target, its reference and markers, the method and the source pose of every frame (frame i is pose i). Next to it,
+``targets/<name>/complete`` (blocks x 32 bytes, one chunk a block) holds the SHA-256 of each block's data once that
+block is written: a worker writes the data, the client writes the digest afterwards, so an interrupted run never
+leaves a block marked complete whose data is not all there, and a torn or altered chunk fails the check on a rerun
+(it is recomputed). The root's attributes hold the job (a rerun must be the same job) and the failures.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import LieshapeError
+
+DIGEST = 32  # bytes of SHA-256
+
+
+def digest(X: np.ndarray, dtype: str) -> np.ndarray:
+    """SHA-256 of the block's data as stored, (32,) uint8."""
+    data = np.ascontiguousarray(X, dtype=dtype)
+    return np.frombuffer(hashlib.sha256(data.tobytes()).digest(), dtype=np.uint8)
+
+
+def fingerprint(job: dict) -> str:
+    return hashlib.sha256(json.dumps(job, sort_keys=True).encode()).hexdigest()
+
+
+def open_store(path: str | Path, job: dict, kind: str):
+    """The root group of a new store, or of an existing one written by the same job (LieshapeError otherwise)."""
+    import zarr
+
+    p = Path(path)
+    meta = {"kind": kind, "job": job, "fingerprint": fingerprint(job)}
+    if p.exists():
+        try:
+            root = zarr.open_group(str(p), mode="r+")
+            old = root.attrs.get("lieshape_batch")
+        except Exception:  # not a zarr group at all
+            old = None
+        if not old or old.get("fingerprint") != meta["fingerprint"]:
+            raise LieshapeError(f"{p}: exists and was not written by this job; give a new store path")
+        return root
+    root = zarr.open_group(str(p), mode="w")
+    root.attrs.update({"lieshape_batch": meta, "failures": []})
+    return root
+
+
+def blocks(n_frames: int, block: int) -> list[tuple[int, int]]:
+    """(start, stop) of every block of frames."""
+    return [(s, min(s + block, n_frames)) for s in range(0, n_frames, block)]
+
+
+def target_arrays(root, name: str, n_frames: int, n_vertices: int, block: int, dtype: str, attrs: dict):
+    """(vertices, complete) of a target, created when missing."""
+    group = root.require_group(f"targets/{name}")
+    if "vertices" in group:
+        return group["vertices"], group["complete"]
+    n_blocks = len(blocks(n_frames, block))
+    V = group.create_array(
+        "vertices", shape=(n_frames, n_vertices, 3), chunks=(block, n_vertices, 3), dtype=dtype, fill_value=np.nan
+    )
+    V.attrs.update(attrs)
+    done = group.create_array("complete", shape=(n_blocks, DIGEST), chunks=(1, DIGEST), dtype="uint8", fill_value=0)
+    return V, done
+
+
+def verified_blocks(vertices, complete, block: int) -> set[int]:
+    """The blocks whose digest is written and matches their data."""
+    marks = complete[:]
+    out = set()
+    for b in np.flatnonzero(marks.any(axis=1)):
+        s = int(b) * block
+        if np.array_equal(digest(vertices[s : s + block], str(vertices.dtype)), marks[b]):
+            out.add(int(b))
+    return out
+
+
+def write_block(store: str, name: str, start: int, X: np.ndarray) -> None:
+    """Write frames start..start+len(X) of a target (a worker's part: whole chunks, no other writer)."""
+    import zarr
+
+    V = zarr.open_array(str(store), path=f"targets/{name}/vertices", mode="r+")
+    V[start : start + len(X)] = X

@@ -1,0 +1,62 @@
+"""``lieshape batch transfer``: a job of many poses onto many targets on Dask distributed, into a zarr store."""
+
+from __future__ import annotations
+
+import sys
+
+
+def register(sub) -> None:
+    p = sub.add_parser(
+        "batch",
+        help="batch jobs on Dask distributed (a LocalCluster on loopback, or a scheduler): results in a zarr store",
+        description="Batch jobs on Dask distributed, resumable (a rerun skips verified chunks) and fault-tolerant "
+        "(Dask reruns the tasks of a worker that died). Without --scheduler (or DASK_SCHEDULER_ADDRESS) a "
+        "LocalCluster on this machine, on loopback only, runs the job and is closed at the end.",
+    )
+    jobs = p.add_subparsers(dest="job", required=True, parser_class=type(p))
+    t = jobs.add_parser(
+        "transfer",
+        help="carry every source pose onto every target (thesis ch. 4)",
+        description="Every pose of the manifest's source onto every target; the store holds one array per target "
+        "(poses x vertices x 3), chunked by target x block of frames, with the source pose of every frame and the "
+        "failures in its metadata. Bad items are reported by name; the rest completes.",
+    )
+    t.add_argument("--manifest", required=True, metavar="JOB.json|JOB.yaml", help="the job (see README)")
+    t.add_argument("-o", "--output", required=True, metavar="STORE.zarr", help="zarr store (resumed if it exists)")
+    t.add_argument("--scheduler", metavar="tcp://HOST:8786", help="a running Dask scheduler (default: LocalCluster)")
+    t.add_argument("--workers", type=_positive, help="LocalCluster worker processes (default: one a core)")
+    t.add_argument("--threads-per-worker", type=_positive, default=1, help="LocalCluster threads per worker")
+    t.add_argument("--fail-fast", action="store_true", help="stop at the first failed item")
+    t.set_defaults(func=cmd_transfer)
+
+
+def _positive(text: str) -> int:
+    import argparse
+
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
+    return n
+
+
+def cmd_transfer(args) -> int:
+    from ..batch.manifest import read_manifest
+    from ..batch.run import dask_client, run_transfer
+    from ..errors import LieshapeError
+
+    job = read_manifest(args.manifest)
+    with dask_client(args.scheduler, args.workers, args.threads_per_worker) as client:
+        summary = run_transfer(job, args.output, client, fail_fast=args.fail_fast)
+    for f in summary.failures:
+        where = f" (target {f['target']})" if "target" in f else ""
+        print(f"lieshape: failed: {f['item']}{where}: {f['error']}", file=sys.stderr)
+    print(
+        f"wrote {summary.frames} transferred poses to {args.output} ({summary.skipped} already complete), "
+        f"{summary.wall_seconds:.1f} s"
+    )
+    if summary.failures:
+        raise LieshapeError(f"{len(summary.failures)} items failed (listed above and in {args.output}'s attributes)")
+    return 0
