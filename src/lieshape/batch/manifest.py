@@ -2,7 +2,7 @@
 
 Example (paths relative to the manifest's folder)::
 
-    {"method": "lie", "block": 16, "dtype": "float64",
+    {"method": "lie", "block": 16, "dtype": "float64", "repair": false,
      "source": {"reference": "horse_ref.obj", "poses": ["horse-gallop/*.obj", "more_poses.npy"]},
      "targets": [{"name": "camel", "reference": "camel_ref.obj", "markers": "horse_camel.cons"},
                  {"name": "horse-x2", "reference": "horse_x2.obj"}]}
@@ -16,7 +16,7 @@ markers must share the source's connectivity (registered meshes).
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +60,8 @@ class TransferJob:
     block: int = 16
     dtype: str = "float64"
     align: bool = False
+    repair: bool = False  # the references' repair, as ``--repair`` does (duplicate faces, unused vertices)
     manifest: str = ""
-    extra: dict = field(default_factory=dict)
 
     def describe(self) -> dict:
         """Everything that fixes the job's results, JSON-ready: a store is resumed only by the same job."""
@@ -73,6 +73,7 @@ class TransferJob:
             "block": self.block,
             "dtype": self.dtype,
             "align": self.align,
+            "repair": self.repair,
         }
 
 
@@ -108,7 +109,7 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     """The job of a manifest's parsed content (a dict); relative paths are taken from ``base``."""
     if not isinstance(data, dict):
         raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
-    unknown = set(data) - {"method", "block", "dtype", "align", "source", "targets"}
+    unknown = set(data) - {"method", "block", "dtype", "align", "repair", "source", "targets"}
     if unknown:
         raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
     method = TRANSFER.check(_field(data, "method", str, name, "lie"))
@@ -119,6 +120,7 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     if dtype not in DTYPES:
         raise LieshapeError(f"{name}: 'dtype' must be one of {', '.join(DTYPES)}, got {dtype!r}")
     align = _field(data, "align", bool, name, False)
+    repair = _field(data, "repair", bool, name, False)
     source = _field(data, "source", dict, name)
     where = f"{name}: source"
     reference = _path(_field(source, "reference", str, where), base, where)
@@ -131,12 +133,12 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     raw_targets = _field(data, "targets", list, name)
     if not raw_targets:
         raise LieshapeError(f"{name}: 'targets' is empty")
-    targets = [_target(t, i, base, name, method) for i, t in enumerate(raw_targets)]
+    targets = [_target(t, i, base, name) for i, t in enumerate(raw_targets)]
     names = [t.name for t in targets]
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
         raise LieshapeError(f"{name}: two targets are named {dup!r}")
-    return TransferJob(method, reference, poses, targets, block, dtype, align, manifest=name)
+    return TransferJob(method, reference, poses, targets, block, dtype, align, repair, manifest=name)
 
 
 def _path(text: str, base: Path, where: str) -> str:
@@ -175,7 +177,7 @@ def load_stack(path: str) -> np.ndarray:
     return S
 
 
-def _target(t, i: int, base: Path, name: str, method: str) -> Target:
+def _target(t, i: int, base: Path, name: str) -> Target:
     where = f"{name}: targets[{i}]"
     if not isinstance(t, dict):
         raise LieshapeError(f"{where}: must be a mapping")

@@ -22,6 +22,7 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -45,10 +46,17 @@ class Summary:
 # ------------------------------------------------------------------------------------------- worker tasks
 
 
-def build_transfer(method: str, align: bool, VP0, FP, VQ0, FQ, target: Target):
-    """The transfer object of one target (runs on a worker)."""
+def _read_reference(path: str, repair: bool) -> tuple[np.ndarray, np.ndarray]:
+    from ..io.meshes import read_mesh
+
+    return read_mesh(path, repair=repair)
+
+
+def build_transfer(method: str, align: bool, source, VQ0, FQ, target: Target):
+    """The transfer object of one target (runs on a worker); ``source`` is (P0, faces)."""
     from ..transfer import make_transfer, marker_correspondence, read_markers
 
+    VP0, FP = source
     correspondence = None
     if target.markers is not None:
         markers = read_markers(target.markers)
@@ -64,21 +72,24 @@ def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
     """One source pose (n, 3); LieshapeError when it cannot be read or does not fit the source reference."""
     from ..io.meshes import read_mesh
 
+    FS = F
     if pose.index is not None:
         V = np.array(load_stack(pose.path)[pose.index], dtype=np.float64)
     else:
         V, FS = read_mesh(pose.path)
-        if FS.shape != F.shape or not np.array_equal(FS, F):
-            raise LieshapeError("faces differ from the source reference's")
     if V.shape != (n, 3):
         raise LieshapeError(f"{len(V)} vertices, the source reference has {n}")
+    if FS.shape != F.shape or not np.array_equal(FS, F):
+        raise LieshapeError("faces differ from the source reference's")
     if not np.isfinite(V).all():
         raise LieshapeError("non-finite vertex coordinates")
     return V
 
 
-def load_block(poses: list[Pose], n: int, F: np.ndarray) -> tuple[np.ndarray, list[tuple[str, str]]]:
-    """The block's poses (k, n, 3), NaN where one failed, and the failures as (pose name, message)."""
+def load_block(poses: list[Pose], source) -> tuple[np.ndarray, list[tuple[str, str]]]:
+    """The block's poses (k, n, 3), NaN where one failed, and the failures as (pose name, message); ``source`` is
+    the source reference (P0, faces) the poses must fit."""
+    n, F = len(source[0]), source[1]
     P = np.full((len(poses), n, 3), np.nan)
     errors = []
     for i, pose in enumerate(poses):
@@ -186,7 +197,7 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
     from ..io.meshes import read_mesh
 
     t_start = time.perf_counter()
-    VP0, FP = read_mesh(job.source_reference)
+    VP0, FP = read_mesh(job.source_reference, repair=job.repair)
     root = open_store(store, job.describe(), "transfer")
     summary = Summary()
     spans = blocks(len(job.poses), job.block)
@@ -194,11 +205,11 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
     todo: dict[str, tuple] = {}  # target name -> (target, VQ0, FQ, complete array, blocks to compute)
     for target in job.targets:
         try:
-            VQ0, FQ = read_mesh(target.reference)
+            VQ0, FQ = read_mesh(target.reference, repair=job.repair)
         except LieshapeError as exc:
             summary.failures.append({"item": target.name, "error": _message(exc)})
             continue
-        attrs = {"target": target.name, "reference": target.reference, "markers": target.markers}
+        attrs: dict[str, Any] = {"target": target.name, "reference": target.reference, "markers": target.markers}
         attrs |= {"method": job.method, "source_reference": job.source_reference, "source_poses": names}
         V, done = target_arrays(root, target.name, len(names), len(VQ0), job.block, job.dtype, attrs)
         ok = verified_blocks(V, done, job.block)
@@ -211,9 +222,10 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
     if progress and _dashboard(client):
         print(f"batch transfer: dashboard {_dashboard(client)}", file=sys.stderr)
     tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
-    src = client.scatter([VP0, FP], broadcast=True)
+    # the source reference as a task (not scattered data): a worker that dies with it costs a re-read, never the job
+    source = client.submit(_read_reference, job.source_reference, job.repair, key=f"source-{tag}")
     setups = {
-        name: client.submit(build_transfer, job.method, job.align, *src, VQ0, FQ, target, key=f"setup-{name}-{tag}")
+        name: client.submit(build_transfer, job.method, job.align, source, VQ0, FQ, target, key=f"setup-{name}-{tag}")
         for name, (target, VQ0, FQ, _, _) in todo.items()
     }
     users: dict[int, int] = {}
@@ -221,38 +233,43 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
         for b in missing:
             users[b] = users.get(b, 0) + 1
     loads = {
-        b: client.submit(load_block, job.poses[spans[b][0] : spans[b][1]], len(VP0), src[1], key=f"poses-{b}-{tag}")
+        b: client.submit(load_block, job.poses[spans[b][0] : spans[b][1]], source, key=f"poses-{b}-{tag}")
         for b in sorted(users)
     }
     chunks = {}
     for b in sorted(users):  # block-major: a block's poses are released once every target has it
-        for name, (target, VQ0, _, _, missing) in todo.items():
+        for name, (_, VQ0, _, _, missing) in todo.items():
             if b in missing:
                 s = spans[b][0]
                 args = (setups[name], loads[b], str(store), name, s, len(VQ0), job.dtype)
                 chunks[client.submit(transfer_block, *args, key=f"chunk-{name}-{b}-{tag}")] = (name, b)
     failed_targets: set[str] = set()
     try:
-        for future in as_completed(list(chunks)):
-            name, b = chunks.pop(future)
-            s, e = spans[b]
-            if future.status == "error":
-                if name not in failed_targets:
-                    failed_targets.add(name)
-                    summary.failures.append({"item": name, "error": _message(future.exception())})
-                errors = []
-            else:
-                mark, errors, kernel = future.result()
-                summary.kernel_seconds += kernel
-                summary.frames += e - s
-                if not errors:
-                    todo[name][3][b] = mark  # after the data: the block is complete
-                summary.failures += [{"item": item, "target": name, "error": msg} for item, msg in errors]
-            users[b] -= 1
-            if users[b] == 0:
-                del loads[b]
-            if bar is not None:
-                bar.update(e - s)
+        for batch in as_completed(list(chunks), with_results=True, raise_errors=False).batches():
+            marks: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+            for future, result in batch:
+                name, b = chunks.pop(future)
+                s, e = spans[b]
+                if future.status == "error":
+                    if name not in failed_targets:
+                        failed_targets.add(name)
+                        summary.failures.append({"item": name, "error": _message(result[1])})
+                else:
+                    mark, errors, kernel = result
+                    summary.kernel_seconds += kernel
+                    summary.frames += e - s
+                    if not errors:
+                        rows, digests = marks.setdefault(name, ([], []))
+                        rows.append(b)
+                        digests.append(mark)
+                    summary.failures += [{"item": item, "target": name, "error": msg} for item, msg in errors]
+                users[b] -= 1
+                if users[b] == 0:
+                    del loads[b]
+                if bar is not None:
+                    bar.update(e - s)
+            for name, (rows, digests) in marks.items():  # after the data: these blocks are complete
+                todo[name][3].oindex[np.array(rows), :] = np.stack(digests)
             if fail_fast and summary.failures:
                 first = summary.failures[0]
                 raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")

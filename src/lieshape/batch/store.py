@@ -11,9 +11,11 @@ leaves a block marked complete whose data is not all there, and a torn or altere
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,11 +39,11 @@ def open_store(path: str | Path, job: dict, kind: str):
     import zarr
 
     p = Path(path)
-    meta = {"kind": kind, "job": job, "fingerprint": fingerprint(job)}
+    meta: dict[str, Any] = {"kind": kind, "job": job, "fingerprint": fingerprint(job)}
     if p.exists():
         try:
             root = zarr.open_group(str(p), mode="r+")
-            old = root.attrs.get("lieshape_batch")
+            old: Any = root.attrs.get("lieshape_batch")
         except Exception:  # not a zarr group at all
             old = None
         if not old or old.get("fingerprint") != meta["fingerprint"]:
@@ -82,9 +84,14 @@ def verified_blocks(vertices, complete, block: int) -> set[int]:
     return out
 
 
-def write_block(store: str, name: str, start: int, X: np.ndarray) -> None:
-    """Write frames start..start+len(X) of a target (a worker's part: whole chunks, no other writer)."""
+@functools.lru_cache(maxsize=64)
+def _vertices(store: str, name: str):
     import zarr
 
-    V = zarr.open_array(str(store), path=f"targets/{name}/vertices", mode="r+")
-    V[start : start + len(X)] = X
+    return zarr.open_array(store, path=f"targets/{name}/vertices", mode="r+")
+
+
+def write_block(store: str, name: str, start: int, X: np.ndarray) -> None:
+    """Write frames start..start+len(X) of a target (a worker's part: whole chunks, no other writer); the array
+    is opened once per process and target."""
+    _vertices(str(store), name)[start : start + len(X)] = X

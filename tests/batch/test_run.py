@@ -1,0 +1,254 @@
+"""``lieshape batch transfer`` on a LocalCluster on loopback (2 workers x 1 thread, or 1): the store equals the
+serial library calls to 1e-12, bad items are reported by name while the rest completes, a worker killed mid-run
+costs only its tasks, and an interrupted run resumes to the same store."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import zarr
+
+from lieshape import shapes
+from lieshape.batch.manifest import read_manifest
+from lieshape.batch.run import dask_client, run_transfer
+from lieshape.cli.main import main
+from lieshape.io.data import data_dir
+from lieshape.io.meshes import read_mesh, write_mesh
+from lieshape.transfer import make_transfer, marker_correspondence, read_markers
+
+pytestmark = pytest.mark.xdist_group("batch")  # one worker runs them: the clusters are shared by the module
+
+
+@pytest.fixture(scope="module", params=[2, 1], ids=["2-workers", "1-worker"])
+def client(request):
+    with dask_client(None, request.param, 1) as c:
+        yield c
+
+
+def bar_job(folder: Path, n_poses=12, segments=(8, 2, 2), block=4, method="lie", files=2) -> Path:
+    """A bar's poses (a stack and ``files`` OBJ files) onto two registered targets; returns the manifest."""
+    V, F = shapes.bar(segments=segments)
+    write_mesh(folder / "ref.obj", V, F)
+    write_mesh(folder / "big.obj", 1.5 * V + 1.0, F)
+    write_mesh(folder / "odd.obj", V * np.array([1.0, 0.5, 2.0]), F)
+    angles = np.linspace(0.0, 3.0, n_poses)
+    np.save(folder / "poses.npy", np.stack([shapes.twist(shapes.bend(V, a / 3), a) for a in angles[files:]]))
+    for i in range(files):
+        write_mesh(folder / f"pose{i}.obj", shapes.twist(V, angles[i]), F)
+    poses = [f"pose{i}.obj" for i in range(files)] + ["poses.npy"]
+    data = {"method": method, "block": block, "source": {"reference": "ref.obj", "poses": poses}}
+    data["targets"] = [{"name": "big", "reference": "big.obj"}, {"name": "odd", "reference": "odd.obj"}]
+    (folder / "job.json").write_text(json.dumps(data))
+    return folder / "job.json"
+
+
+def cylinder_job(folder: Path) -> Path:
+    """A coarse cylinder's bends onto a finer cylinder (another connectivity) through markers, Sumner's method."""
+    Vc, Fc = shapes.cylinder(rings=10, sectors=8)
+    Vf, Ff = shapes.cylinder(rings=20, sectors=16)
+    write_mesh(folder / "coarse.obj", Vc, Fc)
+    write_mesh(folder / "fine.obj", Vf, Ff)
+    pairs = [[r * 8 + s, 2 * r * 16 + 2 * s] for r in (0, 5, 10) for s in (0, 4)]
+    (folder / "markers.json").write_text(json.dumps({"pairs": pairs}))
+    np.save(folder / "bends.npy", np.stack([shapes.bend(Vc, a) for a in np.linspace(0.2, 1.5, 6)]))
+    data = {"method": "sumner", "block": 4, "source": {"reference": "coarse.obj", "poses": "bends.npy"}}
+    data["targets"] = [{"name": "fine", "reference": "fine.obj", "markers": "markers.json"}]
+    (folder / "job.json").write_text(json.dumps(data))
+    return folder / "job.json"
+
+
+def serial(manifest: Path) -> dict[str, np.ndarray]:
+    """Every target's frames by the library, one call per pose."""
+    job = read_manifest(manifest)
+    VP0, FP = read_mesh(job.source_reference, repair=job.repair)
+    poses = [np.load(p.path)[p.index] if p.index is not None else read_mesh(p.path)[0] for p in job.poses]
+    out = {}
+    for t in job.targets:
+        VQ0, FQ = read_mesh(t.reference, repair=job.repair)
+        C = None
+        if t.markers:
+            C = marker_correspondence(VP0, FP, VQ0, FQ, read_markers(t.markers), weights=t.weights, name=t.markers)
+        tr = make_transfer(job.method, VP0, FP, VQ0, FQ, correspondence=C)
+        out[t.name] = np.stack([tr(P) for P in poses])
+    return out
+
+
+def stored(store: Path) -> dict[str, np.ndarray]:
+    root = zarr.open_group(str(store), mode="r")
+    return {name: root[f"targets/{name}/vertices"][:] for name in root["targets"].group_keys()}
+
+
+def assert_equals_serial(store: Path, manifest: Path) -> None:
+    want, got = serial(manifest), stored(store)
+    assert sorted(got) == sorted(want)
+    for name in want:
+        assert got[name].shape == want[name].shape
+        assert np.abs(got[name] - want[name]).max() <= 1e-12
+
+
+@pytest.mark.parametrize("make", [bar_job, cylinder_job], ids=["bar", "cylinders"])
+def test_store_equals_serial_calls(client, tmp_path, make):
+    manifest = make(tmp_path)
+    summary = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    assert not summary.failures and summary.frames == sum(len(x) for x in serial(manifest).values())
+    assert_equals_serial(tmp_path / "out.zarr", manifest)
+    root = zarr.open_group(str(tmp_path / "out.zarr"), mode="r")
+    V = root[f"targets/{next(iter(root['targets'].group_keys()))}/vertices"]
+    assert V.chunks[0] == 4 and V.attrs["source_poses"] == [p.name for p in read_manifest(manifest).poses]
+    assert V.compressors  # compressed
+    again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    assert again.frames == 0 and again.skipped == summary.frames  # every block verified, nothing recomputed
+
+
+def test_bad_items_are_named_and_the_rest_completes(client, tmp_path):
+    manifest = bar_job(tmp_path, n_poses=10, files=3)
+    (tmp_path / "pose1.obj").write_text("this is not a mesh\n")
+    V, F = shapes.bar(segments=(4, 1, 1))
+    write_mesh(tmp_path / "pose2.obj", V, F)  # wrong vertex count
+    summary = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    bad = sorted({Path(f["item"]).name for f in summary.failures})
+    assert bad == ["pose1.obj", "pose2.obj"]
+    assert any("vertices" in f["error"] for f in summary.failures if f["item"].endswith("pose2.obj"))
+    root = zarr.open_group(str(tmp_path / "out.zarr"), mode="r")
+    assert len(root.attrs["failures"]) == len(summary.failures) == 4  # two poses, two targets
+    want, got = serial_without(manifest, {1, 2}), stored(tmp_path / "out.zarr")
+    for name in want:
+        assert np.isnan(got[name][[1, 2]]).all()
+        keep = [i for i in range(10) if i not in (1, 2)]
+        assert np.abs(got[name][keep] - want[name][keep]).max() <= 1e-12
+    assert not root["targets/big/complete"][0].any() and root["targets/big/complete"][1].any()  # failed block open
+
+
+def serial_without(manifest: Path, bad: set[int]) -> dict[str, np.ndarray]:
+    job = read_manifest(manifest)
+    VP0, FP = read_mesh(job.source_reference, repair=job.repair)
+    poses = [VP0 if i in bad else (np.load(p.path)[p.index] if p.index is not None else read_mesh(p.path)[0])
+             for i, p in enumerate(job.poses)]  # fmt: skip
+    return {t.name: np.stack([make_transfer(job.method, VP0, FP, *read_mesh(t.reference))(P) for P in poses])
+            for t in job.targets}  # fmt: skip
+
+
+def test_command_line_reports_failures_and_fail_fast(tmp_path, capsys):
+    manifest = bar_job(tmp_path, n_poses=8, files=2)
+    (tmp_path / "pose1.obj").write_text("garbage\n")
+    args = ["batch", "transfer", "--manifest", str(manifest), "--workers", "1"]
+    assert main([*args, "-o", str(tmp_path / "a.zarr")]) == 2
+    err = capsys.readouterr().err
+    assert "lieshape: failed: " in err and "pose1.obj (target big)" in err
+    assert err.strip().splitlines()[-1].startswith("lieshape: error: 2 items failed")
+    assert main([*args, "-o", str(tmp_path / "b.zarr"), "--fail-fast"]) == 2
+    last = capsys.readouterr().err.strip().splitlines()[-1]
+    assert last.startswith("lieshape: error: ") and "pose1.obj" in last and "--fail-fast" in last
+
+
+def test_a_store_of_another_job_is_refused(client, tmp_path):
+    manifest = bar_job(tmp_path, n_poses=4)
+    run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    data = json.loads(manifest.read_text())
+    data["block"] = 2
+    manifest.write_text(json.dumps(data))
+    with pytest.raises(Exception, match="not written by this job"):
+        run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+
+
+def test_torn_and_unmarked_chunks_are_recomputed(client, tmp_path):
+    manifest = bar_job(tmp_path, n_poses=12)
+    store = tmp_path / "out.zarr"
+    run_transfer(read_manifest(manifest), str(store), client, progress=False)
+    root = zarr.open_group(str(store), mode="r+")
+    root["targets/big/complete"][1] = 0  # as if the run stopped between the data and the marker
+    V = root["targets/odd/vertices"]
+    V[8:12] = V[8:12] + 1.0  # as if a chunk were torn: its data no longer matches its marker
+    again = run_transfer(read_manifest(manifest), str(store), client, progress=False)
+    assert again.frames == 8 and again.skipped == 16
+    assert_equals_serial(store, manifest)
+
+
+# ------------------------------------------------------------------------------------------- faults
+
+
+def _marked(store: Path) -> int:
+    try:
+        root = zarr.open_group(str(store), mode="r")
+        return sum(int(root[f"targets/{n}/complete"][:].any(axis=1).sum()) for n in root["targets"].group_keys())
+    except Exception:  # not created yet
+        return 0
+
+
+def test_a_killed_worker_costs_only_its_tasks(tmp_path):
+    """One worker's process ended by SIGKILL mid-run: Dask reruns its tasks (the nanny starts a new worker), and
+    the store equals the serial run."""
+    manifest = bar_job(tmp_path, n_poses=160, segments=(40, 6, 6), block=2, files=0)
+    store = tmp_path / "out.zarr"
+    with dask_client(None, 2, 1) as client:
+        pids = list(client.run(os.getpid).values())
+        result: dict = {}
+        run = threading.Thread(
+            target=lambda: result.update(s=run_transfer(read_manifest(manifest), str(store), client, progress=False))
+        )
+        run.start()
+        deadline = time.monotonic() + 60
+        while _marked(store) < 10 and time.monotonic() < deadline:
+            time.sleep(0.02)
+        total = 2 * 80
+        assert run.is_alive() and _marked(store) < total  # mid-run
+        os.kill(pids[0], signal.SIGKILL)
+        run.join(timeout=120)
+        assert not run.is_alive()
+        assert os.getpid() not in pids and pids[0] not in client.run(os.getpid).values()
+    assert not result["s"].failures
+    assert _marked(store) == total
+    assert_equals_serial(store, manifest)
+
+
+def test_an_interrupted_run_resumes_to_the_same_store(tmp_path):
+    """Ctrl-C (SIGINT) to ``lieshape batch transfer`` mid-run, then the same command again: the rerun skips the
+    blocks the first run completed and the store equals the serial run."""
+    manifest = bar_job(tmp_path, n_poses=160, segments=(40, 6, 6), block=2, files=0)
+    store = tmp_path / "out.zarr"
+    cmd = [sys.executable, "-m", "lieshape.cli.main", "batch", "transfer", "--manifest", str(manifest)]
+    cmd += ["-o", str(store), "--workers", "2"]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    first = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while _marked(store) < 10 and time.monotonic() < deadline and first.poll() is None:
+        time.sleep(0.02)
+    first.send_signal(signal.SIGINT)
+    out, err = first.communicate(timeout=60)
+    assert first.returncode == 130, err
+    done = _marked(store)
+    assert 10 <= done < 160
+    second = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert second.returncode == 0, second.stderr
+    assert f"({2 * done} already complete)" in second.stdout
+    assert_equals_serial(store, manifest)
+
+
+# ------------------------------------------------------------------------------------------- real meshes
+
+SUMNER = data_dir() / "sumner"
+
+
+@pytest.mark.data("sumner/horse-gallop")
+def test_gallop_onto_a_registered_copy_equals_serial(client, tmp_path):
+    """The shared horse gallop (OBJ files) onto a scaled, moved copy of the horse. (The camel through the shared
+    markers costs half a minute of weights per run: measured by hand, see the README.)"""
+    rest = SUMNER / "horse-gallop/horse-gallop-rest.obj"
+    V, F = read_mesh(rest)
+    write_mesh(tmp_path / "copy.obj", 1.3 * V + np.array([0.5, 0.0, -1.0]), F)
+    poses = sorted((SUMNER / "horse-gallop").glob("00*.obj"))[:6]
+    data = {"method": "lie", "block": 4, "source": {"reference": str(rest), "poses": [str(p) for p in poses]}}
+    data["targets"] = [{"name": "copy", "reference": "copy.obj"}]
+    manifest = tmp_path / "job.json"
+    manifest.write_text(json.dumps(data))
+    run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    assert_equals_serial(tmp_path / "out.zarr", manifest)
