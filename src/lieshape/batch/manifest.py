@@ -47,6 +47,7 @@ class Target:
     markers: str | None = None
     weights: str = "biharmonic"
     neighbours: int = 1
+    weights_cache: str | None = None  # folder caching the marker weights (``transfer.marker_correspondence``)
 
 
 @dataclass
@@ -69,7 +70,7 @@ class TransferJob:
             "method": self.method,
             "source_reference": self.source_reference,
             "poses": [p.name for p in self.poses],
-            "targets": [t.__dict__ for t in self.targets],
+            "targets": [{k: v for k, v in t.__dict__.items() if k != "weights_cache"} for t in self.targets],
             "block": self.block,
             "dtype": self.dtype,
             "align": self.align,
@@ -181,7 +182,7 @@ def _target(t, i: int, base: Path, name: str) -> Target:
     where = f"{name}: targets[{i}]"
     if not isinstance(t, dict):
         raise LieshapeError(f"{where}: must be a mapping")
-    unknown = set(t) - {"name", "reference", "markers", "weights", "neighbours"}
+    unknown = set(t) - {"name", "reference", "markers", "weights", "neighbours", "weights_cache"}
     if unknown:
         raise LieshapeError(f"{where}: unknown field {sorted(unknown)[0]!r}")
     reference = _path(_field(t, "reference", str, where), base, where)
@@ -193,4 +194,7 @@ def _target(t, i: int, base: Path, name: str) -> Target:
         markers = _path(_field(t, "markers", str, where), base, where)
     weights = HANDLE_WEIGHTS.check(_field(t, "weights", str, where, "biharmonic"))
     neighbours = _field(t, "neighbours", int, where, 1)
-    return Target(label, reference, markers, weights, neighbours)
+    cache = t.get("weights_cache")
+    if cache is not None:
+        cache = str(base / _field(t, "weights_cache", str, where))
+    return Target(label, reference, markers, weights, neighbours, cache)

@@ -61,7 +61,15 @@ def build_transfer(method: str, align: bool, source, VQ0, FQ, target: Target):
     if target.markers is not None:
         markers = read_markers(target.markers)
         correspondence = marker_correspondence(
-            VP0, FP, VQ0, FQ, markers, weights=target.weights, neighbours=target.neighbours, name=target.markers
+            VP0,
+            FP,
+            VQ0,
+            FQ,
+            markers,
+            weights=target.weights,
+            neighbours=target.neighbours,
+            cache_dir=target.weights_cache,
+            name=target.markers,
         )
     elif not (FP.shape == FQ.shape and np.array_equal(FP, FQ)):
         raise LieshapeError(f"{target.reference}: connectivity differs from the source's: give the target markers")
@@ -86,34 +94,41 @@ def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
     return V
 
 
-def load_block(poses: list[Pose], source) -> tuple[np.ndarray, list[tuple[str, str]]]:
-    """The block's poses (k, n, 3), NaN where one failed, and the failures as (pose name, message); ``source`` is
-    the source reference (P0, faces) the poses must fit."""
+def load_block(poses: list[Pose], source) -> tuple[list, list[str], list[tuple[str, str]]]:
+    """The block's poses ((n, 3) arrays, None where one failed), their names, and the failures as (pose name,
+    message); ``source`` is the source reference (P0, faces) the poses must fit."""
     n, F = len(source[0]), source[1]
-    P = np.full((len(poses), n, 3), np.nan)
+    P: list = []
     errors = []
-    for i, pose in enumerate(poses):
+    for pose in poses:
         try:
-            P[i] = read_pose(pose, n, F)
+            P.append(read_pose(pose, n, F))
         except Exception as exc:  # any unreadable file is the pose's failure, not the block's
+            P.append(None)
             errors.append((pose.name, _message(exc)))
-    return P, errors
+    return P, [p.name for p in poses], errors
 
 
-def transfer_block(tr, loaded, store: str, name: str, start: int, n_target: int, dtype: str):
-    """Carry a block onto a target and write it; returns (digest, failures, kernel seconds)."""
-    P, read_errors = loaded
-    X = np.full((len(P), n_target, 3), np.nan)
+def apply(obj, x):
+    """One frame: a transfer of pose x, a path at t = x."""
+    return obj(x)
+
+
+def compute_block(obj, loaded, call, store: str, name: str, start: int, n_vertices: int, dtype: str):
+    """One output chunk: ``call(obj, x)`` for every input x of the block (NaN frames for failed inputs), written
+    into the store; returns (digest, failures, seconds in ``call``)."""
+    inputs, names, read_errors = loaded
+    X = np.full((len(inputs), n_vertices, 3), np.nan)
     errors = list(read_errors)
     kernel = 0.0
-    for i in range(len(P)):
-        if np.isnan(P[i, 0, 0]):
+    for i, x in enumerate(inputs):
+        if x is None:
             continue
         t0 = time.perf_counter()
         try:
-            X[i] = tr(P[i])
-        except Exception as exc:  # a numerical failure of one pose
-            errors.append((f"frame {start + i}", _message(exc)))
+            X[i] = call(obj, x)
+        except Exception as exc:  # a numerical failure of one frame
+            errors.append((names[i], _message(exc)))
         kernel += time.perf_counter() - t0
     write_block(store, name, start, X)
     return digest(X, dtype), errors, kernel
@@ -190,60 +205,89 @@ class Progress:
         self.write(f"{self.label}: {self.done}/{self.total} poses, {rate:.1f} poses/s, ETA {eta_text}")
 
 
+@dataclass
+class Unit:
+    """One output array of a job (one target of a transfer, one pair of an interpolation): its vertex count, its
+    attributes, and the setup task that builds its object on a worker (``setup(*args)``)."""
+
+    name: str
+    n_vertices: int
+    attrs: dict[str, Any]
+    setup: Callable
+    args: tuple
+
+
 def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = False, progress: bool = True) -> Summary:
     """Run ``job`` on ``client`` into the zarr store ``store`` (created, or resumed when it holds the same job)."""
-    from distributed import as_completed
-
     from ..io.meshes import read_mesh
 
     t_start = time.perf_counter()
     VP0, FP = read_mesh(job.source_reference, repair=job.repair)
     root = open_store(store, job.describe(), "transfer")
-    summary = Summary()
-    spans = blocks(len(job.poses), job.block)
+    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
+    # the source reference as a task (not scattered data): a worker that dies with it costs a re-read, never the job
+    source = client.submit(_read_reference, job.source_reference, job.repair, key=f"source-{tag}")
     names = [p.name for p in job.poses]
-    todo: dict[str, tuple] = {}  # target name -> (target, VQ0, FQ, complete array, blocks to compute)
+    units, failures = [], []
     for target in job.targets:
         try:
             VQ0, FQ = read_mesh(target.reference, repair=job.repair)
         except LieshapeError as exc:
-            summary.failures.append({"item": target.name, "error": _message(exc)})
+            failures.append({"item": target.name, "error": _message(exc)})
             continue
         attrs: dict[str, Any] = {"target": target.name, "reference": target.reference, "markers": target.markers}
         attrs |= {"method": job.method, "source_reference": job.source_reference, "source_poses": names}
-        V, done = target_arrays(root, target.name, len(names), len(VQ0), job.block, job.dtype, attrs)
-        ok = verified_blocks(V, done, job.block)
+        units.append(
+            Unit(target.name, len(VQ0), attrs, build_transfer, (job.method, job.align, source, VQ0, FQ, target))
+        )
+
+    def load(s: int, e: int):
+        return client.submit(load_block, job.poses[s:e], source, key=f"poses-{s}-{tag}")
+
+    summary = run_units(root, str(store), units, len(names), job.block, job.dtype, client, load, apply,
+                        "batch transfer", fail_fast=fail_fast, progress=progress, failures=failures)  # fmt: skip
+    summary.wall_seconds = time.perf_counter() - t_start
+    return summary
+
+
+def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dtype: str, client, load: Callable,
+              call: Callable, label: str, *, fail_fast: bool = False, progress: bool = True,
+              failures=()) -> Summary:  # fmt: skip
+    """The tasks of a job: per unit its setup and one chunk task per block not yet verified complete; ``load(s, e)``
+    gives the inputs of frames s..e (a future shared by the units, or a value); ``call(obj, x)`` one frame. Each
+    block's digest is written after its chunk task returned, per batch of results; failures go into the root's
+    attributes at the end, also when interrupted."""
+    from distributed import as_completed
+
+    summary = Summary(failures=list(failures))
+    spans = blocks(n_frames, block)
+    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
+    todo: dict[str, tuple[Unit, Any, list[int]]] = {}  # unit name -> (unit, its complete array, blocks to compute)
+    for unit in units:
+        V, done = target_arrays(root, unit.name, n_frames, unit.n_vertices, block, dtype, unit.attrs)
+        ok = verified_blocks(V, done, block)
         summary.skipped += sum(e - s for b, (s, e) in enumerate(spans) if b in ok)
         missing = [b for b in range(len(spans)) if b not in ok]
         if missing:
-            todo[target.name] = (target, VQ0, FQ, done, missing)
-    total = sum(spans[b][1] - spans[b][0] for *_, missing in todo.values() for b in missing)
-    bar = Progress(total, "batch transfer") if progress else None
+            todo[unit.name] = (unit, done, missing)
+    total = sum(spans[b][1] - spans[b][0] for _, _, missing in todo.values() for b in missing)
+    bar = Progress(total, label) if progress else None
     if progress and _dashboard(client):
-        print(f"batch transfer: dashboard {_dashboard(client)}", file=sys.stderr)
-    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
-    # the source reference as a task (not scattered data): a worker that dies with it costs a re-read, never the job
-    source = client.submit(_read_reference, job.source_reference, job.repair, key=f"source-{tag}")
-    setups = {
-        name: client.submit(build_transfer, job.method, job.align, source, VQ0, FQ, target, key=f"setup-{name}-{tag}")
-        for name, (target, VQ0, FQ, _, _) in todo.items()
-    }
+        print(f"{label}: dashboard {_dashboard(client)}", file=sys.stderr)
+    setups = {name: client.submit(u.setup, *u.args, key=f"setup-{name}-{tag}") for name, (u, _, _) in todo.items()}
     users: dict[int, int] = {}
-    for *_, missing in todo.values():
+    for _, _, missing in todo.values():
         for b in missing:
             users[b] = users.get(b, 0) + 1
-    loads = {
-        b: client.submit(load_block, job.poses[spans[b][0] : spans[b][1]], source, key=f"poses-{b}-{tag}")
-        for b in sorted(users)
-    }
+    loads = {b: load(*spans[b]) for b in sorted(users)}
     chunks = {}
-    for b in sorted(users):  # block-major: a block's poses are released once every target has it
-        for name, (_, VQ0, _, _, missing) in todo.items():
+    for b in sorted(users):  # block-major: a block's inputs are released once every unit has it
+        for name, (unit, _, missing) in todo.items():
             if b in missing:
-                s = spans[b][0]
-                args = (setups[name], loads[b], str(store), name, s, len(VQ0), job.dtype)
-                chunks[client.submit(transfer_block, *args, key=f"chunk-{name}-{b}-{tag}")] = (name, b)
-    failed_targets: set[str] = set()
+                args = (setups[name], loads[b], call, store, name, spans[b][0])
+                future = client.submit(compute_block, *args, unit.n_vertices, dtype, key=f"chunk-{name}-{b}-{tag}")
+                chunks[future] = (name, b)
+    failed_units: set[str] = set()
     try:
         for batch in as_completed(list(chunks), with_results=True, raise_errors=False).batches():
             marks: dict[str, tuple[list[int], list[np.ndarray]]] = {}
@@ -251,8 +295,8 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
                 name, b = chunks.pop(future)
                 s, e = spans[b]
                 if future.status == "error":
-                    if name not in failed_targets:
-                        failed_targets.add(name)
+                    if name not in failed_units:
+                        failed_units.add(name)
                         summary.failures.append({"item": name, "error": _message(result[1])})
                 else:
                     mark, errors, kernel = result
@@ -269,12 +313,12 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
                 if bar is not None:
                     bar.update(e - s)
             for name, (rows, digests) in marks.items():  # after the data: these blocks are complete
-                todo[name][3].oindex[np.array(rows), :] = np.stack(digests)
+                todo[name][1].oindex[np.array(rows), :] = np.stack(digests)
             if fail_fast and summary.failures:
                 first = summary.failures[0]
                 raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")
     finally:
-        client.cancel(list(chunks) + list(loads.values()) + list(setups.values()))
+        pending = [f for f in [*chunks, *loads.values(), *setups.values()] if hasattr(f, "cancel")]
+        client.cancel(pending)
         root.attrs["failures"] = summary.failures
-    summary.wall_seconds = time.perf_counter() - t_start
     return summary
