@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,3 +75,22 @@ def test_bad_manifest_on_the_command_line_exits_2(files, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("lieshape: error: ") and "not a valid manifest" in err[0]
     assert not (files / "o.zarr").exists()
+
+
+def test_interpolate_manifest_pairs_sequences_and_t(files):
+    from lieshape.batch.manifest import parse_interpolate_manifest
+
+    data = {
+        "frames": 5,
+        "pairs": [{"from": "ref.obj", "to": "tgt.obj"}],
+        "sequences": [{"name": "s", "meshes": "pose*.obj"}],
+    }
+    j = parse_interpolate_manifest(data, base=files)
+    assert [p.name for p in j.pairs] == ["ref", "s-0000", "s-0001"] and j.t == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert Path(j.pairs[2].start).name == "pose2.obj" and Path(j.pairs[2].end).name == "pose10.obj"
+    assert parse_interpolate_manifest({**data, "t": [0.5, 2]}, base=files).t == [0.5, 2.0]
+    for bad, message in [({"method": "x"}, "unknown method"), ({"t": []}, "'t' must be"), ({"frames": 1}, ">= 2"),
+                         ({"pairs": [], "sequences": []}, "no 'pairs'"),
+                         ({"sequences": [{"name": "s", "meshes": "pose1.obj"}]}, "two meshes or more")]:  # fmt: skip
+        with pytest.raises(LieshapeError, match=message):
+            parse_interpolate_manifest({**data, **bad}, base=files)

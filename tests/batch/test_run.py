@@ -19,7 +19,7 @@ import zarr
 
 from lieshape import shapes
 from lieshape.batch.manifest import read_manifest
-from lieshape.batch.run import dask_client, run_transfer
+from lieshape.batch.run import dask_client, run_interpolate, run_transfer
 from lieshape.cli.main import main
 from lieshape.io.data import data_dir
 from lieshape.io.meshes import read_mesh, write_mesh
@@ -143,7 +143,7 @@ def test_command_line_reports_failures_and_fail_fast(tmp_path, capsys):
     args = ["batch", "transfer", "--manifest", str(manifest), "--workers", "1"]
     assert main([*args, "-o", str(tmp_path / "a.zarr")]) == 2
     err = capsys.readouterr().err
-    assert "lieshape: failed: " in err and "pose1.obj (target big)" in err
+    assert "lieshape: failed: " in err and "pose1.obj (in targets/big)" in err
     assert err.strip().splitlines()[-1].startswith("lieshape: error: 2 items failed")
     assert main([*args, "-o", str(tmp_path / "b.zarr"), "--fail-fast"]) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
@@ -252,3 +252,60 @@ def test_gallop_onto_a_registered_copy_equals_serial(client, tmp_path):
     manifest.write_text(json.dumps(data))
     run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
     assert_equals_serial(tmp_path / "out.zarr", manifest)
+
+
+# ------------------------------------------------------------------------------------------- interpolate
+
+
+def interpolate_job(folder: Path, method="lie-winding") -> Path:
+    """A bar twisted by 3 pi (a pair) and a sequence of three bends: every path at six t, one past the end."""
+    V, F = shapes.bar(segments=(8, 2, 2))
+    write_mesh(folder / "a.obj", V, F)
+    write_mesh(folder / "b.obj", shapes.twist(V, 3 * np.pi), F)
+    (folder / "seq").mkdir()
+    for k, a in enumerate((0.0, 0.8, 1.6)):
+        write_mesh(folder / "seq" / f"f{k}.obj", shapes.bend(V, a), F)
+    data = {"method": method, "t": [0.0, 0.2, 0.5, 0.7, 1.0, 1.25], "block": 4}
+    data["pairs"] = [{"name": "twist", "from": "a.obj", "to": "b.obj"}]
+    data["sequences"] = [{"name": "bends", "meshes": "seq"}]
+    (folder / "job.json").write_text(json.dumps(data))
+    return folder / "job.json"
+
+
+@pytest.mark.parametrize("method", ["lie-winding", "lie"])
+def test_interpolate_equals_serial_calls(client, tmp_path, method):
+    manifest = interpolate_job(tmp_path, method)
+    store = tmp_path / "out.zarr"
+    summary = run_interpolate(read_manifest(manifest, "interpolate"), str(store), client, progress=False)
+    assert not summary.failures and summary.frames == 3 * 6
+    root = zarr.open_group(str(store), mode="r")
+    assert sorted(root["paths"].group_keys()) == ["bends-0000", "bends-0001", "twist"]
+    assert_interpolation_equals_serial(store, manifest)
+
+
+def assert_interpolation_equals_serial(store: Path, manifest: Path) -> None:
+    from lieshape.meshes.methods import interpolation
+
+    job = read_manifest(manifest, "interpolate")
+    root = zarr.open_group(str(store), mode="r")
+    for pair in job.pairs:
+        V0, F = read_mesh(pair.start)
+        path = interpolation(V0, read_mesh(pair.end)[0], F, job.method)
+        want = np.stack([path(t) for t in job.t])
+        got = root[f"paths/{pair.name}/vertices"]
+        assert got.attrs["t"] == job.t and np.abs(got[:] - want).max() <= 1e-12
+
+
+def test_interpolate_names_a_bad_pair_and_resumes(tmp_path, capsys):
+    manifest = interpolate_job(tmp_path)
+    V, F = shapes.bar(segments=(4, 1, 1))
+    write_mesh(tmp_path / "seq" / "f2.obj", V, F)  # another connectivity: bends-0001 fails, the rest completes
+    args = ["batch", "interpolate", "--manifest", str(manifest), "-o", str(tmp_path / "o.zarr"), "--workers", "1"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "lieshape: failed: paths/bends-0001: " in err and "connectivity differs" in err
+    V, F = shapes.bar(segments=(8, 2, 2))
+    write_mesh(tmp_path / "seq" / "f2.obj", shapes.bend(V, 1.6), F)  # repaired: the rerun computes only that path
+    assert main(args) == 0
+    assert "wrote 6 interpolated frames" in capsys.readouterr().out
+    assert_interpolation_equals_serial(tmp_path / "o.zarr", manifest)

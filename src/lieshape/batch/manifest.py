@@ -78,8 +78,9 @@ class TransferJob:
         }
 
 
-def read_manifest(path: str | Path) -> TransferJob:
-    """The job of a manifest file; LieshapeError (one line, naming the file and the field) for anything wrong."""
+def read_manifest(path: str | Path, kind: str = "transfer"):
+    """The job (``kind``: "transfer", a :class:`TransferJob`, or "interpolate", an :class:`InterpolateJob`) of a
+    manifest file; LieshapeError (one line, naming the file and the field) for anything wrong."""
     p = Path(path)
     try:
         text = p.read_text()
@@ -94,7 +95,8 @@ def read_manifest(path: str | Path) -> TransferJob:
             data = json.loads(text)
     except Exception as exc:  # json.JSONDecodeError, yaml.YAMLError: the parser's message, first line
         raise LieshapeError(f"{p}: not a valid manifest ({str(exc).splitlines()[0]})") from None
-    return parse_manifest(data, base=p.parent, name=str(p))
+    parse = parse_interpolate_manifest if kind == "interpolate" else parse_manifest
+    return parse(data, base=p.parent, name=str(p))
 
 
 def _field(data: dict, key: str, kind, where: str, default=None):
@@ -114,14 +116,8 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     if unknown:
         raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
     method = TRANSFER.check(_field(data, "method", str, name, "lie"))
-    block = _field(data, "block", int, name, 16)
-    if block < 1:
-        raise LieshapeError(f"{name}: 'block' must be >= 1, got {block}")
-    dtype = _field(data, "dtype", str, name, "float64")
-    if dtype not in DTYPES:
-        raise LieshapeError(f"{name}: 'dtype' must be one of {', '.join(DTYPES)}, got {dtype!r}")
+    block, dtype, repair = _common(data, name)
     align = _field(data, "align", bool, name, False)
-    repair = _field(data, "repair", bool, name, False)
     source = _field(data, "source", dict, name)
     where = f"{name}: source"
     reference = _path(_field(source, "reference", str, where), base, where)
@@ -186,9 +182,7 @@ def _target(t, i: int, base: Path, name: str) -> Target:
     if unknown:
         raise LieshapeError(f"{where}: unknown field {sorted(unknown)[0]!r}")
     reference = _path(_field(t, "reference", str, where), base, where)
-    label = _field(t, "name", str, where, Path(reference).stem)
-    if not label or "/" in label or label.startswith("."):
-        raise LieshapeError(f"{where}: name {label!r} is not a plain name")
+    label = _name(_field(t, "name", str, where, Path(reference).stem), where)
     markers = t.get("markers")
     if markers is not None:
         markers = _path(_field(t, "markers", str, where), base, where)
@@ -198,3 +192,115 @@ def _target(t, i: int, base: Path, name: str) -> Target:
     if cache is not None:
         cache = str(base / _field(t, "weights_cache", str, where))
     return Target(label, reference, markers, weights, neighbours, cache)
+
+
+# ------------------------------------------------------------------------------------------- interpolate
+
+
+@dataclass(frozen=True)
+class Pair:
+    """One path: from mesh ``start`` to mesh ``end`` (one connectivity)."""
+
+    name: str
+    start: str
+    end: str
+
+
+@dataclass
+class InterpolateJob:
+    """A resolved interpolation job: every pair (a sequence gives one pair per consecutive meshes) at every t.
+
+    Manifest::
+
+        {"method": "lie-winding", "reconstruct": "poisson", "frames": 16,   # or "t": [0, 0.25, 0.5, 1.5]
+         "pairs": [{"name": "twist", "from": "a.obj", "to": "b.obj"}],
+         "sequences": [{"name": "walk", "meshes": "walk/*.obj"}]}           # walk-0000: mesh 0 to 1, ...
+    """
+
+    method: str
+    reconstruct: str
+    t: list[float]
+    pairs: list[Pair]
+    block: int = 16
+    dtype: str = "float64"
+    repair: bool = False
+    manifest: str = ""
+
+    def describe(self) -> dict:
+        return {"method": self.method, "reconstruct": self.reconstruct, "t": self.t, "block": self.block,
+                "pairs": [p.__dict__ for p in self.pairs], "dtype": self.dtype, "repair": self.repair}  # fmt: skip
+
+
+def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> InterpolateJob:
+    """The interpolation job of a manifest's parsed content; relative paths are taken from ``base``."""
+    from ..io.sequences import sequence_paths
+    from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
+
+    if not isinstance(data, dict):
+        raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
+    known = {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences"}
+    unknown = set(data) - known
+    if unknown:
+        raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
+    method = MESH_INTERPOLATION.check(_field(data, "method", str, name, "lie-winding"))
+    reconstruct = RECONSTRUCTION.check(_field(data, "reconstruct", str, name, "poisson"))
+    block, dtype, repair = _common(data, name)
+    if "t" in data:
+        t = data["t"]
+        numbers = isinstance(t, list) and all(isinstance(x, int | float) and not isinstance(x, bool) for x in t)
+        if not t or not numbers:
+            raise LieshapeError(f"{name}: 't' must be a non-empty list of numbers")
+        ts = [float(x) for x in t]
+    else:
+        frames = _field(data, "frames", int, name, 16)
+        if frames < 2:
+            raise LieshapeError(f"{name}: 'frames' must be >= 2, got {frames}")
+        ts = np.linspace(0.0, 1.0, frames).tolist()
+    pairs = []
+    for i, item in enumerate(_list(data, "pairs", name)):
+        where = f"{name}: pairs[{i}]"
+        start = _path(_field(item, "from", str, where), base, where)
+        end = _path(_field(item, "to", str, where), base, where)
+        pairs.append(Pair(_name(_field(item, "name", str, where, Path(start).stem), where), start, end))
+    for i, item in enumerate(_list(data, "sequences", name)):
+        where = f"{name}: sequences[{i}]"
+        label = _name(_field(item, "name", str, where), where)
+        spec = _field(item, "meshes", str, where)
+        try:
+            paths = sequence_paths(spec if Path(spec).is_absolute() else str(base / spec))
+        except LieshapeError as exc:
+            raise LieshapeError(f"{where}: {exc}") from None
+        if len(paths) < 2:
+            raise LieshapeError(f"{where}: a sequence needs two meshes or more, found {len(paths)}")
+        pairs += [Pair(f"{label}-{k:04d}", str(paths[k]), str(paths[k + 1])) for k in range(len(paths) - 1)]
+    if not pairs:
+        raise LieshapeError(f"{name}: no 'pairs' and no 'sequences'")
+    names = [p.name for p in pairs]
+    dup = next((n for n in names if names.count(n) > 1), None)
+    if dup is not None:
+        raise LieshapeError(f"{name}: two paths are named {dup!r}")
+    return InterpolateJob(method, reconstruct, ts, pairs, block, dtype, repair, manifest=name)
+
+
+def _common(data: dict, name: str) -> tuple[int, str, bool]:
+    """block, dtype and repair of any manifest."""
+    block = _field(data, "block", int, name, 16)
+    if block < 1:
+        raise LieshapeError(f"{name}: 'block' must be >= 1, got {block}")
+    dtype = _field(data, "dtype", str, name, "float64")
+    if dtype not in DTYPES:
+        raise LieshapeError(f"{name}: 'dtype' must be one of {', '.join(DTYPES)}, got {dtype!r}")
+    return block, dtype, _field(data, "repair", bool, name, False)
+
+
+def _list(data: dict, key: str, name: str) -> list[dict]:
+    items = data.get(key, [])
+    if not isinstance(items, list) or not all(isinstance(x, dict) for x in items):
+        raise LieshapeError(f"{name}: {key!r} must be a list of mappings")
+    return items
+
+
+def _name(label: str, where: str) -> str:
+    if not label or "/" in label or label.startswith("."):
+        raise LieshapeError(f"{where}: name {label!r} is not a plain name")
+    return label

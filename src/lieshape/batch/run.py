@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import LieshapeError
-from .manifest import Pose, Target, TransferJob, load_stack
+from .manifest import InterpolateJob, Pair, Pose, Target, TransferJob, load_stack
 from .store import blocks, digest, open_store, target_arrays, verified_blocks, write_block
 
 
@@ -74,6 +74,19 @@ def build_transfer(method: str, align: bool, source, VQ0, FQ, target: Target):
     elif not (FP.shape == FQ.shape and np.array_equal(FP, FQ)):
         raise LieshapeError(f"{target.reference}: connectivity differs from the source's: give the target markers")
     return make_transfer(method, VP0, FP, VQ0, FQ, correspondence=correspondence, align=align)
+
+
+def build_interpolation(method: str, reconstruct: str, pair: Pair, repair: bool):
+    """The path object of one pair (runs on a worker): the per-pair work of ch. 5 (encoding, tangents, unwrapping,
+    the reconstruction's factorisation) done once for all its t."""
+    from ..io.meshes import read_mesh
+    from ..meshes.methods import interpolation
+
+    V0, F = read_mesh(pair.start, repair=repair)
+    V1, F1 = read_mesh(pair.end, repair=repair)
+    if F1.shape != F.shape or not np.array_equal(F1, F):
+        raise LieshapeError(f"{pair.end}: connectivity differs from {pair.start}'s")
+    return interpolation(V0, V1, F, method, reconstruct)
 
 
 def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
@@ -233,19 +246,46 @@ def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = Fals
         try:
             VQ0, FQ = read_mesh(target.reference, repair=job.repair)
         except LieshapeError as exc:
-            failures.append({"item": target.name, "error": _message(exc)})
+            failures.append({"item": f"targets/{target.name}", "error": _message(exc)})
             continue
         attrs: dict[str, Any] = {"target": target.name, "reference": target.reference, "markers": target.markers}
         attrs |= {"method": job.method, "source_reference": job.source_reference, "source_poses": names}
-        units.append(
-            Unit(target.name, len(VQ0), attrs, build_transfer, (job.method, job.align, source, VQ0, FQ, target))
-        )
+        args = (job.method, job.align, source, VQ0, FQ, target)
+        units.append(Unit(f"targets/{target.name}", len(VQ0), attrs, build_transfer, args))
 
     def load(s: int, e: int):
         return client.submit(load_block, job.poses[s:e], source, key=f"poses-{s}-{tag}")
 
     summary = run_units(root, str(store), units, len(names), job.block, job.dtype, client, load, apply,
                         "batch transfer", fail_fast=fail_fast, progress=progress, failures=failures)  # fmt: skip
+    summary.wall_seconds = time.perf_counter() - t_start
+    return summary
+
+
+def run_interpolate(
+    job: InterpolateJob, store: str, client, *, fail_fast: bool = False, progress: bool = True
+) -> Summary:
+    """Run the interpolation ``job`` on ``client`` into the zarr store ``store`` (created, or resumed)."""
+    from ..io.meshes import read_mesh
+
+    t_start = time.perf_counter()
+    root = open_store(store, job.describe(), "interpolate")
+    units, failures = [], []
+    for pair in job.pairs:
+        try:
+            n = len(read_mesh(pair.start, repair=job.repair)[0])
+        except LieshapeError as exc:
+            failures.append({"item": f"paths/{pair.name}", "error": _message(exc)})
+            continue
+        attrs = {"path": pair.name, "from": pair.start, "to": pair.end, "method": job.method, "t": job.t}
+        args = (job.method, job.reconstruct, pair, job.repair)
+        units.append(Unit(f"paths/{pair.name}", n, attrs, build_interpolation, args))
+
+    def load(s: int, e: int):
+        return job.t[s:e], [f"t={t:g}" for t in job.t[s:e]], []
+
+    summary = run_units(root, str(store), units, len(job.t), job.block, job.dtype, client, load, apply,
+                        "batch interpolate", fail_fast=fail_fast, progress=progress, failures=failures)  # fmt: skip
     summary.wall_seconds = time.perf_counter() - t_start
     return summary
 
@@ -274,7 +314,10 @@ def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dt
     bar = Progress(total, label) if progress else None
     if progress and _dashboard(client):
         print(f"{label}: dashboard {_dashboard(client)}", file=sys.stderr)
-    setups = {name: client.submit(u.setup, *u.args, key=f"setup-{name}-{tag}") for name, (u, _, _) in todo.items()}
+    keys = {name: name.replace("/", "-") for name in todo}
+    setups = {}
+    for name, (unit, _, _) in todo.items():
+        setups[name] = client.submit(unit.setup, *unit.args, key=f"setup-{keys[name]}-{tag}")
     users: dict[int, int] = {}
     for _, _, missing in todo.values():
         for b in missing:
@@ -285,7 +328,8 @@ def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dt
         for name, (unit, _, missing) in todo.items():
             if b in missing:
                 args = (setups[name], loads[b], call, store, name, spans[b][0])
-                future = client.submit(compute_block, *args, unit.n_vertices, dtype, key=f"chunk-{name}-{b}-{tag}")
+                key = f"chunk-{keys[name]}-{b}-{tag}"
+                future = client.submit(compute_block, *args, unit.n_vertices, dtype, key=key)
                 chunks[future] = (name, b)
     failed_units: set[str] = set()
     try:
@@ -306,7 +350,7 @@ def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dt
                         rows, digests = marks.setdefault(name, ([], []))
                         rows.append(b)
                         digests.append(mark)
-                    summary.failures += [{"item": item, "target": name, "error": msg} for item, msg in errors]
+                    summary.failures += [{"item": item, "in": name, "error": msg} for item, msg in errors]
                 users[b] -= 1
                 if users[b] == 0:
                     del loads[b]

@@ -1,12 +1,13 @@
 """The zarr store of a batch job, and which of its chunks are complete.
 
-Layout: ``targets/<name>/vertices`` (poses x vertices x 3, the job's dtype, zarr's default compression) chunked by
-``block`` frames, so one chunk holds one target's vertices for one block of source poses; its attributes name the
-target, its reference and markers, the method and the source pose of every frame (frame i is pose i). Next to it,
-``targets/<name>/complete`` (blocks x 32 bytes, one chunk a block) holds the SHA-256 of each block's data once that
-block is written: a worker writes the data, the client writes the digest afterwards, so an interrupted run never
-leaves a block marked complete whose data is not all there, and a torn or altered chunk fails the check on a rerun
-(it is recomputed). The root's attributes hold the job (a rerun must be the same job) and the failures.
+Layout: ``targets/<name>/vertices`` (``paths/<name>/vertices`` for an interpolation): frames x vertices x 3, the
+job's dtype, zarr's default compression, chunked by ``block`` frames, so one chunk holds one target's vertices for
+one block of source poses; its attributes name the target, its reference and markers, the method and the source
+pose of every frame (frame i is pose i). Next to it, ``complete`` (blocks x 32 bytes, one chunk a block) holds the
+SHA-256 of each block's data once that block is written: a worker writes the data, the client writes the digest
+afterwards, so an interrupted run never leaves a block marked complete whose data is not all there, and a torn or
+altered chunk fails the check on a rerun (it is recomputed). The root's attributes hold the job (a rerun must be
+the same job) and the failures.
 """
 
 from __future__ import annotations
@@ -60,8 +61,11 @@ def blocks(n_frames: int, block: int) -> list[tuple[int, int]]:
 
 
 def target_arrays(root, name: str, n_frames: int, n_vertices: int, block: int, dtype: str, attrs: dict):
-    """(vertices, complete) of a target, created when missing."""
-    group = root.require_group(f"targets/{name}")
+    """(vertices, complete) of a target (a path, for an interpolation), created when missing; ``name`` is the
+    group's path in the store, ``targets/<target>`` or ``paths/<path>``."""
+    group = root
+    for part in name.split("/"):  # each level its own group: zarr 3 has no implicit groups
+        group = group.require_group(part)
     if "vertices" in group:
         return group["vertices"], group["complete"]
     n_blocks = len(blocks(n_frames, block))
@@ -88,10 +92,10 @@ def verified_blocks(vertices, complete, block: int) -> set[int]:
 def _vertices(store: str, name: str):
     import zarr
 
-    return zarr.open_array(store, path=f"targets/{name}/vertices", mode="r+")
+    return zarr.open_array(store, path=f"{name}/vertices", mode="r+")
 
 
 def write_block(store: str, name: str, start: int, X: np.ndarray) -> None:
-    """Write frames start..start+len(X) of a target (a worker's part: whole chunks, no other writer); the array
-    is opened once per process and target."""
+    """Write frames start..start+len(X) of the group ``name`` (a worker's part: whole chunks, no other writer);
+    the array is opened once per process and group."""
     _vertices(str(store), name)[start : start + len(X)] = X

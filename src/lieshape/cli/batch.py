@@ -1,4 +1,4 @@
-"""``lieshape batch transfer``: a job of many poses onto many targets on Dask distributed, into a zarr store."""
+"""``lieshape batch transfer|interpolate``: many transfers or in-betweens on Dask distributed, into a zarr store."""
 
 from __future__ import annotations
 
@@ -14,20 +14,32 @@ def register(sub) -> None:
         "LocalCluster on this machine, on loopback only, runs the job and is closed at the end.",
     )
     jobs = p.add_subparsers(dest="job", required=True, parser_class=type(p))
-    t = jobs.add_parser(
+    _job(
+        jobs,
         "transfer",
-        help="carry every source pose onto every target (thesis ch. 4)",
-        description="Every pose of the manifest's source onto every target; the store holds one array per target "
-        "(poses x vertices x 3), chunked by target x block of frames, with the source pose of every frame and the "
-        "failures in its metadata. Bad items are reported by name; the rest completes.",
+        "carry every source pose onto every target (thesis ch. 4)",
+        "Every pose of the manifest's source onto every target; the store holds one array per target "
+        "(targets/NAME/vertices: poses x vertices x 3), chunked by target x block of frames, with the source pose of "
+        "every frame and the failures in its metadata. Bad items are reported by name; the rest completes.",
     )
+    _job(
+        jobs,
+        "interpolate",
+        "in-between every pair, and every consecutive pair of each sequence (thesis ch. 5)",
+        "Every pair of the manifest (and each sequence's consecutive meshes) at every t; the store holds one array "
+        "per path (paths/NAME/vertices: t x vertices x 3), chunked by path x block of frames.",
+    )
+
+
+def _job(jobs, name: str, help: str, description: str) -> None:
+    t = jobs.add_parser(name, help=help, description=description)
     t.add_argument("--manifest", required=True, metavar="JOB.json|JOB.yaml", help="the job (see README)")
     t.add_argument("-o", "--output", required=True, metavar="STORE.zarr", help="zarr store (resumed if it exists)")
     t.add_argument("--scheduler", metavar="tcp://HOST:8786", help="a running Dask scheduler (default: LocalCluster)")
     t.add_argument("--workers", type=_positive, help="LocalCluster worker processes (default: one a core)")
     t.add_argument("--threads-per-worker", type=_positive, default=1, help="LocalCluster threads per worker")
     t.add_argument("--fail-fast", action="store_true", help="stop at the first failed item")
-    t.set_defaults(func=cmd_transfer)
+    t.set_defaults(func=cmd_batch)
 
 
 def _positive(text: str) -> int:
@@ -42,19 +54,21 @@ def _positive(text: str) -> int:
     return n
 
 
-def cmd_transfer(args) -> int:
+def cmd_batch(args) -> int:
     from ..batch.manifest import read_manifest
-    from ..batch.run import dask_client, run_transfer
+    from ..batch.run import dask_client, run_interpolate, run_transfer
     from ..errors import LieshapeError
 
-    job = read_manifest(args.manifest)
+    job = read_manifest(args.manifest, args.job)
+    run = run_interpolate if args.job == "interpolate" else run_transfer
     with dask_client(args.scheduler, args.workers, args.threads_per_worker) as client:
-        summary = run_transfer(job, args.output, client, fail_fast=args.fail_fast)
+        summary = run(job, args.output, client, fail_fast=args.fail_fast)
     for f in summary.failures:
-        where = f" (target {f['target']})" if "target" in f else ""
+        where = f" (in {f['in']})" if "in" in f else ""
         print(f"lieshape: failed: {f['item']}{where}: {f['error']}", file=sys.stderr)
+    what = "interpolated frames" if args.job == "interpolate" else "transferred poses"
     print(
-        f"wrote {summary.frames} transferred poses to {args.output} ({summary.skipped} already complete), "
+        f"wrote {summary.frames} {what} to {args.output} ({summary.skipped} already complete), "
         f"{summary.wall_seconds:.1f} s"
     )
     if summary.failures:
