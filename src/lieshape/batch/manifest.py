@@ -50,19 +50,26 @@ class Target:
     weights_cache: str | None = None  # folder caching the marker weights (``transfer.marker_correspondence``)
 
 
+@dataclass(kw_only=True)
+class Job:
+    """What every job has: frames per chunk, the stored dtype, the references' repair (as ``--repair`` does:
+    duplicate faces, unused vertices) and the manifest's name."""
+
+    block: int = 16
+    dtype: str = "float64"
+    repair: bool = False
+    manifest: str = ""
+
+
 @dataclass
-class TransferJob:
+class TransferJob(Job):
     """A resolved transfer job: every path absolute, every pose listed."""
 
     method: str
     source_reference: str
     poses: list[Pose]
     targets: list[Target]
-    block: int = 16
-    dtype: str = "float64"
     align: bool = False
-    repair: bool = False  # the references' repair, as ``--repair`` does (duplicate faces, unused vertices)
-    manifest: str = ""
 
     def describe(self) -> dict:
         """Everything that fixes the job's results, JSON-ready: a store is resumed only by the same job."""
@@ -135,7 +142,7 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
         raise LieshapeError(f"{name}: two targets are named {dup!r}")
-    return TransferJob(method, reference, poses, targets, block, dtype, align, repair, manifest=name)
+    return TransferJob(method, reference, poses, targets, align, block=block, dtype=dtype, repair=repair, manifest=name)
 
 
 def _path(text: str, base: Path, where: str) -> str:
@@ -207,7 +214,7 @@ class Pair:
 
 
 @dataclass
-class InterpolateJob:
+class InterpolateJob(Job):
     """A resolved interpolation job: every pair (a sequence gives one pair per consecutive meshes) at every t.
 
     Manifest::
@@ -221,10 +228,6 @@ class InterpolateJob:
     reconstruct: str
     t: list[float]
     pairs: list[Pair]
-    block: int = 16
-    dtype: str = "float64"
-    repair: bool = False
-    manifest: str = ""
 
     def describe(self) -> dict:
         return {"method": self.method, "reconstruct": self.reconstruct, "t": self.t, "block": self.block,
@@ -279,7 +282,7 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
         raise LieshapeError(f"{name}: two paths are named {dup!r}")
-    return InterpolateJob(method, reconstruct, ts, pairs, block, dtype, repair, manifest=name)
+    return InterpolateJob(method, reconstruct, ts, pairs, block=block, dtype=dtype, repair=repair, manifest=name)
 
 
 def _common(data: dict, name: str) -> tuple[int, str, bool]:

@@ -59,18 +59,10 @@ def build_transfer(method: str, align: bool, source, VQ0, FQ, target: Target):
     VP0, FP = source
     correspondence = None
     if target.markers is not None:
+        options: dict[str, Any] = {"weights": target.weights, "neighbours": target.neighbours}
         markers = read_markers(target.markers)
-        correspondence = marker_correspondence(
-            VP0,
-            FP,
-            VQ0,
-            FQ,
-            markers,
-            weights=target.weights,
-            neighbours=target.neighbours,
-            cache_dir=target.weights_cache,
-            name=target.markers,
-        )
+        options |= {"cache_dir": target.weights_cache, "name": target.markers}
+        correspondence = marker_correspondence(VP0, FP, VQ0, FQ, markers, **options)
     elif not (FP.shape == FQ.shape and np.array_equal(FP, FQ)):
         raise LieshapeError(f"{target.reference}: connectivity differs from the source's: give the target markers")
     return make_transfer(method, VP0, FP, VQ0, FQ, correspondence=correspondence, align=align)
