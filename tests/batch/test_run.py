@@ -19,7 +19,7 @@ import zarr
 
 from lieshape import shapes
 from lieshape.batch.manifest import read_manifest
-from lieshape.batch.run import dask_client, run_interpolate, run_transfer
+from lieshape.batch.run import dask_client, run_deform, run_interpolate, run_transfer
 from lieshape.cli.main import main
 from lieshape.io.data import data_dir
 from lieshape.io.meshes import read_mesh, write_mesh
@@ -309,3 +309,47 @@ def test_interpolate_names_a_bad_pair_and_resumes(tmp_path, capsys):
     assert main(args) == 0
     assert "wrote 6 interpolated frames" in capsys.readouterr().out
     assert_interpolation_equals_serial(tmp_path / "o.zarr", manifest)
+
+
+# ------------------------------------------------------------------------------------------- deform
+
+
+def deform_job(folder: Path, method="lie", n=5) -> Path:
+    """A bar with both ends as handles: the bottom fixed, the top turned by a growing angle, one file a pose."""
+    V, F = shapes.bar(segments=(12, 3, 3))
+    write_mesh(folder / "bar.obj", V, F)
+    z = V[F].mean(axis=1)[:, 2]
+    bottom, top = np.flatnonzero(z < 0.02).tolist(), np.flatnonzero(z > z.max() - 0.02).tolist()
+    (folder / "poses").mkdir()
+    for k in range(n):
+        turn = {"faces": top, "rotate": {"axis": [0, 0, 1], "angle_deg": 30 * k}, "translate": [0.1 * k, 0, 0]}
+        (folder / "poses" / f"p{k}.json").write_text(json.dumps({"handles": [{"faces": bottom, "fixed": True}, turn]}))
+    data = {"method": method, "weights": "biharmonic", "mesh": "bar.obj", "handles": "poses/p*.json", "block": 2}
+    (folder / "job.json").write_text(json.dumps(data))
+    return folder / "job.json"
+
+
+@pytest.mark.parametrize("method", ["lie", "lie-refined", "arap"])
+def test_deform_equals_serial_calls(client, tmp_path, method):
+    from lieshape.batch.run import Posed, _handles
+
+    manifest = deform_job(tmp_path, method)
+    summary = run_deform(read_manifest(manifest, "deform"), str(tmp_path / "o.zarr"), client, progress=False)
+    assert not summary.failures and summary.frames == 5
+    job = read_manifest(manifest, "deform")
+    V, F = read_mesh(job.mesh)
+    posed = Posed(method, job.weights, V, F, [h.elements for h in _handles(job.handles[0], V, F)])
+    want = np.stack([posed([h.motion for h in _handles(p, V, F)]) for p in job.handles])
+    got = zarr.open_group(str(tmp_path / "o.zarr"), mode="r")["poses/bar/vertices"][:]
+    assert np.abs(got - want).max() <= 1e-12
+
+
+def test_deform_names_a_bad_handles_file(tmp_path, capsys):
+    manifest = deform_job(tmp_path, n=4)
+    (tmp_path / "poses" / "p2.json").write_text(json.dumps({"handles": [{"faces": [0], "fixed": True}]}))
+    args = ["batch", "deform", "--manifest", str(manifest), "-o", str(tmp_path / "o.zarr"), "--workers", "1"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert "p2.json (in poses/bar): its handles' faces are not those of" in err
+    got = zarr.open_group(str(tmp_path / "o.zarr"), mode="r")["poses/bar/vertices"][:]
+    assert np.isnan(got[2]).all() and np.isfinite(got[[0, 1, 3]]).all()

@@ -86,8 +86,9 @@ class TransferJob(Job):
 
 
 def read_manifest(path: str | Path, kind: str = "transfer"):
-    """The job (``kind``: "transfer", a :class:`TransferJob`, or "interpolate", an :class:`InterpolateJob`) of a
-    manifest file; LieshapeError (one line, naming the file and the field) for anything wrong."""
+    """The job (``kind``: "transfer", a :class:`TransferJob`; "interpolate", an :class:`InterpolateJob`; "deform", a
+    :class:`DeformJob`) of a manifest file; LieshapeError (one line, naming the file and the field) for anything
+    wrong."""
     p = Path(path)
     try:
         text = p.read_text()
@@ -102,7 +103,7 @@ def read_manifest(path: str | Path, kind: str = "transfer"):
             data = json.loads(text)
     except Exception as exc:  # json.JSONDecodeError, yaml.YAMLError: the parser's message, first line
         raise LieshapeError(f"{p}: not a valid manifest ({str(exc).splitlines()[0]})") from None
-    parse = parse_interpolate_manifest if kind == "interpolate" else parse_manifest
+    parse = {"interpolate": parse_interpolate_manifest, "deform": parse_deform_manifest}.get(kind, parse_manifest)
     return parse(data, base=p.parent, name=str(p))
 
 
@@ -117,11 +118,7 @@ def _field(data: dict, key: str, kind, where: str, default=None):
 
 def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> TransferJob:
     """The job of a manifest's parsed content (a dict); relative paths are taken from ``base``."""
-    if not isinstance(data, dict):
-        raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
-    unknown = set(data) - {"method", "block", "dtype", "align", "repair", "source", "targets"}
-    if unknown:
-        raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
+    _check_fields(data, name, {"method", "block", "dtype", "align", "repair", "source", "targets"})
     method = TRANSFER.check(_field(data, "method", str, name, "lie"))
     block, dtype, repair = _common(data, name)
     align = _field(data, "align", bool, name, False)
@@ -239,12 +236,9 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
     from ..io.sequences import sequence_paths
     from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 
-    if not isinstance(data, dict):
-        raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
-    known = {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences"}
-    unknown = set(data) - known
-    if unknown:
-        raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
+    _check_fields(
+        data, name, {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences"}
+    )
     method = MESH_INTERPOLATION.check(_field(data, "method", str, name, "lie-winding"))
     reconstruct = RECONSTRUCTION.check(_field(data, "reconstruct", str, name, "poisson"))
     block, dtype, repair = _common(data, name)
@@ -285,6 +279,14 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
     return InterpolateJob(method, reconstruct, ts, pairs, block=block, dtype=dtype, repair=repair, manifest=name)
 
 
+def _check_fields(data, name: str, known: set[str]) -> None:
+    if not isinstance(data, dict):
+        raise LieshapeError(f"{name}: the manifest must be a mapping, got {type(data).__name__}")
+    unknown = set(data) - known
+    if unknown:
+        raise LieshapeError(f"{name}: unknown field {sorted(unknown)[0]!r}")
+
+
 def _common(data: dict, name: str) -> tuple[int, str, bool]:
     """block, dtype and repair of any manifest."""
     block = _field(data, "block", int, name, 16)
@@ -307,3 +309,52 @@ def _name(label: str, where: str) -> str:
     if not label or "/" in label or label.startswith("."):
         raise LieshapeError(f"{where}: name {label!r} is not a plain name")
     return label
+
+
+# ------------------------------------------------------------------------------------------- deform
+
+
+@dataclass
+class DeformJob(Job):
+    """A resolved deformation job: one rest mesh and handle set (the first handles file's faces), one frame per
+    handles file (each the same handles, in the same order, with its own motions).
+
+    Manifest::
+
+        {"method": "lie", "weights": "biharmonic", "mesh": "bar.obj", "handles": ["poses/*.json"]}
+    """
+
+    method: str
+    weights: str
+    mesh: str
+    handles: list[str]
+
+    def describe(self) -> dict:
+        return {"method": self.method, "weights": self.weights, "mesh": self.mesh, "handles": self.handles,
+                "block": self.block, "dtype": self.dtype, "repair": self.repair}  # fmt: skip
+
+
+def parse_deform_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> DeformJob:
+    """The deformation job of a manifest's parsed content; relative paths are taken from ``base``."""
+    import glob
+
+    from ..io.sequences import natural_key
+    from ..registry import DEFORMATION
+
+    _check_fields(data, name, {"method", "weights", "mesh", "handles", "block", "dtype", "repair"})
+    method = DEFORMATION.check(_field(data, "method", str, name, "lie"))
+    weights = HANDLE_WEIGHTS.check(_field(data, "weights", str, name, "biharmonic"))
+    block, dtype, repair = _common(data, name)
+    mesh = _path(_field(data, "mesh", str, name), base, name)
+    specs = data.get("handles")
+    specs = [specs] if isinstance(specs, str) else specs
+    if not isinstance(specs, list) or not specs or not all(isinstance(x, str) for x in specs):
+        raise LieshapeError(f"{name}: 'handles' must be a path or a non-empty list of paths (globs)")
+    files: list[str] = []
+    for spec in specs:
+        full = spec if Path(spec).is_absolute() else str(base / spec)
+        found = sorted(glob.glob(full), key=natural_key) if any(c in spec for c in "*?[") else [full]
+        if not found or not Path(found[0]).exists():
+            raise LieshapeError(f"{name}: handles {spec}: no such file")
+        files += found
+    return DeformJob(method, weights, mesh, files, block=block, dtype=dtype, repair=repair, manifest=name)

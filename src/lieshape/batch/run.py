@@ -22,12 +22,13 @@ import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import LieshapeError
-from .manifest import InterpolateJob, Pair, Pose, Target, TransferJob, load_stack
+from .manifest import DeformJob, InterpolateJob, Pair, Pose, Target, TransferJob, load_stack
 from .store import blocks, digest, open_store, target_arrays, verified_blocks, write_block
 
 
@@ -79,6 +80,69 @@ def build_interpolation(method: str, reconstruct: str, pair: Pair, repair: bool)
     if F1.shape != F.shape or not np.array_equal(F1, F):
         raise LieshapeError(f"{pair.end}: connectivity differs from {pair.start}'s")
     return interpolation(V0, V1, F, method, reconstruct)
+
+
+class Posed:
+    """A handle deformer of one rest mesh and handle set (thesis Alg. 1, ``lie`` / ``lie-refined``; or libigl's
+    ARAP on the same handles), called with one handles file's motions: the deformed vertices."""
+
+    def __init__(self, method: str, weights: str, V, F, elements):
+        from ..deform.arap import ArapDeformer
+        from ..deform.deformer import Deformer
+        from ..deform.handles import handle_targets
+
+        self.method, self.V, self.F, self.elements = method, V, F, elements
+        self.deformer: ArapDeformer | Deformer
+        if method == "arap":
+            self.deformer = ArapDeformer(V, F, handle_targets(V, F, elements, [_still(e) for e in elements])[0])
+        else:
+            self.deformer = Deformer(V, F, elements, weights)
+
+    def __call__(self, motions):
+        from ..deform.handles import handle_targets
+
+        if self.method == "arap":
+            return self.deformer.update(handle_targets(self.V, self.F, self.elements, motions)[1])
+        return self.deformer.update(motions, 1.0, refine=3 if self.method == "lie-refined" else 0)
+
+
+def _still(_):
+    from ..deform.handles import Motion
+
+    return Motion(fixed=True)
+
+
+def _handles(path: str, V, F):
+    from ..deform.handles import read_handles
+
+    return read_handles(path, len(F), 12 if F.shape[1] == 4 else 9, lambda el: V[np.unique(F[el])].mean(axis=0))
+
+
+def build_deformer(method: str, weights: str, rest, first: str) -> Posed:
+    """The deformer of the rest mesh and the first handles file's handle set (runs on a worker)."""
+    V, F = rest
+    return Posed(method, weights, V, F, [h.elements for h in _handles(first, V, F)])
+
+
+def load_handles(paths: list[str], rest, first: str):
+    """The motions of every handles file of a block (None where one failed), their names, and the failures: a file
+    that cannot be read, or whose handles are not the first file's."""
+    V, F = rest
+    elements = [h.elements for h in _handles(first, V, F)]
+    out: list = []
+    errors = []
+    for path in paths:
+        try:
+            handles = _handles(path, V, F)
+            if len(handles) != len(elements) or any(
+                not np.array_equal(h.elements, e) for h, e in zip(handles, elements, strict=False)
+            ):
+                raise LieshapeError(f"its handles' faces are not those of {first}")
+            out.append([h.motion for h in handles])
+        except Exception as exc:
+            out.append(None)
+            errors.append((path, _message(exc)))
+    return out, list(paths), errors
 
 
 def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
@@ -222,16 +286,21 @@ class Unit:
     args: tuple
 
 
+def _open(job, store: str, kind: str, client, reference: str):
+    """The store opened for ``job``, the tag of its task keys, and the mesh ``reference`` read as a task: not
+    scattered data, so a worker that dies holding it costs a re-read, never the job."""
+    root = open_store(store, job.describe(), kind)
+    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
+    return root, tag, client.submit(_read_reference, reference, job.repair, key=f"reference-{tag}")
+
+
 def run_transfer(job: TransferJob, store: str, client, *, fail_fast: bool = False, progress: bool = True) -> Summary:
     """Run ``job`` on ``client`` into the zarr store ``store`` (created, or resumed when it holds the same job)."""
     from ..io.meshes import read_mesh
 
     t_start = time.perf_counter()
     VP0, FP = read_mesh(job.source_reference, repair=job.repair)
-    root = open_store(store, job.describe(), "transfer")
-    tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
-    # the source reference as a task (not scattered data): a worker that dies with it costs a re-read, never the job
-    source = client.submit(_read_reference, job.source_reference, job.repair, key=f"source-{tag}")
+    root, tag, source = _open(job, store, "transfer", client, job.source_reference)
     names = [p.name for p in job.poses]
     units, failures = [], []
     for target in job.targets:
@@ -278,6 +347,27 @@ def run_interpolate(
 
     summary = run_units(root, str(store), units, len(job.t), job.block, job.dtype, client, load, apply,
                         "batch interpolate", fail_fast=fail_fast, progress=progress, failures=failures)  # fmt: skip
+    summary.wall_seconds = time.perf_counter() - t_start
+    return summary
+
+
+def run_deform(job: DeformJob, store: str, client, *, fail_fast: bool = False, progress: bool = True) -> Summary:
+    """Run the deformation ``job`` on ``client`` into the zarr store ``store`` (created, or resumed)."""
+    from ..io.meshes import read_mesh
+
+    t_start = time.perf_counter()
+    V, _ = read_mesh(job.mesh, repair=job.repair)
+    root, tag, rest = _open(job, store, "deform", client, job.mesh)
+    name = Path(job.mesh).stem
+    attrs = {"mesh": job.mesh, "method": job.method, "weights": job.weights, "handles": job.handles}
+    args = (job.method, job.weights, rest, job.handles[0])
+    units = [Unit(f"poses/{name}", len(V), attrs, build_deformer, args)]
+
+    def load(s: int, e: int):
+        return client.submit(load_handles, job.handles[s:e], rest, job.handles[0], key=f"handles-{s}-{tag}")
+
+    summary = run_units(root, str(store), units, len(job.handles), job.block, job.dtype, client, load, apply,
+                        "batch deform", fail_fast=fail_fast, progress=progress)  # fmt: skip
     summary.wall_seconds = time.perf_counter() - t_start
     return summary
 

@@ -1,8 +1,10 @@
-"""``lieshape batch transfer|interpolate``: many transfers or in-betweens on Dask distributed, into a zarr store."""
+"""``lieshape batch transfer|interpolate|deform``: many transfers, in-betweens or handle poses on Dask distributed,
+into a zarr store."""
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 
 
 def register(sub) -> None:
@@ -28,6 +30,13 @@ def register(sub) -> None:
         "in-between every pair, and every consecutive pair of each sequence (thesis ch. 5)",
         "Every pair of the manifest (and each sequence's consecutive meshes) at every t; the store holds one array "
         "per path (paths/NAME/vertices: t x vertices x 3), chunked by path x block of frames.",
+    )
+    _job(
+        jobs,
+        "deform",
+        "one mesh and handle set, one frame per handles file (thesis ch. 3, Alg. 1; or ARAP)",
+        "Every handles file of the manifest (the same handles, each with its own motions) applied to the rest mesh; "
+        "the store holds poses/MESH/vertices (files x vertices x 3), chunked by block of frames.",
     )
 
 
@@ -56,17 +65,18 @@ def _positive(text: str) -> int:
 
 def cmd_batch(args) -> int:
     from ..batch.manifest import read_manifest
-    from ..batch.run import dask_client, run_interpolate, run_transfer
+    from ..batch.run import Summary, dask_client, run_deform, run_interpolate, run_transfer
     from ..errors import LieshapeError
 
     job = read_manifest(args.manifest, args.job)
-    run = run_interpolate if args.job == "interpolate" else run_transfer
+    runs: dict[str, Callable[..., Summary]] = {"interpolate": run_interpolate, "deform": run_deform}
+    run = runs.get(args.job, run_transfer)
     with dask_client(args.scheduler, args.workers, args.threads_per_worker) as client:
         summary = run(job, args.output, client, fail_fast=args.fail_fast)
     for f in summary.failures:
         where = f" (in {f['in']})" if "in" in f else ""
         print(f"lieshape: failed: {f['item']}{where}: {f['error']}", file=sys.stderr)
-    what = "interpolated frames" if args.job == "interpolate" else "transferred poses"
+    what = {"interpolate": "interpolated frames", "deform": "deformed frames"}.get(args.job, "transferred poses")
     print(
         f"wrote {summary.frames} {what} to {args.output} ({summary.skipped} already complete), "
         f"{summary.wall_seconds:.1f} s"
