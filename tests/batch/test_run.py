@@ -241,7 +241,7 @@ SUMNER = data_dir() / "sumner"
 @pytest.mark.data("sumner/horse-gallop")
 def test_gallop_onto_a_registered_copy_equals_serial(client, tmp_path):
     """The shared horse gallop (OBJ files) onto a scaled, moved copy of the horse. (The camel through the shared
-    markers costs half a minute of weights per run: measured by hand, see the README.)"""
+    markers costs 10-30 s of weights and matching per run: checked by hand, see the README.)"""
     rest = SUMNER / "horse-gallop/horse-gallop-rest.obj"
     V, F = read_mesh(rest)
     write_mesh(tmp_path / "copy.obj", 1.3 * V + np.array([0.5, 0.0, -1.0]), F)
