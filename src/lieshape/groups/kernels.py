@@ -9,8 +9,10 @@ operation by operation and branch by branch, with the reference's series coeffic
 - SO(3) / SE(3) (``groups.se3``, App. A.3.1-A.3.2): Rodrigues' coefficients a = sin(th)/th, b = (1 - cos th)/th^2,
   c = (th - sin th)/th^3 by their Taylor series below th = ``RODRIGUES_SERIES`` (1), the V^-1 coefficient
   e = (1 - (th/2) cot(th/2))/th^2 below ``VINV_SERIES`` (0.1), Shepperd's quaternion with the largest component,
-  the quaternion's rotation-vector ratio by its series below |v| = ``ROTVEC_SERIES`` (1e-4). Unit quaternions
-  (``groups.quaternions``) are built from the same coefficients: exp(w / 2) = (sin(th/2)/th w, cos(th/2)).
+  the quaternion's rotation-vector ratio by its series below |v| = ``ROTVEC_SERIES`` (1e-4); above th = 1 exp
+  applies the coefficients to the unit axis (no th^2 |v| term, no overflow at large angles, ``se3``'s
+  docstring). Unit quaternions (``groups.quaternions``) are built from the same coefficients:
+  exp(w / 2) = (sin(th/2)/th w, cos(th/2)).
 - G_S (``groups.scale``): s = exp(sigma), applied by the callers as a factor.
 - decode (``elements.encode.decode``, eq. 2.1): the aligned edge matrix V_m = upper_inverse(A s) @ C of a composed
   shear, the element's edges R^T V_m and its corners u0 = -R^T d, u0 + edges.
@@ -44,13 +46,14 @@ import numpy as np
 from numba import njit
 
 from .kernel_cache import guard
-from .se3 import _A, _B, _C, _E
+from .se3 import _A, _B, _C, _E, _HUGE
 
 # the reference's series coefficients (frozen into the kernels as constants) and thresholds (groups.se3)
 _SA = np.array(_A)
 _SB = np.array(_B)
 _SC = np.array(_C)
 _SE = np.array(_E)
+HUGE_COMPONENT = float(_HUGE)  # |w| by the scaled norm above this component (se3.rotation_angle)
 RODRIGUES_SERIES = 1.0  # a, b, c by their series below this angle (se3.rodrigues_coefficients)
 VINV_SERIES = 0.1  # e by its series below this angle (SE3.log)
 ROTVEC_SERIES = 1e-4  # |quaternion vector part| below which quaternion_to_rotvec takes its series
@@ -161,23 +164,47 @@ def cross_twice(w0, w1, w2, v0, v1, v2):
 
 
 @njit(cache=True, inline="always")
+def rotation_angle(w0, w1, w2):
+    """se3.rotation_angle: |w|, by the norm of w scaled by its largest component above ``HUGE_COMPONENT``."""
+    big = max(abs(w0), abs(w1), abs(w2))
+    if big > HUGE_COMPONENT:
+        u0, u1, u2 = w0 / big, w1 / big, w2 / big
+        return big * math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+    return math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
+
+
+@njit(cache=True, inline="always")
+def unit_axis(w0, w1, w2):
+    """se3.unit_axis_coefficients: the axis n = w / rho, rho = max(th, 1), and (a rho, b rho^2, c rho^2, th)."""
+    theta = rotation_angle(w0, w1, w2)
+    if theta < RODRIGUES_SERIES:
+        a, b, c = so3_coefficients(theta)
+        return w0, w1, w2, a, b, c, 1.0, theta
+    st = math.sin(theta)
+    sh = math.sin(0.5 * theta)
+    return w0 / theta, w1 / theta, w2 / theta, st, 2.0 * (sh * sh), theta - st, theta, theta
+
+
+@njit(cache=True, inline="always")
 def so3_exp(w0, w1, w2):
-    """so3_exp of the rotation vector w: R (row-major, 9 scalars)."""
-    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    a, b, _ = so3_coefficients(theta)
-    return so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
+    """so3_exp of the rotation vector w: R (row-major, 9 scalars), from the unit axis for th >= 1."""
+    n0, n1, n2, a, b, _, _, theta = unit_axis(w0, w1, w2)
+    m = min(theta, 1.0)
+    return so3_matrix(n0, n1, n2, a, b, 1.0 - b * (m * m))
 
 
 @njit(cache=True, inline="always")
 def se3_exp(w0, w1, w2, v0, v1, v2):
-    """SE3.exp of (omega, v): R (row-major) and d = V v, V = I + b W + c W^2 (12 scalars)."""
-    theta = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2)
-    a, b, c = so3_coefficients(theta)
-    c0, c1, c2, cc0, cc1, cc2 = cross_twice(w0, w1, w2, v0, v1, v2)
-    r00, r01, r02, r10, r11, r12, r20, r21, r22 = so3_matrix(w0, w1, w2, a, b, 1.0 - b * theta * theta)
+    """SE3.exp of (omega, v): R (row-major) and d = V v, V = I + b W + c W^2 (12 scalars), both applied to the
+    unit axis for th >= 1 (module docstring of groups.se3)."""
+    n0, n1, n2, a, b, c, rho, theta = unit_axis(w0, w1, w2)
+    c0, c1, c2, cc0, cc1, cc2 = cross_twice(n0, n1, n2, v0, v1, v2)
+    m = min(theta, 1.0)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = so3_matrix(n0, n1, n2, a, b, 1.0 - b * (m * m))
+    bd, cd = b / rho, c / rho
     return (
         r00, r01, r02, r10, r11, r12, r20, r21, r22,
-        v0 + b * c0 + c * cc0, v1 + b * c1 + c * cc1, v2 + b * c2 + c * cc2,
+        v0 + bd * c0 + cd * cc0, v1 + bd * c1 + cd * cc1, v2 + bd * c2 + cd * cc2,
     )  # fmt: skip
 
 

@@ -10,6 +10,11 @@ Tangent layout (6,): ``(omega, v)`` with ``hat = [[omega^x, v], [0, 0]]``. Close
 (The appendix writes V with Omega^3 and with R in place of Omega; those are the typos.) All coefficients switch to
 their Taylor series for th < 1 (a, b, c) and th < 0.1 (e), so th -> 0 is exact; log near pi is exact because the
 axis comes from the dominant quaternion component, not from (R - R^T) / (2 sin th).
+
+Large angles (t omega at large t): th is the norm of w taken with w scaled by its largest component when that is
+above 1e150 (th^2 would overflow), and for th >= 1 the coefficients are applied to the unit axis n = w / th,
+``R = I + sin th [n]x + 2 sin^2(th/2) [n]x^2``, ``V v = v + (2 sin^2(th/2)/th) n x v + ((th - sin th)/th)
+n x (n x v)``: each term is bounded by |v|, where b W^2 v and c W^2 v would form th^2 |v| before dividing it away.
 """
 
 from __future__ import annotations
@@ -51,6 +56,31 @@ def rodrigues_coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     return a, b, c
 
 
+def rotation_angle(w: np.ndarray) -> np.ndarray:
+    """|w| over the last axis, without overflow: w is scaled by its largest component when that exceeds 1e150."""
+    big = np.max(np.abs(w), axis=-1)
+    huge = big > _HUGE
+    if not huge.any():
+        return np.linalg.norm(w, axis=-1)
+    scale = np.where(huge, big, 1.0)
+    return scale * np.linalg.norm(w / scale[..., None], axis=-1)
+
+
+_HUGE = 1e150  # components above this: |w| by the scaled norm (w . w would overflow)
+
+
+def unit_axis_coefficients(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(rho, a rho, b rho^2, c rho^2) with rho = max(theta, 1): w = rho n, and the rotation's terms a W, b W^2 and
+    the translation's b W, c W^2 applied to n instead of w (module docstring). Below theta = 1 these are
+    ``rodrigues_coefficients``; above, sin th, 2 sin^2(th/2) and th - sin th, which no theta overflows."""
+    small = theta < 1.0
+    a, b, c = rodrigues_coefficients(np.where(small, theta, 0.0))
+    st = np.sin(theta)
+    sh = np.sin(0.5 * theta)
+    rho = np.where(small, 1.0, theta)
+    return rho, np.where(small, a, st), np.where(small, b, 2.0 * sh * sh), np.where(small, c, theta - st)
+
+
 def skew(w: np.ndarray) -> np.ndarray:
     """(..., 3) -> (..., 3, 3) cross-product matrix."""
     W = np.zeros(w.shape[:-1] + (3, 3))
@@ -62,11 +92,12 @@ def skew(w: np.ndarray) -> np.ndarray:
 
 def so3_exp(w: np.ndarray) -> np.ndarray:
     """Rotation vector (..., 3) -> rotation matrix (..., 3, 3)."""
-    theta = np.linalg.norm(w, axis=-1)
-    a, b, _ = rodrigues_coefficients(theta)
-    R = b[..., None, None] * (w[..., :, None] * w[..., None, :])
-    diag = 1.0 - b * theta * theta
-    R += a[..., None, None] * skew(w)
+    theta = rotation_angle(w)
+    rho, a, b, _ = unit_axis_coefficients(theta)
+    n = w / rho[..., None]
+    R = b[..., None, None] * (n[..., :, None] * n[..., None, :])
+    diag = 1.0 - b * np.minimum(theta, 1.0) ** 2
+    R += a[..., None, None] * skew(n)
     for i in range(3):
         R[..., i, i] += diag
     return R
@@ -165,10 +196,10 @@ class SE3Group(MatrixGroup):
     def exp(self, x: ArrayLike) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         w, v = x[..., :3], x[..., 3:]
-        theta = np.linalg.norm(w, axis=-1)
-        _, b, c = rodrigues_coefficients(theta)
-        wxv = cross(w, v)
-        d = v + b[..., None] * wxv + c[..., None] * cross(w, wxv)
+        rho, _, b, c = unit_axis_coefficients(rotation_angle(w))
+        n = w / rho[..., None]
+        nxv = cross(n, v)
+        d = v + (b / rho)[..., None] * nxv + (c / rho)[..., None] * cross(n, nxv)
         out = np.zeros(x.shape[:-1] + (4, 4))
         out[..., :3, :3] = so3_exp(w)
         out[..., :3, 3] = d

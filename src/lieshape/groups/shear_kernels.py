@@ -7,9 +7,12 @@ calling kernel's own IR like those of ``groups.kernels``; it mirrors the numpy r
 branch by branch, with the reference's series coefficients and thresholds:
 
 - G_A (``groups.shear`` via ``groups.triangular_functions``, App. A.3.3-A.3.4): exp and log of the unit
-  upper-triangular-(0, 0) shear by divided differences; sinh(u)/u and atanh(u)/u by their series for
-  |u| < 1e-3, the log divided difference's |u| < 0.5 switch, second divided differences by the farthest-pair
-  recurrence or by the series about the mean below a spread of ``_SERIES_SPREAD``.
+  upper-triangular-(0, 0) shear by divided differences; sinh(u)/u, (1 - e^-h)/h and atanh(u)/u by their series
+  for |u| < 1e-3, the exp divided difference's |u| < 1 switch to the form that cannot overflow before it shrinks,
+  the log divided difference's |u| < 0.5 switch, second divided differences by the farthest-pair recurrence
+  (for exp with e^x2 factored out) or by the series about the mean below a spread of ``_SERIES_SPREAD``.
+- G_A x G_S (``groups.shear.ShearGroup.scaled_exp``): ``triangular_exp`` of an upper-triangular matrix with any
+  diagonal, so that s A = exp(X + sigma I) is one exponential (the uniform scale is central).
 
 The numpy code stays the specification; ``tests/affine/test_fast.py`` and ``tests/meshes/test_fast_frames.py`` hold
 the kernels to it (1e-12), at and across every threshold above.
@@ -88,6 +91,14 @@ def _sinhc(u):
 
 
 @njit(cache=True, inline="always")
+def _expm1c(h):
+    """(1 - e^-h)/h for h >= 0 (triangular_functions._expm1c)."""
+    if h < 1e-3:
+        return 1.0 - h / 2.0 * (1.0 - h / 3.0 * (1.0 - h / 4.0))
+    return -math.expm1(-h) / h
+
+
+@njit(cache=True, inline="always")
 def _atanhc(u):
     if abs(u) < 1e-3:
         u2 = u * u
@@ -97,17 +108,23 @@ def _atanhc(u):
 
 @njit(cache=True, inline="always")
 def exp_dd1(a, b):
-    """exp[a, b] = e^((a+b)/2) sinh(u)/u, u = (b-a)/2."""
-    return math.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
+    """exp[a, b] = e^((a+b)/2) sinh(u)/u, u = (b-a)/2, for |u| < 1; e^(max - log h) (1 - e^-h), h = |b - a|,
+    beyond (Exp.dd1)."""
+    u = 0.5 * (b - a)
+    if abs(u) < 1.0:
+        return math.exp(0.5 * a + 0.5 * b) * _sinhc(u)
+    h = abs(b - a)
+    return math.exp(max(a, b) - math.log(h)) * -math.expm1(-h)
 
 
 @njit(cache=True, inline="always")
 def _log_dd1(a, b, log_a, log_b):
-    s = a + b
-    u = (b - a) / s
+    ha, hb = 0.5 * a, 0.5 * b
+    s = ha + hb
+    u = (hb - ha) / s
     if abs(u) < 0.5:
-        return 2.0 * _atanhc(u) / s
-    return (log_b - log_a) / (b - a)
+        return _atanhc(u) / s
+    return 0.5 * (log_b - log_a) / (hb - ha)
 
 
 @njit(cache=True, inline="always")
@@ -116,7 +133,8 @@ def _exp_dd2(l0, l1, l2, d01, d12, d02):
     m = (x0 + x1 + x2) / 3.0
     if x2 - x0 < _SPREAD:
         return _series_dd2(x0, x1, x2, m, math.exp(m), False)
-    return (dhi - dlo) / (x2 - x0)
+    h12 = x2 - x1
+    return math.exp(x2 - math.log(x2 - x0)) * (_expm1c(h12) - math.exp(-h12) * _expm1c(x1 - x0))
 
 
 @njit(cache=True, inline="always")
@@ -143,13 +161,21 @@ def shear_log(a1, a2, a3, a4, a5):
 
 
 @njit(cache=True, inline="always")
+def triangular_exp(l0, l1, l2, x01, x02, x12):
+    """triangular_function(T, EXP) of T = [[l0, x01, x02], [0, l1, x12], [0, 0, l2]]: (F00, F01, F02, F11, F12,
+    F22)."""
+    d01 = exp_dd1(l0, l1)
+    d12 = exp_dd1(l1, l2)
+    d02 = exp_dd1(l0, l2)
+    f02 = x02 * d02 + x01 * x12 * _exp_dd2(l0, l1, l2, d01, d12, d02)
+    return math.exp(l0), x01 * d01, f02, math.exp(l1), x12 * d12, math.exp(l2)
+
+
+@njit(cache=True, inline="always")
 def shear_exp(x1, x2, x3, x4, x5):
     """ShearTet.exp of [[0, x1, x3], [0, x2, x4], [0, 0, x5]] -> (A_01, A_11, A_02, A_12, A_22), A_00 = 1."""
-    d01 = exp_dd1(0.0, x2)
-    d12 = exp_dd1(x2, x5)
-    d02 = exp_dd1(0.0, x5)
-    f02 = x3 * d02 + x1 * x4 * _exp_dd2(0.0, x2, x5, d01, d12, d02)
-    return x1 * d01, math.exp(x2), f02, x4 * d12, math.exp(x5)
+    _, f01, f02, f11, f12, f22 = triangular_exp(0.0, x2, x5, x1, x3, x4)
+    return f01, f11, f02, f12, f22
 
 
 @njit(cache=True, inline="always")

@@ -10,9 +10,17 @@ This single formula covers every case of the thesis' piecewise G_A exp/log (equa
 to 0 or 1) without thresholds between cases: the divided differences themselves are evaluated stably.
 
 - first divided differences use closed forms without cancellation: ``exp[a,b] = e^((a+b)/2) sinh(u)/u`` with
-  ``u = (b-a)/2``; ``log[a,b] = 2 atanh(u)/(u (a+b))`` with ``u = (b-a)/(b+a)`` (direct difference when far apart);
+  ``u = (b-a)/2`` while |u| < 1, and ``exp[a,b] = e^(b - log h) (1 - e^-h)``, h = b - a > 2 (a < b) beyond, which
+  cannot overflow where the result is representable (e^((a+b)/2) and sinh(u) can, each on its own, when |a| or
+  |b - a| exceeds ~709 while their product does not: the NaN of large t, issue 15);
+  ``log[a,b] = 2 atanh(u)/(u (a+b))`` with ``u = (b-a)/(b+a)`` (direct difference when far apart), both with
+  halved points so that a + b cannot overflow;
 - second divided differences use the recurrence on the two points farthest apart, and a Taylor series about
-  the mean when all three nearly coincide (complete homogeneous symmetric polynomials of the offsets).
+  the mean when all three nearly coincide (complete homogeneous symmetric polynomials of the offsets). For exp
+  the recurrence is taken with e^(x2) factored out, ``exp[x0,x1,x2] = e^(x2 - log w) (g(h12) - e^-h12 g(h01))``
+  with w = x2 - x0, h_ij = x_j - x_i and g(h) = (1 - e^-h)/h: the same recurrence (exp[x1,x2] = e^x2 g(h12),
+  exp[x0,x1] = e^x2 e^-h12 g(h01)) without the two first differences that overflow before their difference
+  shrinks.
 """
 
 from __future__ import annotations
@@ -38,6 +46,14 @@ def _sinhc(u: np.ndarray) -> np.ndarray:
     u2 = u * u
     series = 1.0 + u2 / 6.0 * (1.0 + u2 / 20.0 * (1.0 + u2 / 42.0))
     return np.where(small, series, np.sinh(safe) / safe)
+
+
+def _expm1c(h: np.ndarray) -> np.ndarray:
+    """g(h) = (1 - e^-h)/h for h >= 0, exact at h = 0 (series below 1e-3)."""
+    small = h < 1e-3
+    safe = np.where(small, 1.0, h)
+    series = 1.0 - h / 2.0 * (1.0 - h / 3.0 * (1.0 - h / 4.0))
+    return np.where(small, series, -np.expm1(-safe) / safe)
 
 
 def _atanhc(u: np.ndarray) -> np.ndarray:
@@ -80,14 +96,17 @@ class ScalarFunction(ABC):
         """How far apart the points are, in the variable the series converges in."""
         return x2 - x0
 
+    def far_dd2(self, x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, width: np.ndarray) -> np.ndarray:
+        """f[x0, x1, x2] of sorted points by the recurrence over the farthest pair, width = x2 - x0."""
+        return (self.dd1(x1, x2) - self.dd1(x0, x1)) / width
+
     def dd2(self, a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
         """f[a, b, c]: recurrence over the farthest pair, or the series about the mean when they nearly meet."""
         pts = np.sort(np.stack(np.broadcast_arrays(a, b, c), axis=-1), axis=-1)
         x0, x1, x2 = pts[..., 0], pts[..., 1], pts[..., 2]
         m = (x0 + x1 + x2) / 3.0
         close = self.spread(x0, x2, m) < _SERIES_SPREAD
-        width = np.where(close, 1.0, x2 - x0)
-        recurrence = (self.dd1(x1, x2) - self.dd1(x0, x1)) / width
+        recurrence = self.far_dd2(x0, x1, x2, np.where(close, 1.0, x2 - x0))
         h = _complete_homogeneous(x0 - m, x1 - m, x2 - m, _SERIES_TERMS)
         series = sum(self.taylor(m, k + 2) * h[k] for k in range(_SERIES_TERMS))
         return np.where(close, series, recurrence)
@@ -100,7 +119,17 @@ class Exp(ScalarFunction):
         return np.exp(x)
 
     def dd1(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        return np.exp(0.5 * (a + b)) * _sinhc(0.5 * (b - a))
+        """e^((a+b)/2) sinh(u)/u (|u| < 1), else e^(hi - log h) (1 - e^-h): see the module docstring."""
+        u = 0.5 * (b - a)
+        near = np.abs(u) < 1.0
+        h = np.where(near, 3.0, np.abs(b - a))
+        far = np.exp(np.maximum(a, b) - np.log(h)) * -np.expm1(-h)
+        return np.where(near, np.exp(0.5 * a + 0.5 * b) * _sinhc(np.where(near, u, 0.0)), far)
+
+    def far_dd2(self, x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, width: np.ndarray) -> np.ndarray:
+        """The recurrence with e^x2 factored out (module docstring): no overflow before the difference."""
+        h12 = x2 - x1
+        return np.exp(x2 - np.log(width)) * (_expm1c(h12) - np.exp(-h12) * _expm1c(x1 - x0))
 
     def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         return np.exp(m) / math.factorial(k)
@@ -115,11 +144,13 @@ class Log(ScalarFunction):
         return np.log(x)
 
     def dd1(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        s = a + b
-        u = (b - a) / s
+        """2 atanh(u)/(u (a+b)), u = (b-a)/(b+a), near; the direct difference far; points halved (no overflow)."""
+        ha, hb = 0.5 * a, 0.5 * b
+        s = ha + hb
+        u = (hb - ha) / s
         near = np.abs(u) < 0.5
-        far = (np.log(b) - np.log(a)) / np.where(near, 1.0, b - a)
-        return np.where(near, 2.0 * _atanhc(np.where(near, u, 0.0)) / s, far)
+        far = 0.5 * (np.log(b) - np.log(a)) / np.where(near, 1.0, hb - ha)
+        return np.where(near, _atanhc(np.where(near, u, 0.0)) / s, far)
 
     def taylor(self, m: np.ndarray, k: int) -> np.ndarray:
         return (-1.0) ** (k + 1) / (k * m**k)
