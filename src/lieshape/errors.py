@@ -3,6 +3,7 @@ failure (see ``lieshape.cli.main``).
 
 - :class:`LieshapeError`: bad input; the message says what is wrong (and, from the CLI, in which file).
   :class:`ArrayShapeError` and :class:`DegenerateElementError` narrow it down.
+- :class:`NonFiniteError`: a number that must be finite (an interpolation time t, ...) is NaN or infinite.
 - :class:`NumericalError`: the input was valid but a factorisation or an iterative solver failed on it (a matrix
   that should be positive definite was not, a solver did not converge). It is a :class:`LieshapeError` too, so
   every caller that reports lieshape's errors reports it; the CLI tells the two apart.
@@ -34,6 +35,11 @@ class DegenerateElementError(LieshapeError):
         shown = ", ".join(str(i) for i in self.indices[:10])
         more = f", ... ({len(self.indices) - 10} more)" if len(self.indices) > 10 else ""
         super().__init__(f"{len(self.indices)} of {total} {what}: indices [{shown}{more}]")
+
+
+class NonFiniteError(LieshapeError):
+    """A number that must be finite (an interpolation time t, a weight, ...) is NaN or infinite: the message names
+    it."""
 
 
 class NumericalError(LieshapeError):

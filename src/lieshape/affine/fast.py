@@ -4,7 +4,9 @@
 One scalar loop per map (single thread, no per-map arrays): decompose T = A S E (the RQ decomposition of
 ``elements.affine_maps.decompose_affine``), form the relative element p0^-1 p1 per factor, take its log, and for
 every time t scale, exp, compose with p0 and write the 4x4 map A S E into a preallocated (len(t), n, 4, 4)
-array (eqs. 2.2 and 2.4). The from-identity kernel skips p0.
+array (eqs. 2.2 and 2.4). The from-identity kernel skips p0. As in ``lie.geodesic_linear``, the shear and the scale
+are one exponential, s A = exp(t (X + sigma I)) (``shear_kernels.triangular_exp``), so that no entry overflows
+while its scale underflows; results that are not representable become NaN (``lie.finite_or_nan``).
 
 The group algebra (SE(3) and G_A exp and log, rigid and shear composition) is ``groups.kernels``', which mirrors
 the numpy reference branch by branch; this module adds the decomposition and the output. ``tests/affine/test_fast.py``
@@ -22,8 +24,8 @@ from numba import njit
 
 from ..groups.kernel_cache import guard
 from ..groups.kernels import rigid_compose, se3_exp, se3_log
-from ..groups.shear_kernels import shear_between, shear_compose_tet, shear_exp, shear_log
-from .lie import _as_times
+from ..groups.shear_kernels import shear_between, shear_log, triangular_exp
+from .lie import _as_times, finite_or_nan
 
 __all__ = ["lie_from_identity_fast", "lie_path_fast"]
 
@@ -44,6 +46,7 @@ def lie_path_fast(T0: np.ndarray, T1: np.ndarray, t) -> np.ndarray:
     B, _, _ = _prepare(T1, t)
     out = np.empty((len(tt), len(A), 4, 4))
     _path_kernel(A, B, tt, out)
+    out = finite_or_nan(out)[0]
     return out.reshape((len(tt),) + (batch or (1,)) + (4, 4))  # one 4x4 map: (len(t), 1, 4, 4) like lie.py
 
 
@@ -55,6 +58,7 @@ def lie_from_identity_fast(T: np.ndarray, t) -> np.ndarray:
     A, batch, tt = _prepare(T, t)
     out = np.empty((len(tt), len(A), 4, 4))
     _identity_kernel(A, tt, out)
+    out = finite_or_nan(out)[0]
     return out.reshape((len(tt),) + (batch or (1,)) + (4, 4))  # one 4x4 map: (len(t), 1, 4, 4) like lie.py
 
 
@@ -63,9 +67,15 @@ def lie_from_identity_fast(T: np.ndarray, t) -> np.ndarray:
 
 @njit(cache=True)
 def _decompose(T, i):
-    l00, l01, l02 = T[i, 0, 0], T[i, 0, 1], T[i, 0, 2]
-    l10, l11, l12 = T[i, 1, 0], T[i, 1, 1], T[i, 1, 2]
-    l20, l21, l22 = T[i, 2, 0], T[i, 2, 1], T[i, 2, 2]
+    # scaled by a power of 2 to a largest entry in [0.5, 1), s scaled back (decompose_affine)
+    big = 0.0
+    for r in range(3):
+        for c in range(3):
+            big = max(big, abs(T[i, r, c]))
+    ex = math.frexp(big)[1]
+    l00, l01, l02 = math.ldexp(T[i, 0, 0], -ex), math.ldexp(T[i, 0, 1], -ex), math.ldexp(T[i, 0, 2], -ex)
+    l10, l11, l12 = math.ldexp(T[i, 1, 0], -ex), math.ldexp(T[i, 1, 1], -ex), math.ldexp(T[i, 1, 2], -ex)
+    l20, l21, l22 = math.ldexp(T[i, 2, 0], -ex), math.ldexp(T[i, 2, 1], -ex), math.ldexp(T[i, 2, 2], -ex)
     n3 = math.sqrt(l20 * l20 + l21 * l21 + l22 * l22)
     q30, q31, q32 = l20 / n3, l21 / n3, l22 / n3
     u23 = l10 * q30 + l11 * q31 + l12 * q32
@@ -86,14 +96,14 @@ def _decompose(T, i):
     x01 = -u01 * x00 * x11
     x12 = -u23 * x11 * x22
     x02 = -(u01 * x12 + u02 * x22) * x00
-    t0, t1, t2 = T[i, 0, 3], T[i, 1, 3], T[i, 2, 3]
+    t0, t1, t2 = math.ldexp(T[i, 0, 3], -ex), math.ldexp(T[i, 1, 3], -ex), math.ldexp(T[i, 2, 3], -ex)
     d0 = x00 * t0 + x01 * t1 + x02 * t2
     d1 = x11 * t1 + x12 * t2
     d2 = x22 * t2
     s = u00  # split_scale_shear: A = U / U_00, s = U_00
     return (
         q10, q11, q12, q20, q21, q22, q30, q31, q32, d0, d1, d2,
-        u01 / s, n2 / s, u02 / s, u23 / s, n3 / s, s,
+        u01 / s, n2 / s, u02 / s, u23 / s, n3 / s, math.ldexp(s, ex),
     )  # fmt: skip
 
 
@@ -101,9 +111,8 @@ def _decompose(T, i):
 
 
 @njit(cache=True)
-def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, b01, b11, b02, b12, b22, s):
-    l00, l01, l02 = s, b01 * s, b02 * s
-    l11, l12, l22 = b11 * s, b12 * s, b22 * s
+def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l00, l01, l02, l11, l12, l22):
+    """out[j, i] = [L 0; 0 1] E for the upper-triangular L = s A and E = [R d] (affine_compose_linear)."""
     out[j, i, 0, 0] = l00 * r00 + l01 * r10 + l02 * r20
     out[j, i, 0, 1] = l00 * r01 + l01 * r11 + l02 * r21
     out[j, i, 0, 2] = l00 * r02 + l01 * r12 + l02 * r22
@@ -122,6 +131,19 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, b
     out[j, i, 3, 3] = 1.0
 
 
+@njit(cache=True)
+def _upper_product(a00, a01, a02, a11, a12, a22, b00, b01, b02, b11, b12, b22):
+    """The upper triangle of A @ B for upper-triangular A and B (the matrix product of lie.geodesic_linear)."""
+    return (
+        a00 * b00,
+        a00 * b01 + a01 * b11,
+        a00 * b02 + a01 * b12 + a02 * b22,
+        a11 * b11,
+        a11 * b12 + a12 * b22,
+        a22 * b22,
+    )
+
+
 # ---- kernels ------------------------------------------------------------------------------------------------
 
 
@@ -137,10 +159,11 @@ def _identity_kernel(T, t, out):
             e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
                 tj * w0, tj * w1, tj * w2, tj * v0, tj * v1, tj * v2
             )
-            b01, b11, b02, b12, b22 = shear_exp(tj * x1, tj * x2, tj * x3, tj * x4, tj * x5)
+            ts = tj * sigma
+            l00, l01, l02, l11, l12, l22 = triangular_exp(ts, tj * x2 + ts, tj * x5 + ts, tj * x1, tj * x3, tj * x4)
             _write(
                 out, j, i, e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
-                b01, b11, b02, b12, b22, math.exp(tj * sigma),
+                l00, l01, l02, l11, l12, l22,
             )  # fmt: skip
 
 
@@ -170,14 +193,14 @@ def _path_kernel(T0, T1, t, out):
                 p00, p01, p02, p10, p11, p12, p20, p21, p22, pd0, pd1, pd2,
                 e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
             )  # fmt: skip
-            # A0 @ exp (upper triangular, unit (0, 0))
-            y01, y11, y02, y12, y22 = shear_exp(tj * x1, tj * x2, tj * x3, tj * x4, tj * x5)
-            _, k01, k02, k11, k12, k22 = shear_compose_tet(
-                1.0, a1, a3, 0.0, a2, a4, 0.0, 0.0, a5, y01, y11, y02, y12, y22
-            )
+            # (s0 A0) @ exp(t (X + sigma I)) (upper triangular)
+            ts = tj * sigma
+            y00, y01, y02, y11, y12, y22 = triangular_exp(ts, tj * x2 + ts, tj * x5 + ts, tj * x1, tj * x3, tj * x4)
+            k00, k01, k02, k11, k12, k22 = _upper_product(s0, s0 * a1, s0 * a3, s0 * a2, s0 * a4, s0 * a5,
+                                                          y00, y01, y02, y11, y12, y22)  # fmt: skip
             _write(
                 out, j, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2,
-                k01, k11, k02, k12, k22, s0 * math.exp(tj * sigma),
+                k00, k01, k02, k11, k12, k22,
             )  # fmt: skip
 
 

@@ -3,7 +3,11 @@
 Each map is decomposed T = A S E (Theorem 2.3.1) and moved along the geodesic of M:
 ``p(t) = p0 exp(t log(p0^-1 p1))`` (eq. 2.4), whose from-the-identity case is
 ``T_t = exp(t log A) exp(t log S) exp(t log E)`` (eq. 2.2). Defined for every orientation-preserving map and
-every real t (extrapolation included); never NaN for valid input.
+every finite real t (extrapolation included). The linear part s(t) A(t) is formed as one exponential
+(``ShearGroup.scaled_exp``), so the result is finite wherever the exact one is representable in float64 (at large
+|t| the shear and the scale alone may overflow and underflow while their product does not); where it is not
+representable the entries are NaN and ``ok`` is False for that map (``finite_or_nan``). t = NaN or inf raises
+``NonFiniteError``.
 """
 
 from __future__ import annotations
@@ -11,20 +15,52 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ..elements import Canonical, as_map_stack, compose_affine, decode, decompose_affine, encode, group_of
-from ..errors import ArrayShapeError
-from ..groups import TET
+from ..elements import Canonical, as_map_stack, decompose_affine, encode, group_of
+from ..elements.canonical import default_canonical
+from ..elements.encode import decode_aligned
+from ..errors import ArrayShapeError, NonFiniteError
+from ..groups import SE3, TET, Element, ProductGroup
+from ..groups.product import affine_compose_linear
+from ..groups.triangular_functions import upper_inverse
 
 
 def _as_times(t: ArrayLike) -> np.ndarray:
     t = np.atleast_1d(np.asarray(t, dtype=float))
     if t.ndim != 1:
         raise ArrayShapeError(f"t must be a scalar or a 1-D array of times, got shape {t.shape}")
+    if not np.isfinite(t).all():
+        raise NonFiniteError(f"t must be finite numbers, got {t[~np.isfinite(t)][0]}")
     return t
 
 
+def finite_or_nan(paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Paths (len(t), n, ...) -> (paths, ok (n,)): every (time, element) with a non-finite entry, i.e. whose exact
+    result is not representable in float64, becomes NaN throughout, and ok is False for those n."""
+    axes = tuple(range(2, paths.ndim))
+    finite = np.isfinite(paths).all(axis=axes)
+    if finite.all():
+        return paths, np.ones(paths.shape[1], dtype=bool)
+    paths = paths.copy()
+    paths[~finite] = np.nan
+    return paths, finite.all(axis=0)
+
+
+def geodesic_linear(G: ProductGroup, p: Element | None, x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The geodesic p exp(t x) of M (eq. 2.4; p = None: the identity, eq. 2.2) as (E(t), L(t)), L = s A the linear
+    upper-triangular part, with the scale and the shear in one exponential (``ShearGroup.scaled_exp``):
+    (len(t), ...) each."""
+    xE, xA, xs = (x[..., sl] for sl in G.slices)
+    tt = t.reshape(t.shape + (1,) * x.ndim)
+    E = SE3.exp(tt * xE)
+    L = G.shear.scaled_exp(tt * xA, (tt * xs)[..., 0])
+    if p is None:
+        return E, L
+    return p.E @ E, (p.A * np.asarray(p.s)[..., None, None]) @ L
+
+
 def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """Maps (n, 4, 4) -> paths (len(t), n, 4, 4) and ok (n,) (always True): eq. 2.4 between decompositions.
+    """Maps (n, 4, 4) -> paths (len(t), n, 4, 4) and ok (n,): eq. 2.4 between decompositions (ok False, and NaN,
+    where the result is not representable).
 
     >>> T = np.diag([2.0, 2.0, 2.0, 1.0])
     >>> float(lie_path(np.eye(4)[None], T[None], [0.5])[0][0, 0, 0, 0])  # sqrt(2)
@@ -35,15 +71,19 @@ def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np
     p0 = decompose_affine(T0, validate=False)
     p1 = decompose_affine(T1, validate=False)
     x = TET.between(p0, p1)
-    path = compose_affine(TET.geodesic(p0, x, t))
-    return path, np.ones(len(T0), dtype=bool)
+    with np.errstate(over="ignore", invalid="ignore"):  # not representable: NaN and ok False below
+        E, L = geodesic_linear(TET, p0, x, t)
+        return finite_or_nan(affine_compose_linear(L, E))
 
 
 def lie_from_identity(T: ArrayLike, t: ArrayLike) -> np.ndarray:
-    """T_t of eq. 2.2 for maps (n, 4, 4): (len(t), n, 4, 4)."""
+    """T_t of eq. 2.2 for maps (n, 4, 4): (len(t), n, 4, 4); NaN where the result is not representable."""
     t = _as_times(t)
-    x = TET.log(decompose_affine(as_map_stack(T), validate=False))
-    return compose_affine(TET.exp(t[:, None, None] * x))
+    T = as_map_stack(T)
+    x = TET.log(decompose_affine(T, validate=False))
+    with np.errstate(over="ignore", invalid="ignore"):
+        E, L = geodesic_linear(TET, None, x, t)
+        return finite_or_nan(affine_compose_linear(L, E))[0]
 
 
 def interpolate_elements(P: ArrayLike, Q: ArrayLike, t: ArrayLike, canonical: Canonical | None = None) -> np.ndarray:
@@ -55,5 +95,12 @@ def interpolate_elements(P: ArrayLike, Q: ArrayLike, t: ArrayLike, canonical: Ca
     P = np.asarray(P, dtype=float)
     G = group_of(P.shape[1])
     p, q = encode(P, canonical), encode(Q, canonical)
-    r = G.geodesic(p, G.between(p, q), t)
-    return decode(r, canonical)
+    x = G.between(p, q)
+    xE, xA, xs = (x[..., sl] for sl in G.slices)
+    tt = t.reshape(t.shape + (1,) * x.ndim)
+    with np.errstate(over="ignore", invalid="ignore"):
+        E = p.E @ SE3.exp(tt * xE)
+        # aligned edges V_m(t) = L(t)^-1 C = exp(-t (X + sigma I)) V_m(p): no inverse of an overflowing L(t)
+        Vp = upper_inverse(p.A * np.asarray(p.s)[..., None, None]) @ (canonical or default_canonical(P.shape[1])).C
+        Vm = G.shear.scaled_exp(-tt * xA, (-tt * xs)[..., 0]) @ Vp
+        return finite_or_nan(decode_aligned(E, Vm))[0]

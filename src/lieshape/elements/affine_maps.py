@@ -28,7 +28,8 @@ def as_map_stack(T: ArrayLike) -> np.ndarray:
 
 
 def check_affine(T: ArrayLike, what: str = "maps") -> np.ndarray:
-    """Validate a stack of 4x4 affine maps: shape, finite, last row [0 0 0 1], det > 0. Returns (n, 4, 4)."""
+    """Validate a stack of 4x4 affine maps: shape, finite, last row [0 0 0 1], det > 0 (relative to the rows'
+    norms, see below). Returns (n, 4, 4)."""
     T = as_map_stack(T)
     finite = np.isfinite(T).all(axis=(1, 2))
     if not finite.all():
@@ -36,10 +37,14 @@ def check_affine(T: ArrayLike, what: str = "maps") -> np.ndarray:
     last = np.abs(T[:, 3] - [0, 0, 0, 1]).max(axis=-1) > 1e-12
     if last.any():
         raise DegenerateElementError(f"{what} have a last row other than [0 0 0 1]", np.flatnonzero(last), len(T))
-    L = T[:, :3, :3]
+    # Scale-invariant: each row of L scaled by a power of 2 (exact) to a largest entry in [0.5, 1), then the
+    # Hadamard ratio det / prod(row norms) in (0, 1] against 1e-14: no overflow or underflow at any scale (a map
+    # times 1e200 is accepted), and a det = 1 shear with entries up to 1e14 is orientation-preserving.
+    _, ex = np.frexp(np.abs(T[:, :3, :3]).max(axis=2, keepdims=True))
+    L = np.ldexp(T[:, :3, :3], -ex)
     det = np.linalg.det(L)
-    scale = np.linalg.norm(L, axis=(1, 2)) ** 3
-    bad = ~(det > 1e-14 * scale)
+    rows = np.prod(np.linalg.norm(L, axis=2), axis=1)
+    bad = ~(det > 1e-14 * rows)
     if bad.any():
         raise DegenerateElementError(
             f"{what} are not orientation-preserving (det <= 0 or singular)", np.flatnonzero(bad), len(T)
@@ -50,7 +55,10 @@ def check_affine(T: ArrayLike, what: str = "maps") -> np.ndarray:
 def decompose_affine(T: ArrayLike, validate: bool = True) -> Element:
     """Affine maps (n, 4, 4) with det > 0 -> Element(E, A, s) with T = A S E (3x3 shear, tet layout)."""
     T = check_affine(T) if validate else np.asarray(T, dtype=float)
-    L = T[..., :3, :3]
+    # L and t scaled by one power of 2 (exact) to a largest entry in [0.5, 1): the row norms cannot overflow or
+    # underflow at any scale of T; s is scaled back at the end.
+    _, ex = np.frexp(np.abs(T[..., :3, :3]).max(axis=(-2, -1)))
+    L = np.ldexp(T[..., :3, :3], -ex[..., None, None])
     r1, r2, r3 = L[..., 0, :], L[..., 1, :], L[..., 2, :]
     n3 = np.linalg.norm(r3, axis=-1)
     q3 = r3 / n3[..., None]
@@ -71,10 +79,10 @@ def decompose_affine(T: ArrayLike, validate: bool = True) -> Element:
     U[..., 2, 2] = n3
     E = np.zeros(T.shape)
     E[..., :3, :3] = np.stack([q1, q2, q3], axis=-2)
-    E[..., :3, 3] = np.einsum("...ij,...j->...i", upper_inverse(U), T[..., :3, 3])
+    E[..., :3, 3] = np.einsum("...ij,...j->...i", upper_inverse(U), np.ldexp(T[..., :3, 3], -ex[..., None]))
     E[..., 3, 3] = 1.0
     A, s = split_scale_shear(U)
-    return Element(E, A, s)
+    return Element(E, A, np.ldexp(s, ex))
 
 
 def compose_affine(element: Element) -> np.ndarray:

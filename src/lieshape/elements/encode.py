@@ -63,7 +63,13 @@ def decode(element: Element, canonical: Canonical | None = None) -> np.ndarray:
     E, A, s = element
     m = A.shape[-1]
     canonical = canonical or default_canonical(m + 1)
-    Vm = upper_inverse(A * np.asarray(s)[..., None, None]) @ canonical.C  # aligned edges, columns
+    return decode_aligned(E, upper_inverse(A * np.asarray(s)[..., None, None]) @ canonical.C)
+
+
+def decode_aligned(E: np.ndarray, Vm: np.ndarray) -> np.ndarray:
+    """Rigid parts E (..., 4, 4) and aligned edge matrices V_m (..., m, m) (columns: the edges after the alignment
+    E) -> vertices (..., m + 1, 3): u0 = -R^T d, u0 + R^T[:, :m] V_m."""
+    m = Vm.shape[-1]
     R = E[..., :3, :3]
     d = E[..., :3, 3]
     Rt = np.swapaxes(R, -1, -2)

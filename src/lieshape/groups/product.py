@@ -110,10 +110,10 @@ class ProductGroup(LieGroup[Element]):
         """
         E, A, s = g
         L = self.shear.to_matrix4(A)[..., :3, :3] * np.asarray(s)[..., None, None]
-        return _affine_compose_linear(L, E)
+        return affine_compose_linear(L, E)
 
 
-def _affine_compose_linear(L: np.ndarray, E: np.ndarray) -> np.ndarray:
+def affine_compose_linear(L: np.ndarray, E: np.ndarray) -> np.ndarray:
     """[L 0; 0 1] @ E for linear parts L (..., 3, 3) and rigid motions E (..., 4, 4)."""
     out = np.zeros(np.broadcast_shapes(L.shape[:-2], E.shape[:-2]) + (4, 4))
     out[..., :3, :] = L @ E[..., :3, :]

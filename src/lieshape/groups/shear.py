@@ -55,6 +55,20 @@ class ShearGroup(MatrixGroup):
         """App. A.3.4, the same way."""
         return self.vee(triangular_function(np.asarray(g, dtype=float), LOG))
 
+    def scaled_exp(self, x: ArrayLike, sigma: ArrayLike) -> np.ndarray:
+        """s A for A = exp(x) in G_A and s = exp(sigma) in G_S, as the single exponential exp(hat(x) + sigma I).
+
+        G_S is central, so hat(x) and sigma I commute and exp(hat(x)) e^sigma = exp(hat(x) + sigma I) (eq. 2.1,
+        T = A S E). Evaluated this way the scale enters every divided difference as a shift of its points
+        (exp[a + sigma, b + sigma] = e^sigma exp[a, b]) instead of multiplying entries of A that may overflow by
+        an s that underflows (large t: A^t ~ 1e300, s^t ~ 1e-300, a representable product but inf * 0 = NaN).
+        """
+        X = self.hat(x)
+        sigma = np.asarray(sigma, dtype=float)
+        for i in range(self.matrix_size):
+            X[..., i, i] += sigma
+        return triangular_function(X, EXP)
+
     def to_matrix4(self, g: np.ndarray) -> np.ndarray:
         g = np.asarray(g, dtype=float)
         n = self.matrix_size
