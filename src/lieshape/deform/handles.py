@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import LieshapeError
+from ..elements.affine_maps import check_affine
+from ..errors import DegenerateElementError, LieshapeError
 from ..groups.se3 import so3_exp
 from ..io.json_files import read_json
 
@@ -124,8 +125,10 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
                 raise LieshapeError(f"{where}.matrix: expected a 4x4 matrix") from None
             if M.shape != (4, 4) or not np.isfinite(M).all() or not np.allclose(M[3], [0, 0, 0, 1]):
                 raise LieshapeError(f"{where}.matrix: expected a 4x4 affine matrix with last row [0 0 0 1]")
-            if np.linalg.det(M[:3, :3]) <= 0:
-                raise LieshapeError(f"{where}.matrix: not orientation-preserving (det <= 0)")
+            try:
+                check_affine(M)  # det > 0 relative to the rows' norms: no overflow / underflow at any scale
+            except DegenerateElementError:
+                raise LieshapeError(f"{where}.matrix: not orientation-preserving (det <= 0)") from None
             m.affine = M
         elif "tangent" in h:
             m.tangent = _vector(h["tangent"], f"{where}.tangent", dim)
@@ -135,8 +138,9 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
                 if not isinstance(r, dict) or "axis" not in r or "angle_deg" not in r:
                     raise LieshapeError(f"{where}.rotate: expected {{'axis': [x, y, z], 'angle_deg': a}}")
                 axis = _vector(r["axis"], f"{where}.rotate.axis")
-                if np.linalg.norm(axis) == 0:
+                if np.abs(axis).max() == 0:
                     raise LieshapeError(f"{where}.rotate.axis: must not be zero")
+                axis = axis / np.abs(axis).max()  # first scaled: |[1e308, 1e308, 0]| would overflow
                 try:
                     angle = float(r["angle_deg"])
                 except (TypeError, ValueError):

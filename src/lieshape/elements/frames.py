@@ -23,7 +23,17 @@ def aligned_frame(vertices: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarr
     """
     v = np.asarray(vertices, dtype=float)
     with np.errstate(invalid="ignore", over="ignore"):  # non-finite input is flagged below, not warned about
-        return _aligned_frame(v)
+        # The size test is relative, so it is evaluated on each element moved to its first corner and scaled by a
+        # power of 2 (exact) to a largest coordinate in [0.5, 1): volume / edge^3 without overflow or underflow
+        # (well-shaped tets of size 1e150 or 1e-150 are not degenerate); C is scaled back, E moved back.
+        origin = v[:, :1]
+        rel = v - origin
+        big = np.abs(rel).max(axis=(1, 2))
+        _, ex = np.frexp(np.where(np.isfinite(big), big, 1.0))
+        E, C, bad = _aligned_frame(np.ldexp(rel, -ex[:, None, None]))
+        C = np.ldexp(C, np.where(bad, 0, ex)[:, None, None])
+        E[:, :3, 3] = np.where(bad[:, None], 0.0, -np.einsum("nij,nj->ni", E[:, :3, :3], origin[:, 0]))
+        return E, C, bad
 
 
 def _aligned_frame(v: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -157,14 +157,22 @@ def _signed_measure(V: np.ndarray, F: np.ndarray) -> np.ndarray:
 
 
 def _degenerate(V: np.ndarray, F: np.ndarray, measure: np.ndarray, tol: float) -> np.ndarray:
+    """Repeated corners, or measure <= tol * longest edge^(k-1), evaluated on each element scaled by a power of 2
+    (exact) to a largest coordinate offset in [0.5, 1): scale-invariant without overflow or underflow (``measure``
+    of the unscaled mesh only decides nothing here)."""
     k = F.shape[1]
     S = np.sort(F, axis=1)
     repeated = (S[:, 1:] == S[:, :-1]).any(axis=1)
+    P = V[F] - V[F[:, :1]]
+    big = np.abs(P).max(axis=(1, 2))
+    _, ex = np.frexp(np.where(np.isfinite(big), big, 1.0))
+    P = np.ldexp(P, -ex[:, None, None])
     longest = np.zeros(len(F))
     for i in range(k):
         for j in range(i + 1, k):
-            longest = np.maximum(longest, np.linalg.norm(V[F[:, i]] - V[F[:, j]], axis=1))
-    return repeated | (np.abs(measure) <= tol * longest ** (k - 1))
+            longest = np.maximum(longest, np.linalg.norm(P[:, i] - P[:, j], axis=1))
+    scaled = _signed_measure(P.reshape(-1, 3), np.arange(len(F) * k).reshape(len(F), k))
+    return repeated | (np.abs(scaled) <= tol * longest ** (k - 1))
 
 
 def _duplicates(F: np.ndarray, candidates: np.ndarray) -> np.ndarray:
