@@ -154,11 +154,14 @@ def _identity_kernel(T, t, out):
         w0, w1, w2, v0, v1, v2 = se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
         x1, x2, x3, x4, x5 = shear_log(a1, a2, a3, a4, a5)
         sigma = math.log(s)
+        D = se3_exp(w0, w1, w2, v0, v1, v2)  # D(1), for the late form of lie.geodesic_linear
         for j in range(t.shape[0]):
             tj = t[j]
             e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
                 tj * w0, tj * w1, tj * w2, tj * v0, tj * v1, tj * v2
             )
+            if tj > 0.5:
+                f0, f1, f2 = d0 + (f0 - D[9]), d1 + (f1 - D[10]), d2 + (f2 - D[11])
             ts = tj * sigma
             l00, l01, l02, l11, l12, l22 = triangular_exp(ts, tj * x2 + ts, tj * x5 + ts, tj * x1, tj * x3, tj * x4)
             _write(
@@ -178,6 +181,7 @@ def _path_kernel(T0, T1, t, out):
             q00, q01, q02, q10, q11, q12, q20, q21, q22, qd0 - pd0, qd1 - pd1, qd2 - pd2,
         )  # fmt: skip
         w0, w1, w2, v0, v1, v2 = se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, rd0, rd1, rd2)
+        D = se3_exp(w0, w1, w2, v0, v1, v2)  # D(1), for the late form of lie.geodesic_linear
         # G_A: ShearTet.inverse(A0) @ A1
         c01, c11, c02, c12, c22 = shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5)
         x1, x2, x3, x4, x5 = shear_log(c01, c11, c02, c12, c22)
@@ -188,6 +192,8 @@ def _path_kernel(T0, T1, t, out):
             e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
                 tj * w0, tj * w1, tj * w2, tj * v0, tj * v1, tj * v2
             )
+            if tj > 0.5:
+                f0, f1, f2 = rd0 + (f0 - D[9]), rd1 + (f1 - D[10]), rd2 + (f2 - D[11])
             # E0 @ exp
             g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
                 p00, p01, p02, p10, p11, p12, p20, p21, p22, pd0, pd1, pd2,

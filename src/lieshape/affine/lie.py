@@ -45,14 +45,32 @@ def finite_or_nan(paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return paths, finite.all(axis=0)
 
 
-def geodesic_linear(G: ProductGroup, p: Element | None, x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The geodesic p exp(t x) of M (eq. 2.4; p = None: the identity, eq. 2.2) as (E(t), L(t)), L = s A the linear
-    upper-triangular part, with the scale and the shear in one exponential (``ShearGroup.scaled_exp``):
-    (len(t), ...) each."""
+def geodesic_linear(
+    G: ProductGroup, p: Element | None, q: Element, x: np.ndarray, t: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The geodesic p exp(t x) from p to q = p exp(x) of M (eq. 2.4; p = None: the identity, eq. 2.2) as
+    (E(t), L(t)), L = s A the linear upper-triangular part, (len(t), ...) each.
+
+    Two stable forms. The scale and the shear are one exponential (``ShearGroup.scaled_exp``). The rigid part's
+    translation is p's plus R_p D(t), D(t) the translation of exp(t xi), for t <= 1/2, and q's plus
+    R_p (D(t) - D(1)) beyond: on an ill-conditioned map L = s A has a tiny singular value and d = L^-1 tau is
+    huge along it, so the rounding of D(1) ~ eps |d| in the other directions, multiplied by L, would leave an
+    error of eps cond(L) |tau| at t = 1 (exp(log T) worse than scipy's expm(logm(T)) by that factor); with q's
+    translation the error vanishes at t = 1 as it does at t = 0, and elsewhere it is eps relative to the result.
+    """
     xE, xA, xs = (x[..., sl] for sl in G.slices)
     tt = t.reshape(t.shape + (1,) * x.ndim)
     E = SE3.exp(tt * xE)
     L = G.shear.scaled_exp(tt * xA, (tt * xs)[..., 0])
+    late = (t > 0.5).reshape(t.shape + (1,) * x.ndim)
+    if late.any():
+        D1 = SE3.exp(xE)[..., :3, 3]
+        dq = (
+            q.E[..., :3, 3]
+            if p is None
+            else np.einsum("...ji,...j->...i", p.E[..., :3, :3], q.E[..., :3, 3] - p.E[..., :3, 3])
+        )
+        E[..., :3, 3] = np.where(late, dq + (E[..., :3, 3] - D1), E[..., :3, 3])
     if p is None:
         return E, L
     return p.E @ E, (p.A * np.asarray(p.s)[..., None, None]) @ L
@@ -72,17 +90,17 @@ def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np
     p1 = decompose_affine(T1, validate=False)
     x = TET.between(p0, p1)
     with np.errstate(over="ignore", invalid="ignore"):  # not representable: NaN and ok False below
-        E, L = geodesic_linear(TET, p0, x, t)
+        E, L = geodesic_linear(TET, p0, p1, x, t)
         return finite_or_nan(affine_compose_linear(L, E))
 
 
 def lie_from_identity(T: ArrayLike, t: ArrayLike) -> np.ndarray:
     """T_t of eq. 2.2 for maps (n, 4, 4): (len(t), n, 4, 4); NaN where the result is not representable."""
     t = _as_times(t)
-    T = as_map_stack(T)
-    x = TET.log(decompose_affine(T, validate=False))
+    q = decompose_affine(as_map_stack(T), validate=False)
+    x = TET.log(q)
     with np.errstate(over="ignore", invalid="ignore"):
-        E, L = geodesic_linear(TET, None, x, t)
+        E, L = geodesic_linear(TET, None, q, x, t)
         return finite_or_nan(affine_compose_linear(L, E))[0]
 
 
