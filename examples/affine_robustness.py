@@ -116,8 +116,11 @@ def run(n: int, seed: int) -> dict:
     report: dict = {"maps": 0, "evaluations": 0, "nonfinite_where_representable": 0, "families": {}}
     for name, T in families(rng, n).items():
         fam = {"maps": len(T), "bad_numba": 0, "bad_numpy": 0, "not_representable": 0}
+        fam["det_le_0_at_1.5"] = fam["det_le_0_at_1.5_rounded_reference"] = 0
         for t in TIMES:
-            ref = representable(reference_from_identity(T, t))
+            with np.errstate(all="ignore"):
+                full = reference_from_identity(T, t)
+            ref = representable(full)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 fast_out, ok = interpolate_maps(T, [t])
@@ -128,6 +131,10 @@ def run(n: int, seed: int) -> dict:
             fam["bad_numpy"] += int((ref & ~fin_np).sum())
             fam["not_representable"] += int((~ref).sum())
             assert (ok == fin_fast).all()
+            if t == 1.5:
+                fam["det_le_0_at_1.5"] += int((np.linalg.det(fast_out[0, :, :3, :3]) <= 0).sum())
+                rounded = full[:, :3, :3].astype(float)
+                fam["det_le_0_at_1.5_rounded_reference"] += int((np.linalg.det(rounded) <= 0).sum())
             report["evaluations"] += len(T)
         # path between two maps (both numba and numpy, a subset at the largest time for numpy)
         T1 = T[np.roll(np.arange(len(T)), 1)]
@@ -145,7 +152,11 @@ def run(n: int, seed: int) -> dict:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             for i in range(m):
-                err_scipy[i] = np.linalg.norm(np.real(expm(logm(sub[i]))) - sub[i]) / nrm[i]
+                try:
+                    err_scipy[i] = np.linalg.norm(np.real(expm(logm(sub[i]))) - sub[i]) / nrm[i]
+                except (ValueError, np.linalg.LinAlgError):  # scipy fails on the map (inf / NaN inside)
+                    err_scipy[i] = np.inf
+        fam["scipy_failures"] = int((~np.isfinite(err_scipy)).sum())
         fam["explog_ours_median_max"] = (float(np.median(err_ours)), float(err_ours.max()))
         fam["explog_scipy_median_max"] = (float(np.nanmedian(err_scipy)), float(np.nanmax(err_scipy)))
         report["families"][name] = fam

@@ -6,7 +6,8 @@ One scalar loop per map (single thread, no per-map arrays): decompose T = A S E 
 every time t scale, exp, compose with p0 and write the 4x4 map A S E into a preallocated (len(t), n, 4, 4)
 array (eqs. 2.2 and 2.4). The from-identity kernel skips p0. As in ``lie.geodesic_linear``, the shear and the scale
 are one exponential, s A = exp(t (X + sigma I)) (``shear_kernels.triangular_exp``), so that no entry overflows
-while its scale underflows; results that are not representable become NaN (``lie.finite_or_nan``).
+while its scale underflows, and for 1/2 < t < 3/2 the path is evaluated from its end point, p1 exp((t - 1) x)
+(``lie.nearer_end``); results that are not representable become NaN (``lie.finite_or_nan``).
 
 The group algebra (SE(3) and G_A exp and log, rigid and shear composition) is ``groups.kernels``', which mirrors
 the numpy reference branch by branch; this module adds the decomposition and the output. ``tests/affine/test_fast.py``
@@ -154,16 +155,24 @@ def _identity_kernel(T, t, out):
         w0, w1, w2, v0, v1, v2 = se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
         x1, x2, x3, x4, x5 = shear_log(a1, a2, a3, a4, a5)
         sigma = math.log(s)
-        D = se3_exp(w0, w1, w2, v0, v1, v2)  # D(1), for the late form of lie.geodesic_linear
         for j in range(t.shape[0]):
-            tj = t[j]
+            late = 0.5 < t[j] < 1.5  # lie.nearer_end: from T itself, T exp((t - 1) x)
+            tau = t[j] - 1.0 if late else t[j]
             e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
-                tj * w0, tj * w1, tj * w2, tj * v0, tj * v1, tj * v2
+                tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
             )
-            if tj > 0.5:
-                f0, f1, f2 = d0 + (f0 - D[9]), d1 + (f1 - D[10]), d2 + (f2 - D[11])
-            ts = tj * sigma
-            l00, l01, l02, l11, l12, l22 = triangular_exp(ts, tj * x2 + ts, tj * x5 + ts, tj * x1, tj * x3, tj * x4)
+            ts = tau * sigma
+            l00, l01, l02, l11, l12, l22 = triangular_exp(
+                ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
+            )
+            if late:
+                e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = rigid_compose(
+                    r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2,
+                    e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
+                )  # fmt: skip
+                l00, l01, l02, l11, l12, l22 = _upper_product(
+                    s, s * a1, s * a3, s * a2, s * a4, s * a5, l00, l01, l02, l11, l12, l22
+                )
             _write(
                 out, j, i, e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 l00, l01, l02, l11, l12, l22,
@@ -181,29 +190,38 @@ def _path_kernel(T0, T1, t, out):
             q00, q01, q02, q10, q11, q12, q20, q21, q22, qd0 - pd0, qd1 - pd1, qd2 - pd2,
         )  # fmt: skip
         w0, w1, w2, v0, v1, v2 = se3_log(r00, r01, r02, r10, r11, r12, r20, r21, r22, rd0, rd1, rd2)
-        D = se3_exp(w0, w1, w2, v0, v1, v2)  # D(1), for the late form of lie.geodesic_linear
         # G_A: ShearTet.inverse(A0) @ A1
         c01, c11, c02, c12, c22 = shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5)
         x1, x2, x3, x4, x5 = shear_log(c01, c11, c02, c12, c22)
         # G_S
         sigma = math.log(1.0 / s0 * s1)
         for j in range(t.shape[0]):
-            tj = t[j]
+            late = 0.5 < t[j] < 1.5  # lie.nearer_end: from the end point, p1 exp((t - 1) x)
+            tau = t[j] - 1.0 if late else t[j]
             e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
-                tj * w0, tj * w1, tj * w2, tj * v0, tj * v1, tj * v2
+                tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
             )
-            if tj > 0.5:
-                f0, f1, f2 = rd0 + (f0 - D[9]), rd1 + (f1 - D[10]), rd2 + (f2 - D[11])
-            # E0 @ exp
-            g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
-                p00, p01, p02, p10, p11, p12, p20, p21, p22, pd0, pd1, pd2,
-                e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
-            )  # fmt: skip
-            # (s0 A0) @ exp(t (X + sigma I)) (upper triangular)
-            ts = tj * sigma
-            y00, y01, y02, y11, y12, y22 = triangular_exp(ts, tj * x2 + ts, tj * x5 + ts, tj * x1, tj * x3, tj * x4)
-            k00, k01, k02, k11, k12, k22 = _upper_product(s0, s0 * a1, s0 * a3, s0 * a2, s0 * a4, s0 * a5,
-                                                          y00, y01, y02, y11, y12, y22)  # fmt: skip
+            # exp(tau (X + sigma I)) (upper triangular)
+            ts = tau * sigma
+            y00, y01, y02, y11, y12, y22 = triangular_exp(
+                ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
+            )
+            if late:  # E1 @ exp, (s1 A1) @ exp
+                g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
+                    q00, q01, q02, q10, q11, q12, q20, q21, q22, qd0, qd1, qd2,
+                    e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
+                )  # fmt: skip
+                k00, k01, k02, k11, k12, k22 = _upper_product(
+                    s1, s1 * b1, s1 * b3, s1 * b2, s1 * b4, s1 * b5, y00, y01, y02, y11, y12, y22
+                )
+            else:  # E0 @ exp, (s0 A0) @ exp
+                g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
+                    p00, p01, p02, p10, p11, p12, p20, p21, p22, pd0, pd1, pd2,
+                    e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
+                )  # fmt: skip
+                k00, k01, k02, k11, k12, k22 = _upper_product(
+                    s0, s0 * a1, s0 * a3, s0 * a2, s0 * a4, s0 * a5, y00, y01, y02, y11, y12, y22
+                )
             _write(
                 out, j, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2,
                 k00, k01, k02, k11, k12, k22,

@@ -45,35 +45,44 @@ def finite_or_nan(paths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return paths, finite.all(axis=0)
 
 
+def nearer_end(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(late, tau): late where 1/2 < t < 3/2, there the geodesic is evaluated from its end point q as
+    q exp((t - 1) x) (= p exp(t x), q = p exp(x)), tau = t - 1; elsewhere from p, tau = t.
+
+    Why: the tangent of an ill-conditioned map can be far larger than the map (a shear with entries 1e6 has a log
+    with entries ~1e12 whose exp cancels back to 1e6; an L with a tiny singular value has a huge rigid
+    translation d = L^-1 tau), so p exp(t x) near t = 1 carries an error eps |x| that the result does not
+    have: exp(log T) would be 1e4 to 1e10 times worse than scipy's expm(logm(T)). From the nearer end the error
+    vanishes at both ends and, in between, is eps relative to the result. Beyond 3/2 (or below 1/2) from p:
+    exp((t - 1) x) could overflow where q exp((t - 1) x) does not.
+    """
+    late = (t > 0.5) & (t < 1.5)
+    return late, np.where(late, t - 1.0, t)
+
+
 def geodesic_linear(
     G: ProductGroup, p: Element | None, q: Element, x: np.ndarray, t: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """The geodesic p exp(t x) from p to q = p exp(x) of M (eq. 2.4; p = None: the identity, eq. 2.2) as
     (E(t), L(t)), L = s A the linear upper-triangular part, (len(t), ...) each.
 
-    Two stable forms. The scale and the shear are one exponential (``ShearGroup.scaled_exp``). The rigid part's
-    translation is p's plus R_p D(t), D(t) the translation of exp(t xi), for t <= 1/2, and q's plus
-    R_p (D(t) - D(1)) beyond: on an ill-conditioned map L = s A has a tiny singular value and d = L^-1 tau is
-    huge along it, so the rounding of D(1) ~ eps |d| in the other directions, multiplied by L, would leave an
-    error of eps cond(L) |tau| at t = 1 (exp(log T) worse than scipy's expm(logm(T)) by that factor); with q's
-    translation the error vanishes at t = 1 as it does at t = 0, and elsewhere it is eps relative to the result.
+    Two stable forms: the scale and the shear are one exponential (``ShearGroup.scaled_exp``), and the geodesic
+    is evaluated from its nearer end (``nearer_end``).
     """
     xE, xA, xs = (x[..., sl] for sl in G.slices)
-    tt = t.reshape(t.shape + (1,) * x.ndim)
+    late, tau = nearer_end(t)
+    tt = tau.reshape(t.shape + (1,) * x.ndim)
     E = SE3.exp(tt * xE)
     L = G.shear.scaled_exp(tt * xA, (tt * xs)[..., 0])
-    late = (t > 0.5).reshape(t.shape + (1,) * x.ndim)
-    if late.any():
-        D1 = SE3.exp(xE)[..., :3, 3]
-        dq = (
-            q.E[..., :3, 3]
-            if p is None
-            else np.einsum("...ji,...j->...i", p.E[..., :3, :3], q.E[..., :3, 3] - p.E[..., :3, 3])
-        )
-        E[..., :3, 3] = np.where(late, dq + (E[..., :3, 3] - D1), E[..., :3, 3])
-    if p is None:
-        return E, L
-    return p.E @ E, (p.A * np.asarray(p.s)[..., None, None]) @ L
+    late = late.reshape(t.shape + (1,) * x.ndim)
+    if p is not None:
+        E, L = np.where(late[..., None], E, p.E @ E), np.where(late[..., None], L, _linear(p) @ L)
+    return np.where(late[..., None], q.E @ E, E), np.where(late[..., None], _linear(q) @ L, L)
+
+
+def _linear(p: Element) -> np.ndarray:
+    """L = s A of an element."""
+    return p.A * np.asarray(p.s)[..., None, None]
 
 
 def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -115,10 +124,13 @@ def interpolate_elements(P: ArrayLike, Q: ArrayLike, t: ArrayLike, canonical: Ca
     p, q = encode(P, canonical), encode(Q, canonical)
     x = G.between(p, q)
     xE, xA, xs = (x[..., sl] for sl in G.slices)
-    tt = t.reshape(t.shape + (1,) * x.ndim)
+    late, tau = nearer_end(t)
+    tt = tau.reshape(t.shape + (1,) * x.ndim)
+    late = late.reshape(t.shape + (1,) * (x.ndim + 1))
+    C = (canonical or default_canonical(P.shape[1])).C
     with np.errstate(over="ignore", invalid="ignore"):
-        E = p.E @ SE3.exp(tt * xE)
-        # aligned edges V_m(t) = L(t)^-1 C = exp(-t (X + sigma I)) V_m(p): no inverse of an overflowing L(t)
-        Vp = upper_inverse(p.A * np.asarray(p.s)[..., None, None]) @ (canonical or default_canonical(P.shape[1])).C
-        Vm = G.shear.scaled_exp(-tt * xA, (-tt * xs)[..., 0]) @ Vp
+        E = np.where(late, q.E, p.E) @ SE3.exp(tt * xE)
+        # aligned edges V_m(t) = L(t)^-1 C = exp(-tau (X + sigma I)) V_m(end): no inverse of an overflowing L(t)
+        V0 = np.where(late, upper_inverse(_linear(q)) @ C, upper_inverse(_linear(p)) @ C)
+        Vm = G.shear.scaled_exp(-tt * xA, (-tt * xs)[..., 0]) @ V0
         return finite_or_nan(decode_aligned(E, Vm))[0]
