@@ -4,7 +4,7 @@
 One scalar loop per map (single thread, no per-map arrays): decompose T = A S E (the RQ decomposition of
 ``elements.affine_maps.decompose_affine``), form the relative element p0^-1 p1 per factor, take its log, and for
 every time t scale, exp, compose with p0 and write the 4x4 map A S E into a preallocated (len(t), n, 4, 4)
-array (eqs. 2.2 and 2.4). The from-identity kernel skips p0. As in ``lie.geodesic_linear``, the shear and the scale
+array (eqs. 2.2 and 2.4). The from-identity kernel skips p0. As in ``lie.affine_geodesic``, the shear and the scale
 are one exponential, s A = exp(t (X + sigma I)) (``shear_kernels.triangular_exp``), so that no entry overflows
 while its scale underflows, and for 1/2 < t < 3/2 the path is evaluated from its end point, p1 exp((t - 1) x)
 (``lie.nearer_end``); results that are not representable become NaN (``lie.finite_or_nan``).
@@ -134,7 +134,7 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l
 
 @njit(cache=True)
 def _upper_product(a00, a01, a02, a11, a12, a22, b00, b01, b02, b11, b12, b22):
-    """The upper triangle of A @ B for upper-triangular A and B (the matrix product of lie.geodesic_linear)."""
+    """The upper triangle of A @ B for upper-triangular A and B (the matrix products of lie.affine_geodesic)."""
     return (
         a00 * b00,
         a00 * b01 + a01 * b11,
@@ -165,18 +165,24 @@ def _identity_kernel(T, t, out):
             l00, l01, l02, l11, l12, l22 = triangular_exp(
                 ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
             )
-            if late:
+            if late:  # T's own E and L, translation Y tau_q + L(t) R_q d_g (lie.affine_geodesic)
+                y00, y01, y02, y11, y12, y22 = l00, l01, l02, l11, l12, l22
                 e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = rigid_compose(
-                    r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2,
+                    r00, r01, r02, r10, r11, r12, r20, r21, r22, 0.0, 0.0, 0.0,
                     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 )  # fmt: skip
                 l00, l01, l02, l11, l12, l22 = _upper_product(
-                    s, s * a1, s * a3, s * a2, s * a4, s * a5, l00, l01, l02, l11, l12, l22
+                    s, s * a1, s * a3, s * a2, s * a4, s * a5, y00, y01, y02, y11, y12, y22
                 )
             _write(
                 out, j, i, e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 l00, l01, l02, l11, l12, l22,
             )  # fmt: skip
+            if late:
+                c0, c1, c2 = T[i, 0, 3], T[i, 1, 3], T[i, 2, 3]
+                out[j, i, 0, 3] += y00 * c0 + y01 * c1 + y02 * c2
+                out[j, i, 1, 3] += y11 * c1 + y12 * c2
+                out[j, i, 2, 3] += y22 * c2
 
 
 @njit(cache=True)
@@ -206,9 +212,9 @@ def _path_kernel(T0, T1, t, out):
             y00, y01, y02, y11, y12, y22 = triangular_exp(
                 ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
             )
-            if late:  # E1 @ exp, (s1 A1) @ exp
+            if late:  # E1 @ exp, (s1 A1) @ exp; translation below (lie.affine_geodesic)
                 g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
-                    q00, q01, q02, q10, q11, q12, q20, q21, q22, qd0, qd1, qd2,
+                    q00, q01, q02, q10, q11, q12, q20, q21, q22, 0.0, 0.0, 0.0,
                     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 )  # fmt: skip
                 k00, k01, k02, k11, k12, k22 = _upper_product(
@@ -226,6 +232,13 @@ def _path_kernel(T0, T1, t, out):
                 out, j, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2,
                 k00, k01, k02, k11, k12, k22,
             )  # fmt: skip
+            if late:  # + tau_1 + L_1 (Y - I) d_1
+                m0 = math.expm1(ts) * qd0 + y01 * qd1 + y02 * qd2
+                m1 = math.expm1(tau * x2 + ts) * qd1 + y12 * qd2
+                m2 = math.expm1(tau * x5 + ts) * qd2
+                out[j, i, 0, 3] += T1[i, 0, 3] + (s1 * m0 + s1 * b1 * m1 + s1 * b3 * m2)
+                out[j, i, 1, 3] += T1[i, 1, 3] + (s1 * b2 * m1 + s1 * b4 * m2)
+                out[j, i, 2, 3] += T1[i, 2, 3] + s1 * b5 * m2
 
 
 guard(__name__)

@@ -21,7 +21,7 @@ from ..elements.encode import decode_aligned
 from ..errors import ArrayShapeError, NonFiniteError
 from ..groups import SE3, TET, Element, ProductGroup
 from ..groups.product import affine_compose_linear
-from ..groups.triangular_functions import upper_inverse
+from ..groups.triangular_functions import EXP, triangular_function, upper_inverse
 
 
 def _as_times(t: ArrayLike) -> np.ndarray:
@@ -60,24 +60,41 @@ def nearer_end(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return late, np.where(late, t - 1.0, t)
 
 
-def geodesic_linear(
-    G: ProductGroup, p: Element | None, q: Element, x: np.ndarray, t: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The geodesic p exp(t x) from p to q = p exp(x) of M (eq. 2.4; p = None: the identity, eq. 2.2) as
-    (E(t), L(t)), L = s A the linear upper-triangular part, (len(t), ...) each.
+def affine_geodesic(
+    G: ProductGroup, p: Element | None, q: Element, tau_q: np.ndarray, x: np.ndarray, t: np.ndarray
+) -> np.ndarray:
+    """The affine maps (len(t), n, 4, 4) of the geodesic p exp(t x) from p to q = p exp(x) of M (eq. 2.4; p = None:
+    the identity, eq. 2.2); tau_q (n, 3) is the translation of q's map, which is also its start late.
 
-    Two stable forms: the scale and the shear are one exponential (``ShearGroup.scaled_exp``), and the geodesic
-    is evaluated from its nearer end (``nearer_end``).
+    Three stable forms: the scale and the shear are one exponential (``ShearGroup.scaled_exp``); the geodesic is
+    evaluated from its nearer end (``nearer_end``); and late its translation is not L(t) (R_q d_g + d_q), with
+    g = exp((t - 1) x) = (E_g, Y), but ``tau_q + L_q (Y - I) d_q + L(t) R_q d_g`` (L_q d_q = tau_q; Y - I with
+    expm1 on its diagonal), and from the identity, where Y commutes with L_q, ``Y tau_q + L(t) R_q d_g``: d_q =
+    L_q^-1 tau_q is huge on ill-conditioned maps and L_q d_q would cost eps cond(L_q) |tau_q|.
     """
     xE, xA, xs = (x[..., sl] for sl in G.slices)
     late, tau = nearer_end(t)
     tt = tau.reshape(t.shape + (1,) * x.ndim)
-    E = SE3.exp(tt * xE)
-    L = G.shear.scaled_exp(tt * xA, (tt * xs)[..., 0])
-    late = late.reshape(t.shape + (1,) * x.ndim)
-    if p is not None:
-        E, L = np.where(late[..., None], E, p.E @ E), np.where(late[..., None], L, _linear(p) @ L)
-    return np.where(late[..., None], q.E @ E, E), np.where(late[..., None], _linear(q) @ L, L)
+    Eg = SE3.exp(tt * xE)
+    M = G.shear.hat(tt * xA)
+    for i in range(M.shape[-1]):
+        M[..., i, i] += (tt * xs)[..., 0]
+    Y = triangular_function(M, EXP)
+    lt = late.reshape(t.shape + (1,) * (x.ndim + 1))
+    E0, L0 = (Eg, Y) if p is None else (p.E @ Eg, _linear(p) @ Y)
+    E, L = np.where(lt, q.E @ Eg, E0), np.where(lt, _linear(q) @ Y, L0)
+    T = affine_compose_linear(L, E)
+    if late.any():
+        Ym = Y.copy()
+        idx = np.arange(Y.shape[-1])
+        Ym[..., idx, idx] = np.expm1(M[..., idx, idx])  # Y - I
+        rigid = L @ np.einsum("...ij,...j->...i", q.E[..., :3, :3], Eg[..., :3, 3])[..., None]
+        if p is None:
+            start = (Y @ tau_q[..., None])[..., 0]
+        else:
+            start = tau_q + (_linear(q) @ (Ym @ q.E[..., :3, 3, None]))[..., 0]
+        T[..., :3, 3] = np.where(lt[..., 0], start + rigid[..., 0], T[..., :3, 3])
+    return T
 
 
 def _linear(p: Element) -> np.ndarray:
@@ -99,18 +116,17 @@ def lie_path(T0: ArrayLike, T1: ArrayLike, t: ArrayLike) -> tuple[np.ndarray, np
     p1 = decompose_affine(T1, validate=False)
     x = TET.between(p0, p1)
     with np.errstate(over="ignore", invalid="ignore"):  # not representable: NaN and ok False below
-        E, L = geodesic_linear(TET, p0, p1, x, t)
-        return finite_or_nan(affine_compose_linear(L, E))
+        return finite_or_nan(affine_geodesic(TET, p0, p1, T1[:, :3, 3], x, t))
 
 
 def lie_from_identity(T: ArrayLike, t: ArrayLike) -> np.ndarray:
     """T_t of eq. 2.2 for maps (n, 4, 4): (len(t), n, 4, 4); NaN where the result is not representable."""
     t = _as_times(t)
-    q = decompose_affine(as_map_stack(T), validate=False)
+    T = as_map_stack(T)
+    q = decompose_affine(T, validate=False)
     x = TET.log(q)
     with np.errstate(over="ignore", invalid="ignore"):
-        E, L = geodesic_linear(TET, None, q, x, t)
-        return finite_or_nan(affine_compose_linear(L, E))[0]
+        return finite_or_nan(affine_geodesic(TET, None, q, T[:, :3, 3], x, t))[0]
 
 
 def interpolate_elements(P: ArrayLike, Q: ArrayLike, t: ArrayLike, canonical: Canonical | None = None) -> np.ndarray:
