@@ -105,6 +105,13 @@ def families(rng: np.random.Generator, n: int) -> dict[str, np.ndarray]:
     return out
 
 
+def _det_sign(L: np.ndarray) -> np.ndarray:
+    """sign det L, rows scaled by powers of 2 first (np.linalg.det of a 1e150 map overflows)."""
+    _, ex = np.frexp(np.abs(L).max(axis=-1, keepdims=True))
+    with np.errstate(all="ignore"):
+        return np.sign(np.linalg.det(np.ldexp(L, -ex)))
+
+
 def representable(ref: np.ndarray) -> np.ndarray:
     return (np.abs(ref) < LD(1e307)).all(axis=(-2, -1))
 
@@ -132,9 +139,9 @@ def run(n: int, seed: int) -> dict:
             fam["not_representable"] += int((~ref).sum())
             assert (ok == fin_fast).all()
             if t == 1.5:
-                fam["det_le_0_at_1.5"] += int((np.linalg.det(fast_out[0, :, :3, :3]) <= 0).sum())
+                fam["det_le_0_at_1.5"] += int((_det_sign(fast_out[0, :, :3, :3]) <= 0).sum())
                 rounded = full[:, :3, :3].astype(float)
-                fam["det_le_0_at_1.5_rounded_reference"] += int((np.linalg.det(rounded) <= 0).sum())
+                fam["det_le_0_at_1.5_rounded_reference"] += int((_det_sign(rounded) <= 0).sum())
             report["evaluations"] += len(T)
         # path between two maps (both numba and numpy, a subset at the largest time for numpy)
         T1 = T[np.roll(np.arange(len(T)), 1)]
@@ -143,7 +150,7 @@ def run(n: int, seed: int) -> dict:
             a = lie_path_fast(T, T1, TIMES)
         fam["path_nonfinite_fraction"] = float(1 - np.isfinite(a).all(axis=(-2, -1)).mean())
         # exp(log T) vs scipy expm(logm(T)) on a subset (scipy is a per-map loop)
-        m = min(len(T), 2000)
+        m = min(len(T), 500)
         sub = T[:m]
         ours = lie_from_identity_fast(sub, [1.0])[0]
         nrm = np.linalg.norm(sub, axis=(-2, -1))
@@ -171,7 +178,13 @@ def run(n: int, seed: int) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         out, ok = interpolate_elements(P[keep], Q[keep], TIMES)
-    report["elements"] = {"pairs": int(keep.sum()), "ok_fraction": float(ok.mean())}
+    moderate = np.abs(TIMES) <= 300
+    fin = np.isfinite(out).all(axis=(-2, -1))
+    report["elements"] = {
+        "pairs": int(keep.sum()),
+        "finite_fraction_at_abs_t_le_300": float(fin[moderate].mean()),
+        "ok_fraction_all_times": float(ok.mean()),
+    }
     return report
 
 
