@@ -76,8 +76,9 @@ def _validate(
     if bad_v.size:
         raise MeshValidationError(name, [("vertices have non-finite coordinates", bad_v, n)])
 
-    measure = _signed_measure(V, F)
-    degenerate = _degenerate(V, F, measure, tol)
+    P = _scaled_elements(V, F)
+    measure = _measure(P)
+    degenerate = _degenerate(P, F, measure, tol)
     duplicate = _duplicates(F, ~degenerate)
     keep = ~(degenerate | duplicate)
     if tet:
@@ -126,10 +127,11 @@ def _geometry_ok(V: np.ndarray, F: np.ndarray, tol: float = DEGENERATE_TOL) -> b
     element list already passed :func:`validate_mesh`."""
     if not np.isfinite(V).all():
         return False
-    measure = _signed_measure(V, F)
+    P = _scaled_elements(V, F)
+    measure = _measure(P)
     if F.shape[1] == 4 and (measure < 0).any():
         return False
-    return not _degenerate(V, F, measure, tol).any()
+    return not _degenerate(P, F, measure, tol).any()
 
 
 def _check_arrays(vertices: ArrayLike, elements: ArrayLike, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -147,32 +149,39 @@ def _check_arrays(vertices: ArrayLike, elements: ArrayLike, name: str) -> tuple[
     return V.astype(np.float64), F.astype(np.int64)
 
 
-def _signed_measure(V: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """Twice the triangle area (unsigned) or six times the signed tet volume."""
-    a = V[F[:, 0]]
-    e1, e2 = V[F[:, 1]] - a, V[F[:, 2]] - a
-    if F.shape[1] == 3:
-        return np.linalg.norm(np.cross(e1, e2), axis=1)
-    return np.einsum("ij,ij->i", np.cross(e1, e2), V[F[:, 3]] - a)
-
-
-def _degenerate(V: np.ndarray, F: np.ndarray, measure: np.ndarray, tol: float) -> np.ndarray:
-    """Repeated corners, or measure <= tol * longest edge^(k-1), evaluated on each element scaled by a power of 2
-    (exact) to a largest coordinate offset in [0.5, 1): scale-invariant without overflow or underflow (``measure``
-    of the unscaled mesh only decides nothing here)."""
-    k = F.shape[1]
-    S = np.sort(F, axis=1)
-    repeated = (S[:, 1:] == S[:, :-1]).any(axis=1)
+def _scaled_elements(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Each element's corners (m, k, 3) relative to its first, scaled by a power of 2 (exact) to a largest offset
+    in [0.5, 1): the relative size test and the orientation below then neither overflow (1e150) nor underflow
+    (1e-150), and they do not change (the scaling is exact)."""
     P = V[F] - V[F[:, :1]]
     big = np.abs(P).max(axis=(1, 2))
     _, ex = np.frexp(np.where(np.isfinite(big), big, 1.0))
-    P = np.ldexp(P, -ex[:, None, None])
+    return np.ldexp(P, -ex[:, None, None])
+
+
+def _signed_measure(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Twice the triangle area (unsigned) or six times the signed tet volume."""
+    return _measure(V[F])
+
+
+def _measure(P: np.ndarray) -> np.ndarray:
+    """``_signed_measure`` of corners P (m, k, 3)."""
+    e1, e2 = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
+    if P.shape[1] == 3:
+        return np.linalg.norm(np.cross(e1, e2), axis=1)
+    return np.einsum("ij,ij->i", np.cross(e1, e2), P[:, 3] - P[:, 0])
+
+
+def _degenerate(P: np.ndarray, F: np.ndarray, measure: np.ndarray, tol: float) -> np.ndarray:
+    """Repeated corners, or measure <= tol * longest edge^(k-1), on the scaled corners P of ``_scaled_elements``."""
+    k = F.shape[1]
+    S = np.sort(F, axis=1)
+    repeated = (S[:, 1:] == S[:, :-1]).any(axis=1)
     longest = np.zeros(len(F))
     for i in range(k):
         for j in range(i + 1, k):
             longest = np.maximum(longest, np.linalg.norm(P[:, i] - P[:, j], axis=1))
-    scaled = _signed_measure(P.reshape(-1, 3), np.arange(len(F) * k).reshape(len(F), k))
-    return repeated | (np.abs(scaled) <= tol * longest ** (k - 1))
+    return repeated | (np.abs(measure) <= tol * longest ** (k - 1))
 
 
 def _duplicates(F: np.ndarray, candidates: np.ndarray) -> np.ndarray:
