@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _maps import affine
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from _maps import affine
 from lieshape.affine.fast import lie_from_identity_fast, lie_path_fast
 from lieshape.affine.interpolate import interpolate_elements, interpolate_maps
 from lieshape.affine.lie import lie_from_identity, lie_path
@@ -54,7 +54,7 @@ def test_generic_maps_finite_at_large_t(t):
 
 
 def test_shear_overflow_times_scale_underflow_is_finite():
-    """The mechanism: A^t overflows and s^t underflows while s^t A^t = 1 (diag(0.5, 1, 1) -> s = 1/2, A = diag(1, 2, 2))."""
+    """The mechanism: A^t overflows, s^t underflows, s^t A^t = 1 (diag(0.5, 1, 1): s = 1/2, A = diag(1, 2, 2))."""
     T = affine(np.diag([0.5, 1.0, 1.0]) @ so3_exp(np.array([0.0, 0.0, 0.3])))
     for t in (1100.0, 3000.0):
         for out in (interpolate_maps(T, [t])[0][0, 0], lie_from_identity(T, [t])[0, 0]):
