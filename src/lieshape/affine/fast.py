@@ -133,12 +133,14 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l
 
 
 @njit(cache=True)
-def _upper_product(a00, a01, a02, a11, a12, a22, b00, b01, b02, b11, b12, b22):
-    """The upper triangle of A @ B for upper-triangular A and B (the matrix products of lie.affine_geodesic)."""
+def _scaled_shear_times(s, a1, a2, a3, a4, a5, b00, b01, b02, b11, b12, b22):
+    """The upper triangle of (s A) @ B, A = [[1, a1, a3], [0, a2, a4], [0, 0, a5]] and B upper triangular (the
+    matrix products of lie.affine_geodesic)."""
+    a01, a02, a11, a12, a22 = s * a1, s * a3, s * a2, s * a4, s * a5
     return (
-        a00 * b00,
-        a00 * b01 + a01 * b11,
-        a00 * b02 + a01 * b12 + a02 * b22,
+        s * b00,
+        s * b01 + a01 * b11,
+        s * b02 + a01 * b12 + a02 * b22,
         a11 * b11,
         a11 * b12 + a12 * b22,
         a22 * b22,
@@ -171,9 +173,7 @@ def _identity_kernel(T, t, out):
                     r00, r01, r02, r10, r11, r12, r20, r21, r22, 0.0, 0.0, 0.0,
                     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 )  # fmt: skip
-                l00, l01, l02, l11, l12, l22 = _upper_product(
-                    s, s * a1, s * a3, s * a2, s * a4, s * a5, y00, y01, y02, y11, y12, y22
-                )
+                l00, l01, l02, l11, l12, l22 = _scaled_shear_times(s, a1, a2, a3, a4, a5, y00, y01, y02, y11, y12, y22)
             _write(
                 out, j, i, e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 l00, l01, l02, l11, l12, l22,
@@ -217,17 +217,13 @@ def _path_kernel(T0, T1, t, out):
                     q00, q01, q02, q10, q11, q12, q20, q21, q22, 0.0, 0.0, 0.0,
                     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 )  # fmt: skip
-                k00, k01, k02, k11, k12, k22 = _upper_product(
-                    s1, s1 * b1, s1 * b3, s1 * b2, s1 * b4, s1 * b5, y00, y01, y02, y11, y12, y22
-                )
+                k00, k01, k02, k11, k12, k22 = _scaled_shear_times(s1, b1, b2, b3, b4, b5, y00, y01, y02, y11, y12, y22)
             else:  # E0 @ exp, (s0 A0) @ exp
                 g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
                     p00, p01, p02, p10, p11, p12, p20, p21, p22, pd0, pd1, pd2,
                     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2,
                 )  # fmt: skip
-                k00, k01, k02, k11, k12, k22 = _upper_product(
-                    s0, s0 * a1, s0 * a3, s0 * a2, s0 * a4, s0 * a5, y00, y01, y02, y11, y12, y22
-                )
+                k00, k01, k02, k11, k12, k22 = _scaled_shear_times(s0, a1, a2, a3, a4, a5, y00, y01, y02, y11, y12, y22)
             _write(
                 out, j, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2,
                 k00, k01, k02, k11, k12, k22,
