@@ -132,6 +132,18 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l
     out[j, i, 3, 3] = 1.0
 
 
+@njit(cache=True, inline="always")
+def _exp_tangent(tau, w0, w1, w2, v0, v1, v2, x1, x2, x3, x4, x5, sigma):
+    """exp(tau x) of a tangent x = (w, v | x1..x5 | sigma) of M: the SE(3) part (12 numbers, R row-major then d)
+    and exp(tau (X + sigma I)), the scaled shear as one upper-triangular exponential (6 numbers)."""
+    e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
+        tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
+    )
+    ts = tau * sigma
+    l00, l01, l02, l11, l12, l22 = triangular_exp(ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4)
+    return e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2, l00, l01, l02, l11, l12, l22
+
+
 @njit(cache=True)
 def _scaled_shear_times(s, a1, a2, a3, a4, a5, b00, b01, b02, b11, b12, b22):
     """The upper triangle of (s A) @ B, A = [[1, a1, a3], [0, a2, a4], [0, 0, a5]] and B upper triangular (the
@@ -160,12 +172,8 @@ def _identity_kernel(T, t, out):
         for j in range(t.shape[0]):
             late = 0.5 < t[j] < 1.5  # lie.nearer_end: from T itself, T exp((t - 1) x)
             tau = t[j] - 1.0 if late else t[j]
-            e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
-                tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
-            )
-            ts = tau * sigma
-            l00, l01, l02, l11, l12, l22 = triangular_exp(
-                ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
+            e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2, l00, l01, l02, l11, l12, l22 = _exp_tangent(
+                tau, w0, w1, w2, v0, v1, v2, x1, x2, x3, x4, x5, sigma
             )
             if late:  # T's own E and L, translation Y tau_q + L(t) R_q d_g (lie.affine_geodesic)
                 y00, y01, y02, y11, y12, y22 = l00, l01, l02, l11, l12, l22
@@ -204,14 +212,10 @@ def _path_kernel(T0, T1, t, out):
         for j in range(t.shape[0]):
             late = 0.5 < t[j] < 1.5  # lie.nearer_end: from the end point, p1 exp((t - 1) x)
             tau = t[j] - 1.0 if late else t[j]
-            e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
-                tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
+            e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2, y00, y01, y02, y11, y12, y22 = _exp_tangent(
+                tau, w0, w1, w2, v0, v1, v2, x1, x2, x3, x4, x5, sigma
             )
-            # exp(tau (X + sigma I)) (upper triangular)
             ts = tau * sigma
-            y00, y01, y02, y11, y12, y22 = triangular_exp(
-                ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4
-            )
             if late:  # E1 @ exp, (s1 A1) @ exp; translation below (lie.affine_geodesic)
                 g00, g01, g02, g10, g11, g12, g20, g21, g22, h0, h1, h2 = rigid_compose(
                     q00, q01, q02, q10, q11, q12, q20, q21, q22, 0.0, 0.0, 0.0,
