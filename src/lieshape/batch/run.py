@@ -145,13 +145,17 @@ def load_handles(paths: list[str], rest, first: str):
     return out, list(paths), errors
 
 
-def read_pose(pose: Pose, n: int, F: np.ndarray) -> np.ndarray:
-    """One source pose (n, 3); LieshapeError when it cannot be read or does not fit the source reference."""
+def read_pose(pose: Pose, n: int, F: np.ndarray, stacks: dict[str, np.ndarray] | None = None) -> np.ndarray:
+    """One source pose (n, 3); LieshapeError when it cannot be read or does not fit the source reference.
+    ``stacks`` keeps the pose stacks already opened (by path), so a block reads each stack once."""
     from ..io.meshes import read_mesh
 
     FS = F
     if pose.index is not None:
-        V = np.array(load_stack(pose.path)[pose.index], dtype=np.float64)
+        stacks = {} if stacks is None else stacks
+        if pose.path not in stacks:
+            stacks[pose.path] = load_stack(pose.path)
+        V = np.array(stacks[pose.path][pose.index], dtype=np.float64)
     else:
         V, FS = read_mesh(pose.path)
     if V.shape != (n, 3):
@@ -169,9 +173,10 @@ def load_block(poses: list[Pose], source) -> tuple[list, list[str], list[tuple[s
     n, F = len(source[0]), source[1]
     P: list = []
     errors = []
+    stacks: dict[str, np.ndarray] = {}  # an .npz stack is decompressed whole: once a block, not once a pose
     for pose in poses:
         try:
-            P.append(read_pose(pose, n, F))
+            P.append(read_pose(pose, n, F, stacks))
         except Exception as exc:  # any unreadable file is the pose's failure, not the block's
             P.append(None)
             errors.append((pose.name, _message(exc)))
