@@ -73,6 +73,28 @@ def check_output_file(path: StrPath, option: str, noun: str) -> Path:
     return p
 
 
+def check_times(times: ArrayLike, count: int | None = None) -> np.ndarray:
+    """The frame times of an animation as a float array: numbers, finite, strictly increasing, at least one (and
+    ``count`` of them when given); else LieshapeError. Shared by the glTF and USD writers.
+
+    >>> check_times([0, 0.5, 1]).tolist()
+    [0.0, 0.5, 1.0]
+    """
+    try:
+        t = np.asarray(times, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise LieshapeError("times: expected numbers") from None
+    if count is not None and len(t) != count:
+        raise LieshapeError(f"times: {len(t)} times for {count} frames")
+    if len(t) == 0:
+        raise LieshapeError("times: at least one is needed")
+    if not np.isfinite(t).all():
+        raise LieshapeError("times must be finite")
+    if len(t) > 1 and not (np.diff(t) > 0).all():
+        raise LieshapeError("times must be strictly increasing")
+    return t
+
+
 def _umask() -> int:
     mask = os.umask(0)
     os.umask(mask)

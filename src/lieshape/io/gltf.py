@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .arrays import StrPath, atomic_write
+from .arrays import StrPath, atomic_write, check_times
 from .up_axis import rotate
 
 __all__ = ["GlbFrames", "read_glb", "read_glb_frames", "surface_frames", "write_glb"]
@@ -315,18 +315,9 @@ def surface_frames(frames: Sequence[ArrayLike] | None, F: ArrayLike) -> tuple[li
 
 
 def _check_times(times: ArrayLike, K: int) -> np.ndarray:
-    try:
-        t = np.asarray(times, dtype=float).ravel()
-    except (TypeError, ValueError):
-        raise LieshapeError("times: expected numbers") from None
-    if len(t) != K:
-        raise LieshapeError(f"times: {len(t)} times for {K} frames")
-    if not np.isfinite(t).all():
-        raise LieshapeError("times must be finite")
+    t = check_times(times, K)
     if t[0] < 0:
         raise LieshapeError(f"times must be >= 0 seconds (glTF), got {t[0]}")
-    if K > 1 and not (np.diff(t) > 0).all():
-        raise LieshapeError("times must be strictly increasing")
     return t
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .arrays import StrPath, atomic_write, check_output_file
+from .arrays import StrPath, atomic_write, check_output_file, check_times
 from .gltf import surface_frames
 from .up_axis import parse_up, rotate
 
@@ -57,11 +57,7 @@ def usd_time_codes(times: ArrayLike) -> tuple[np.ndarray, float]:
     >>> usd_time_codes([0, 0.25, 1.0])
     (array([ 0.,  6., 24.]), 24.0)
     """
-    t = np.asarray(times, dtype=float).ravel()
-    if len(t) == 0 or not np.isfinite(t).all():
-        raise LieshapeError("times must be finite numbers, at least one")
-    if len(t) > 1 and not (np.diff(t) > 0).all():
-        raise LieshapeError("times must be strictly increasing")
+    t = check_times(times)
     fps = DEFAULT_FPS
     if len(t) > 1:
         dt = np.diff(t)
