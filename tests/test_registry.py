@@ -35,7 +35,7 @@ CLI_OPTIONS = {
     (("transfer",), "weights"): HANDLE_WEIGHTS,
     (("gui",), "weights"): HANDLE_WEIGHTS,
 }
-POISSON_ONLY = {"lie-winding", "lie-bodies"}  # mesh methods that refuse the least-squares reconstruction
+POISSON_ONLY = {"lie-winding", "lie-spline", "lie-bodies"}  # two-mesh methods that refuse the least squares
 
 
 def _subcommands(parser, path=()):

@@ -97,6 +97,7 @@ MESH_INTERPOLATION = Registry(
     "method",
     {
         "lie-winding": "multi-turn twists and large bends: windings unwrapped over the dual graph (beyond the thesis)",
+        "lie-spline": "C1 spline through K >= 2 keyframes in M^n (sec. 2.4.1); with two keys the lie-winding path",
         "lie": "the geodesic of M^n (Alg. 5), principal log per element",
         "lie-unwrap": "as lie, rotation angles unwrapped over the dual graph (rotations past pi)",
         "lie-segmented": "Alg. 6 with the rotation test, lie-unwrap pieces and chained stitching",

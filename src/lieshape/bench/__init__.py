@@ -13,6 +13,7 @@ BENCHMARKS = {
     "deform": ("deform", "bench_deform"),
     "interpolate": ("interpolate", "bench_interpolate"),
     "interpolate-accuracy": ("interpolate_accuracy", "bench_interpolate_accuracy"),
+    "interpolate-keys": ("interpolate_keys", "bench_interpolate_keys"),
     "transfer": ("transfer", "bench_transfer"),
 }
 

@@ -3,7 +3,8 @@
 ``interpolation(V0, V1, F, method=...)`` (``methods``) builds the path object of any method of
 ``registry.MESH_INTERPOLATION``: ``MeshInterpolation`` (``lie``, Alg. 5; ``lie-unwrap``; ``linear``; ``lie-bodies``),
 ``SegmentedInterpolation`` (Alg. 6) or ``WindingInterpolation`` (multi-turn twists and large bends); each does all
-per-pair work once and returns the vertices at any real t. ``MeshMorph`` blends several targets (Fig. 5.2, 5.5).
+per-pair work once and returns the vertices at any real t. ``MeshSpline(keys, F, times)`` is the C1 curve through K
+key meshes (sec. 2.4.1). ``MeshMorph`` blends several targets (Fig. 5.2, 5.5).
 
 >>> import numpy as np
 >>> from lieshape import shapes
@@ -19,12 +20,14 @@ from .interpolate import MeshInterpolation, MeshMorph
 from .methods import interpolation
 from .reconstruct import LeastSquaresReconstructor, PoissonReconstructor, make_reconstructor
 from .segmented import SegmentedInterpolation
+from .spline import MeshSpline
 from .winding import WindingInterpolation
 
 __all__ = [
     "LeastSquaresReconstructor",
     "MeshInterpolation",
     "MeshMorph",
+    "MeshSpline",
     "MeshTangent",
     "PoissonReconstructor",
     "SegmentedInterpolation",

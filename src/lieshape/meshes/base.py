@@ -20,7 +20,7 @@ from ..errors import LieshapeError
 from .encoding import MeshTangent
 from .reconstruct import LeastSquaresReconstructor
 
-__all__ = ["PLACEMENT_ANGLE", "check_pair", "placement_weights", "reconstruct_at"]
+__all__ = ["PLACEMENT_ANGLE", "check_pair", "placement_weights", "reconstruct_at", "reconstruct_elements"]
 
 PLACEMENT_ANGLE = 0.5  # radians: elements turning much more than this hardly place the mesh
 
@@ -46,7 +46,12 @@ def placement_weights(turning: np.ndarray, reliability=1.0) -> np.ndarray:
 def reconstruct_at(tangent: MeshTangent, reconstructor, t: float, canonical=None, weights=None) -> np.ndarray:
     """Vertices of exp_{base}(t D) (Alg. 5 at t): decode each element, then reconstruct; the reference that the
     fused ``fast_frames.FastFrames`` reproduces."""
-    elements = tangent.at(t)
+    return reconstruct_elements(tangent.at(t), reconstructor, canonical, weights)
+
+
+def reconstruct_elements(elements, reconstructor, canonical=None, weights=None) -> np.ndarray:
+    """Vertices from every element's point of M: decode each element, then reconstruct (Poisson placed by
+    ``weights``, or the least squares with the elements' linear parts)."""
     corners = decode(elements, canonical)
     if isinstance(reconstructor, LeastSquaresReconstructor):
         return reconstructor(corners, linear=element_maps(elements, canonical)[:, :3, :3])

@@ -23,6 +23,7 @@ from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 from .interpolate import METHODS as MESH_INTERPOLATION_METHODS
 from .interpolate import MeshInterpolation
 from .segmented import SegmentedInterpolation, recommended
+from .spline import spline_pair
 from .winding import WindingInterpolation
 
 __all__ = ["BUILDERS", "interpolation"]
@@ -34,6 +35,8 @@ BUILDERS: dict[str, Callable[..., Any]] = {
     "lie-segmented-thesis": SegmentedInterpolation,
     # multi-turn twists and large bends
     "lie-winding": WindingInterpolation,
+    # C1 through K keyframes (``spline.MeshSpline``); two keys: the lie-winding path
+    "lie-spline": spline_pair,
     **{name: partial(MeshInterpolation, method=name) for name in MESH_INTERPOLATION_METHODS},
 }
 

@@ -29,6 +29,8 @@ def _even_permutations(k: int) -> np.ndarray:
 def least_stretch_ordering(V0: np.ndarray, V1: np.ndarray, F: np.ndarray) -> np.ndarray:
     """Elements (m, k) reordered (orientation kept) so that each starts with its least-stretched edge V0 -> V1.
 
+    ``V1`` may be a sequence of meshes (K, n, 3): then the edge whose length changes least in sum over all of them.
+
     >>> F = least_stretch_ordering(np.eye(3), np.eye(3) * [1, 2, 3], np.array([[0, 1, 2]]))
     >>> F.tolist()  # edge 0-1 stretches least here
     [[0, 1, 2]]
@@ -37,7 +39,9 @@ def least_stretch_ordering(V0: np.ndarray, V1: np.ndarray, F: np.ndarray) -> np.
     perms = _even_permutations(F.shape[1])  # (p, k)
     a, b = F[:, perms[:, 0]], F[:, perms[:, 1]]  # (m, p) first-edge endpoints for every ordering
     l0 = np.linalg.norm(V0[b] - V0[a], axis=-1)
-    l1 = np.linalg.norm(V1[b] - V1[a], axis=-1)
+    V1 = np.asarray(V1, dtype=float)
+    l1 = np.linalg.norm(V1[..., b, :] - V1[..., a, :], axis=-1)
     stretch = np.abs(np.log(np.maximum(l1, 1e-300) / np.maximum(l0, 1e-300)))
+    stretch = stretch.reshape((-1,) + stretch.shape[-2:]).sum(axis=0)
     best = np.argmin(stretch + 1e-12 * np.arange(len(perms)), axis=1)  # ties: the given ordering first
     return np.take_along_axis(F, perms[best], axis=1)

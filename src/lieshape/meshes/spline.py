@@ -1,0 +1,185 @@
+"""``lie-spline``: C1 interpolation of meshes through K >= 2 keyframes in M^n (thesis sec. 2.4.1, lifted to meshes).
+
+Every element i has one keyframe K_{k,i} in M per key mesh k, at times t_0 < ... < t_{K-1} (uneven allowed). As in
+eq. 2.5-2.6, segment k of the curve is a geodesic times a correction that vanishes at both ends::
+
+    N_k(tau) = K_k exp(tau X_k) exp(h_k(tau)),  tau = (t - t_k) / d_k in [0, 1],  d_k = t_{k+1} - t_k,
+    h_k(tau) = tau (1 - tau)^2 (d_k W_k - X_k) - tau^2 (1 - tau) (d_k W_{k+1} - X_k)
+
+with X_k = log(K_k^-1 K_{k+1}) (one branch per element, below) and W_k the body velocity at key k per unit time.
+N_k(0) = K_k, N_k(1) = K_k exp(X_k) = K_{k+1}, and the time derivatives at the ends are K_k W_k and K_{k+1} W_{k+1}
+(h(0) = h(1) = 0 and the differential of exp at 0 is the identity): the curve is C1 through every key. The thesis' global recurrence for B_i
+(eq. 2.6) is numerically unstable over many keys (``affine.spline``); here the velocities are local, so each
+segment depends on its four nearest keys: W_k = (d_k X_{k-1} / d_{k-1} + d_{k-1} X_k / d_k) / (d_{k-1} + d_k), the
+derivative of the parabola through three keys (Catmull-Rom for even times, exact for quadratic motion in a vector
+space), and at the ends the parabola's end derivative W_0 = 2 X_0 / d_0 - W_1 (and mirrored), so a constant-speed
+one-parameter motion is reproduced exactly. Outside [t_0, t_{K-1}] the curve continues along the end velocity,
+K_0 exp((t - t_0) W_0): C1, and for two keys the geodesic's own extrapolation.
+
+Branches: per segment the rotation part of X_k is unwrapped over the dual graph (``unwrap``, as ``lie-unwrap``),
+then each later segment's whole turns per connected component are the ones nearest to the previous segment's
+rotation vectors, so a steady spin keeps its branch along the whole sequence; the translation part is recomputed
+for the branch (``unwrap.translation_for_rotation``).
+
+Vertices per frame: decode every element, Poisson (factored once on the first key) or the thesis' least squares;
+the placement weights (``base.placement_weights``) per key from the turning of the neighbouring segments, linear in
+time between keys, so the vertex path is C1 at the keys too. Two keys: exactly the ``lie-winding`` path.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.sparse.csgraph import connected_components
+
+from ..elements import group_of
+from ..errors import LieshapeError
+from ..groups import Element
+from .base import check_pair, placement_weights, reconstruct_elements
+from .dual_graph import dual_graph
+from .encoding import encode_mesh
+from .ordering import least_stretch_ordering
+from .reconstruct import make_reconstructor
+from .unwrap import TWO_PI, translation_for_rotation, unwrap_rotations
+from .winding import WindingInterpolation
+
+__all__ = ["MeshSpline", "check_times", "key_velocities"]
+
+
+def check_times(times, k: int) -> np.ndarray:
+    """Keyframe times as a float array (k,): 0, 1, ..., k-1 when None; LieshapeError unless finite, one per key
+    and strictly increasing."""
+    if times is None:
+        return np.arange(float(k))
+    t = np.asarray(times, dtype=float)
+    if t.shape != (k,):
+        raise LieshapeError(f"need one time per keyframe: {k} keyframes, {t.size} times")
+    if not np.isfinite(t).all() or not (np.diff(t) > 0).all():
+        raise LieshapeError(f"keyframe times must be finite and strictly increasing, got {t.tolist()}")
+    return t
+
+
+def key_velocities(X: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Velocities (K, ...) per unit time at the keys from the segment steps X (K-1, ...) over durations d (K-1,):
+    the three-key parabola's derivative inside, its end derivative at both ends (module docstring). Works on any
+    vector space of steps (tangents of M^n, vertex displacements)."""
+    d = d.reshape((-1,) + (1,) * (X.ndim - 1))
+    slope = X / d
+    W = np.empty((len(X) + 1,) + X.shape[1:])
+    if len(X) == 1:
+        W[:] = slope[0]
+        return W
+    W[1:-1] = (d[1:] * slope[:-1] + d[:-1] * slope[1:]) / (d[:-1] + d[1:])
+    W[0] = 2.0 * slope[0] - W[1]
+    W[-1] = 2.0 * slope[-1] - W[-2]
+    return W
+
+
+def hermite_weights(tau):
+    """The two Hermite basis functions with value 0 at both ends and unit slope at 0 and at 1, at ``tau``."""
+    return tau * (1.0 - tau) ** 2, tau * tau * (tau - 1.0)
+
+
+def locate(t: float, times: np.ndarray) -> tuple[int, float]:
+    """Segment index k (0 .. K-2) and its local parameter tau = (t - t_k) / d_k (< 0 or > 1 outside)."""
+    k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+    return k, (t - times[k]) / (times[k + 1] - times[k])
+
+
+def _whole_turns(w: np.ndarray, previous: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    """``w`` (m, 3) moved by whole turns per component (the same count for each element of one component, so the
+    spatial unwrapping stays) to be nearest to ``previous`` (m, 3) in the least-squares sense."""
+    theta = np.linalg.norm(w, axis=1)
+    axis = np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+    gap = np.sum(axis * (previous - w), axis=1)
+    count = np.maximum(np.bincount(labels, weights=(theta > 1e-12).astype(float), minlength=n), 1.0)
+    turns = np.round(np.bincount(labels, weights=gap, minlength=n) / count / TWO_PI)
+    return w + TWO_PI * turns[labels][:, None] * axis
+
+
+class MeshSpline:
+    """Vertices at any time along the C1 ``lie-spline`` through key meshes ``keys`` (K, n, 3) with faces or tets F.
+
+    ``times`` (K,): the keys' times (default 0, 1, ..., K-1), strictly increasing. ``evaluate(t)`` (or calling the
+    object) returns the vertices (n, 3) at t; any real t (outside the keys' times: extrapolation).
+    """
+
+    method = "lie-spline"
+
+    def __init__(self, keys, F, times=None, reconstruct: str = "poisson", canonical=None):
+        keys = [np.asarray(V, dtype=float) for V in keys]
+        if len(keys) < 2:
+            raise LieshapeError(f"a spline needs at least two keyframes, got {len(keys)}")
+        for V in keys[1:]:
+            check_pair(keys[0], V, F)
+        self.F = np.asarray(F, dtype=np.int64)
+        self.keys = np.stack(keys)
+        self.times = check_times(times, len(keys))
+        self.reconstruct, self.canonical = reconstruct, canonical
+        if len(keys) == 2:  # the two-key path: lie-winding, on the keys' time scale
+            self._pair: WindingInterpolation | None = WindingInterpolation(keys[0], keys[1], F, reconstruct)
+            return
+        self._pair = None
+        G = self.group = group_of(self.F.shape[1])
+        self.F_paths = least_stretch_ordering(self.keys[0], self.keys[1:], self.F)
+        el = [encode_mesh(V, self.F_paths, canonical) for V in self.keys]
+        self.key_elements = Element(*(np.stack(parts) for parts in zip(*el, strict=True)))  # (K, m, ...)
+        K, m = len(keys), len(self.F)
+        X = np.stack([G.between(el[k], el[k + 1]) for k in range(K - 1)])  # principal logs, (K-1, m, dim)
+        reliability = np.ones((K - 1, m))
+        adjacency = dual_graph(self.F_paths)
+        n_comp, labels = connected_components(adjacency, directed=False)
+        rigid = G.factors[0]
+        for k in range(K - 1):
+            w = unwrap_rotations(X[k, :, :3], adjacency)
+            if k:
+                w = _whole_turns(w, X[k - 1, :, :3], labels, n_comp)
+            step = rigid.exp(X[k, :, :6])  # relative rigid motion E_k^-1 E_{k+1}
+            X[k, :, 3:6], reliability[k] = translation_for_rotation(w, step[:, :3, 3])
+            X[k, :, :3] = w
+        self.X = X
+        self.W = key_velocities(X, np.diff(self.times))
+        turning = np.linalg.norm(X[:, :, :3], axis=2)
+        turn_at = np.maximum(np.r_[turning[:1], turning], np.r_[turning, turning[-1:]])  # (K, m): both sides
+        rel_at = np.minimum(np.r_[reliability[:1], reliability], np.r_[reliability, reliability[-1:]])
+        self.key_weights = placement_weights(turn_at, rel_at)
+        self.reconstructor = make_reconstructor(reconstruct, self.keys[0], self.F_paths)
+
+    @property
+    def n_keys(self) -> int:
+        return len(self.keys)
+
+    def elements(self, t: float) -> Element:
+        """Every element's point of M at time t (K >= 3), leading axis m."""
+        if self._pair is not None:
+            raise LieshapeError("a two-key spline is the lie-winding path, which has no elements of M")
+        G, T, t = self.group, self.times, float(t)
+        if t <= T[0] or t >= T[-1]:  # ends and beyond: along the end velocity
+            end = 0 if t <= T[0] else -1
+            return G.compose(self.key_elements.take(end), G.exp((t - T[end]) * self.W[end]))
+        k, tau = locate(t, T)
+        d = T[k + 1] - T[k]
+        a, b = hermite_weights(tau)
+        h = a * (d * self.W[k] - self.X[k]) + b * (d * self.W[k + 1] - self.X[k])
+        return G.compose(G.compose(self.key_elements.take(k), G.exp(tau * self.X[k])), G.exp(h))
+
+    def placement(self, t: float) -> np.ndarray:
+        """Placement weights (m,) at time t: the keys' weights, linear in time between them."""
+        k, tau = locate(float(t), self.times)
+        tau = min(max(tau, 0.0), 1.0)
+        return (1.0 - tau) * self.key_weights[k] + tau * self.key_weights[k + 1]
+
+    def evaluate(self, t: float) -> np.ndarray:
+        """Vertices (n, 3) at time t."""
+        if not np.isfinite(t):
+            raise LieshapeError(f"time must be a finite number, got {t}")
+        if self._pair is not None:
+            return self._pair((float(t) - self.times[0]) / (self.times[1] - self.times[0]))
+        return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
+
+    __call__ = evaluate
+
+
+def spline_pair(V0, V1, F, reconstruct: str = "poisson") -> MeshSpline:
+    """The registry's two-mesh form of ``lie-spline`` (keys at t = 0 and 1)."""
+    V0, V1, F = check_pair(V0, V1, F)
+    return MeshSpline([V0, V1], F, reconstruct=reconstruct)
