@@ -1,0 +1,140 @@
+"""lie-spline (meshes.spline): keys reproduced, C1 at the keys, lie-winding for two keys, analytic twists and bends
+sampled at K keys, uneven times, extrapolation."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+from lieshape import shapes
+from lieshape.errors import LieshapeError
+from lieshape.meshes.spline import MeshSpline, key_velocities
+from lieshape.meshes.winding import WindingInterpolation
+
+
+def _diag(V):
+    return float(np.linalg.norm(np.ptp(V, axis=0)))
+
+
+def _max_pct(A, B, diag):
+    return 100 * float(np.linalg.norm(A - B, axis=1).max()) / diag
+
+
+# an uneven motion: a bar twisted by angles that do not grow steadily, at uneven times
+TIMES = np.array([0.0, 0.5, 1.5, 2.0, 3.0])
+ANGLES = np.array([0.0, 0.4, 1.6, 1.7, 3.0])
+
+
+@pytest.fixture(scope="module")
+def bar_spline():
+    V, F = shapes.bar(segments=(12, 3, 3))
+    keys = [shapes.twist(V, a) for a in ANGLES]
+    return V, F, keys, MeshSpline(keys, F, TIMES)
+
+
+def test_key_velocities_are_the_parabolas_derivatives_at_uneven_times():
+    t = np.array([0.0, 0.3, 1.0, 1.2, 2.5])
+    p = 1.5 - 2.0 * t + 0.7 * t**2  # a quadratic: every three-key parabola is p itself
+    W = key_velocities(np.diff(p), np.diff(t))
+    np.testing.assert_allclose(W, -2.0 + 1.4 * t, atol=1e-12)
+    assert key_velocities(np.array([[3.0]]), np.array([2.0])).tolist() == [[1.5], [1.5]]  # two keys: the slope
+
+
+def test_every_key_is_reproduced(bar_spline):
+    V, F, keys, spline = bar_spline
+    for t, key in zip(TIMES, keys, strict=True):
+        assert _max_pct(spline(t), key, _diag(V)) < 1e-10
+
+
+def test_element_path_is_c1_at_the_keys(bar_spline):
+    V, F, keys, spline = bar_spline
+    G, eps = spline.group, 1e-6
+    for t in TIMES[1:-1]:
+        at = spline.elements(t)
+        right = G.between(at, spline.elements(t + eps)) / eps
+        left = G.between(spline.elements(t - eps), at) / eps
+        scale = np.abs(right).max()
+        assert np.abs(right - left).max() < 1e-4 * scale  # O(eps) from the second derivative
+        # per-interval geodesics (C0 only) differ at the same keys by O(1)
+        k = int(np.searchsorted(TIMES, t))
+        chords = spline.X[k] / (TIMES[k + 1] - TIMES[k]) - spline.X[k - 1] / (TIMES[k] - TIMES[k - 1])
+        assert np.abs(chords).max() > 0.1 * scale
+
+
+def test_vertex_path_is_c1_at_the_keys(bar_spline):
+    V, F, keys, spline = bar_spline
+    eps = 1e-5
+    for t in TIMES[1:-1]:
+        right = (spline(t + eps) - spline(t)) / eps
+        left = (spline(t) - spline(t - eps)) / eps
+        assert np.abs(right - left).max() < 1e-3 * np.abs(right).max()
+
+
+def test_two_keys_are_the_lie_winding_path():
+    V, F = shapes.cylinder(rings=12, sectors=10)
+    V1 = shapes.twist(V, 2.5 * np.pi)
+    pair = WindingInterpolation(V, V1, F)
+    spline = MeshSpline([V, V1], F)
+    later = MeshSpline([V, V1], F, times=[2.0, 5.0])
+    for t in (-0.5, 0.0, 0.3, 0.5, 1.0, 1.4):
+        np.testing.assert_array_equal(spline(t), pair(t))
+        np.testing.assert_allclose(later(2.0 + 3.0 * t), pair(t), rtol=0, atol=1e-12 * _diag(V))
+
+
+@pytest.mark.parametrize(
+    "shape, kind, total, k",
+    [
+        ("cylinder", "twist", 2 * np.pi, 5),
+        ("bar", "twist", 2 * np.pi, 5),
+        ("tet_bar", "twist", 2 * np.pi, 5),
+        ("cylinder", "twist", 3 * np.pi, 4),  # 1.5 pi a segment: branches past pi kept along the sequence
+        ("cylinder", "bend", np.pi, 4),
+    ],
+)
+def test_analytic_motion_sampled_at_keys_is_reproduced_between_them(shape, kind, total, k):
+    V, F = getattr(shapes, shape)()
+    deform = getattr(shapes, kind)
+    times = np.linspace(0.0, 1.0, k)
+    spline = MeshSpline([deform(V, t * total) for t in times], F, times)
+    errors = [_max_pct(spline(t), deform(V, t * total), _diag(V)) for t in np.linspace(0.0, 1.0, 4 * (k - 1) + 1)]
+    assert max(errors) < 0.5
+
+
+def test_uneven_times_of_a_steady_twist():
+    V, F = shapes.cylinder()
+    times = np.array([0.0, 0.15, 0.6, 0.7, 1.0])
+    spline = MeshSpline([shapes.twist(V, 2 * np.pi * t) for t in times], F, times)
+    for t in (0.07, 0.3, 0.45, 0.65, 0.85):
+        assert _max_pct(spline(t), shapes.twist(V, 2 * np.pi * t), _diag(V)) < 0.5
+
+
+def test_extrapolation_is_finite_and_continues_a_steady_twist():
+    V, F = shapes.cylinder()
+    times = np.linspace(0.0, 1.0, 4)
+    spline = MeshSpline([shapes.twist(V, 1.5 * np.pi * t) for t in times], F, times)
+    for t in (-0.25, 1.25):
+        assert _max_pct(spline(t), shapes.twist(V, 1.5 * np.pi * t), _diag(V)) < 0.5
+    for t in (-50.0, 60.0):
+        assert np.isfinite(spline(t)).all()
+
+
+def test_pickles(bar_spline):
+    V, F, keys, spline = bar_spline
+    again = pickle.loads(pickle.dumps(spline))
+    np.testing.assert_array_equal(again(0.8), spline(0.8))
+
+
+def test_bad_input():
+    V, F = shapes.bar(segments=(4, 2, 2))
+    with pytest.raises(LieshapeError, match="at least two"):
+        MeshSpline([V], F)
+    with pytest.raises(LieshapeError, match="one time per keyframe"):
+        MeshSpline([V, V, V], F, times=[0.0, 1.0])
+    with pytest.raises(LieshapeError, match="strictly increasing"):
+        MeshSpline([V, V, V], F, times=[0.0, 1.0, 1.0])
+    with pytest.raises(LieshapeError, match="vertex count"):
+        MeshSpline([V, V[:-1], V], F)
+    with pytest.raises(LieshapeError, match="finite"):
+        MeshSpline([V, V, V], F)(np.nan)
