@@ -105,3 +105,35 @@ def test_up_option_spellings_and_deprecated_ones(twisted_bar, capsys):
     err = capsys.readouterr().err
     assert err.startswith("lieshape: error: --up: expected an up axis") and err.count("\n") == 1
     assert not (d / "o5").exists()
+
+
+def test_interpolate_through_keyframes_is_the_spline(tmp_path):
+    from lieshape.meshes.spline import MeshSpline
+
+    V, F = shapes.bar(segments=(8, 2, 2))
+    times, angles = [0.0, 0.5, 2.0], [0.0, 0.8, 2.5]
+    names = []
+    for i, a in enumerate(angles):
+        names.append(str(tmp_path / f"k{i}.obj"))
+        write_mesh(names[-1], shapes.twist(V, a), F)
+    keys = [read_mesh(n)[0] for n in names]  # as the files hold them
+    out = tmp_path / "out"
+    args = ["interpolate", *names, "--times", *map(str, times), "--frames", "5", "-o", str(out)]
+    assert main(args) == 0
+    listing = json.loads((out / "frames.json").read_text())
+    np.testing.assert_allclose([f["t"] for f in listing["frames"]], np.linspace(0.0, 2.0, 5))
+    spline = MeshSpline(keys, F, times)
+    diag = np.linalg.norm(np.ptp(V, axis=0))
+    for f in listing["frames"]:
+        np.testing.assert_allclose(read_mesh(out / f["file"])[0], spline(f["t"]), atol=1e-6 * diag)
+    assert main(args[:-2] + ["--method", "linear", "-o", str(tmp_path / "bad")]) == 2
+    assert main(args[:4] + ["--times", "0", "1", "--t", "0.5", "-o", str(tmp_path / "bad2")]) == 2  # 2 times, 3 keys
+
+
+def test_two_keyframes_with_times_rescale_the_pair(twisted_bar):
+    d, V, F = twisted_bar
+    base = ["interpolate", str(d / "a.obj"), str(d / "b.obj")]
+    assert main(base + ["--t", "0.25", "-o", str(d / "plain")]) == 0
+    assert main(base + ["--times", "2", "6", "--t", "3", "-o", str(d / "timed")]) == 0
+    plain = read_mesh(d / "plain" / "frame_0000.obj")[0]
+    np.testing.assert_allclose(read_mesh(d / "timed" / "frame_0000.obj")[0], plain, atol=1e-9)

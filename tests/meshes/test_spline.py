@@ -130,7 +130,7 @@ def test_bad_input():
     V, F = shapes.bar(segments=(4, 2, 2))
     with pytest.raises(LieshapeError, match="at least two"):
         MeshSpline([V], F)
-    with pytest.raises(LieshapeError, match="one time per keyframe"):
+    with pytest.raises(LieshapeError, match="2 times for 3 frames"):
         MeshSpline([V, V, V], F, times=[0.0, 1.0])
     with pytest.raises(LieshapeError, match="strictly increasing"):
         MeshSpline([V, V, V], F, times=[0.0, 1.0, 1.0])

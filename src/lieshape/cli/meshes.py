@@ -16,9 +16,15 @@ from .options import add_method_option, add_up_option, resolve_up, say_up_notes
 
 
 def register(sub) -> None:
-    p = sub.add_parser("interpolate", help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6)")
+    p = sub.add_parser(
+        "interpolate", help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6), or a C1 spline "
+        "through more keyframes (sec. 2.4.1)"
+    )  # fmt: skip
     p.add_argument("source", help="source mesh (triangles or tetrahedra)")
     p.add_argument("target", help="target mesh, same connectivity")
+    p.add_argument("more", nargs="*", metavar="KEY", help="further keyframes: the lie-spline through all of them")
+    p.add_argument("--times", type=float, nargs="+", help="the keyframes' times (default 0, 1, ...); --t, --frames "
+                   "and --range (default: the first to the last) are on this time scale")  # fmt: skip
     _times(p)
     add_method_option(p, "--method", MESH_INTERPOLATION, "lie-winding")
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
@@ -39,7 +45,7 @@ def _times(p, default_frames=None) -> None:
     g = p.add_mutually_exclusive_group(required=default_frames is None)
     g.add_argument("--t", type=float, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
     g.add_argument("--frames", type=int, help="N evenly spaced times over --range (default 0 1)")
-    p.add_argument("--range", type=float, nargs=2, default=(0.0, 1.0), metavar=("A", "B"))
+    p.add_argument("--range", type=float, nargs=2, metavar=("A", "B"))
     p.set_defaults(default_frames=default_frames)
 
 
@@ -178,7 +184,8 @@ def times_of(args) -> list[float]:
         n = args.frames if args.frames is not None else args.default_frames
         if n is None or n < 1:
             raise LieshapeError("--frames must be at least 1")
-        t = np.linspace(args.range[0], args.range[1], n).tolist() if n > 1 else [float(args.range[0])]
+        a, b = args.range if args.range is not None else (0.0, 1.0)
+        t = np.linspace(a, b, n).tolist() if n > 1 else [float(a)]
     if not np.isfinite(t).all():
         raise LieshapeError("times must be finite numbers")
     return [float(x) for x in t]
@@ -220,20 +227,39 @@ def _write_times(args, t: list[float], at, F, ext: str, meta: dict, desc: str, u
 
 
 def cmd_interpolate(args) -> int:
+    from ..io.arrays import check_times
     from ..meshes.methods import interpolation
+    from ..meshes.spline import MeshSpline
 
+    paths = [args.source, args.target, *args.more]
+    if len(paths) > 2 and args.method not in ("lie-winding", "lie-spline"):
+        raise LieshapeError(f"--method {args.method}: more than two keyframes are interpolated by lie-spline only")
+    key_times = None if args.times is None else check_times(args.times, len(paths)).tolist()
+    if args.range is None and (key_times is not None or len(paths) > 2):  # --frames: the first to the last key
+        args.range = (key_times[0], key_times[-1]) if key_times is not None else (0.0, len(paths) - 1.0)
     t = times_of(args)
     check_exports(args)
     check_preview(args.preview)
     V0, F = read_mesh(args.source, repair=args.repair)
-    V1, F1 = read_mesh(args.target, repair=args.repair)
-    _same_connectivity(args.source, F, args.target, F1)
-    if len(V0) != len(V1):
-        raise LieshapeError(f"{args.target}: {len(V1)} vertices, {args.source} has {len(V0)}")
+    keys = [V0]
+    for p in paths[1:]:
+        Vk, Fk = read_mesh(p, repair=args.repair)
+        _same_connectivity(args.source, F, p, Fk)
+        if len(V0) != len(Vk):
+            raise LieshapeError(f"{p}: {len(Vk)} vertices, {args.source} has {len(V0)}")
+        keys.append(Vk)
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
-    path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
+    if len(keys) > 2:
+        path = MeshSpline(keys, F, key_times, reconstruct=args.reconstruct)
+        meta.update(method="lie-spline", keys=paths, times=path.times.tolist())
+    else:
+        pair = interpolation(V0, keys[1], F, method=args.method, reconstruct=args.reconstruct)
+        a, b = key_times or (0.0, 1.0)
+        path = pair if key_times is None else (lambda x: pair((x - a) / (b - a)))
+        if key_times is not None:
+            meta["times"] = key_times
     return _write_times(args, t, path, F, ext, meta, "interpolate", up)
 
 

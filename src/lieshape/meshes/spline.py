@@ -34,6 +34,7 @@ from scipy.sparse.csgraph import connected_components
 from ..elements import group_of
 from ..errors import LieshapeError
 from ..groups import Element
+from ..io.arrays import check_times
 from .base import check_pair, placement_weights, reconstruct_elements
 from .dual_graph import dual_graph
 from .encoding import encode_mesh
@@ -42,20 +43,7 @@ from .reconstruct import make_reconstructor
 from .unwrap import TWO_PI, translation_for_rotation, unwrap_rotations
 from .winding import WindingInterpolation
 
-__all__ = ["MeshSpline", "check_times", "key_velocities"]
-
-
-def check_times(times, k: int) -> np.ndarray:
-    """Keyframe times as a float array (k,): 0, 1, ..., k-1 when None; LieshapeError unless finite, one per key
-    and strictly increasing."""
-    if times is None:
-        return np.arange(float(k))
-    t = np.asarray(times, dtype=float)
-    if t.shape != (k,):
-        raise LieshapeError(f"need one time per keyframe: {k} keyframes, {t.size} times")
-    if not np.isfinite(t).all() or not (np.diff(t) > 0).all():
-        raise LieshapeError(f"keyframe times must be finite and strictly increasing, got {t.tolist()}")
-    return t
+__all__ = ["MeshSpline", "key_velocities"]
 
 
 def key_velocities(X: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -113,7 +101,7 @@ class MeshSpline:
             check_pair(keys[0], V, F)
         self.F = np.asarray(F, dtype=np.int64)
         self.keys = np.stack(keys)
-        self.times = check_times(times, len(keys))
+        self.times = np.arange(float(len(keys))) if times is None else check_times(times, len(keys))
         self.reconstruct, self.canonical = reconstruct, canonical
         if len(keys) == 2:  # the two-key path: lie-winding, on the keys' time scale
             self._pair: WindingInterpolation | None = WindingInterpolation(keys[0], keys[1], F, reconstruct)
