@@ -21,6 +21,7 @@ from lieshape import shapes
 from lieshape.batch.manifest import read_manifest
 from lieshape.batch.run import dask_client, run_deform, run_interpolate, run_transfer
 from lieshape.cli.main import main
+from lieshape.errors import LieshapeError
 from lieshape.io.data import data_dir
 from lieshape.io.meshes import read_mesh, write_mesh
 from lieshape.transfer import make_transfer, marker_correspondence, read_markers
@@ -353,3 +354,30 @@ def test_deform_names_a_bad_handles_file(tmp_path, capsys):
     assert "p2.json (in poses/bar): its handles' faces are not those of" in err
     got = zarr.open_group(str(tmp_path / "o.zarr"), mode="r")["poses/bar/vertices"][:]
     assert np.isnan(got[2]).all() and np.isfinite(got[[0, 1, 3]]).all()
+
+
+def test_interpolate_spline_sequence_equals_the_serial_spline(client, tmp_path):
+    from lieshape.meshes.spline import MeshSpline
+
+    V, F = shapes.bar(segments=(8, 2, 2))
+    (tmp_path / "seq").mkdir()
+    angles = (0.0, 0.8, 1.2, 2.5)
+    for k, a in enumerate(angles):
+        write_mesh(tmp_path / "seq" / f"f{k}.obj", shapes.twist(V, a), F)
+    times = [0.0, 1.0, 1.5, 4.0]
+    data = {"t": [0.0, 0.1, 0.3, 0.7, 1.0, 1.1], "block": 4}
+    data["sequences"] = [{"name": "keys", "meshes": "seq", "spline": True, "times": times}]
+    (tmp_path / "job.json").write_text(json.dumps(data))
+    job = read_manifest(tmp_path / "job.json", "interpolate")
+    store = tmp_path / "out.zarr"
+    summary = run_interpolate(job, str(store), client, progress=False)
+    assert not summary.failures and summary.frames == 6
+    got = zarr.open_group(str(store), mode="r")["paths/keys/vertices"]
+    keys = [read_mesh(tmp_path / "seq" / f"f{k}.obj")[0] for k in range(len(angles))]
+    spline = MeshSpline(keys, F, times)
+    want = np.stack([spline(4.0 * t) for t in data["t"]])
+    assert got.attrs["method"] == "lie-spline" and np.abs(got[:] - want).max() <= 1e-12
+    bad = dict(data, method="linear")
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    with pytest.raises(LieshapeError, match="lie-spline"):
+        read_manifest(tmp_path / "bad.json", "interpolate")

@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.arrays import check_times
 from ..registry import HANDLE_WEIGHTS, TRANSFER
 
 STACK_SUFFIXES = (".npy", ".npz")
@@ -203,11 +204,18 @@ def _target(t, i: int, base: Path, name: str) -> Target:
 
 @dataclass(frozen=True)
 class Pair:
-    """One path: from mesh ``start`` to mesh ``end`` (one connectivity)."""
+    """One path: from mesh ``start`` to mesh ``end`` (one connectivity); or, with ``keys``, the lie-spline through
+    all of those meshes (``start`` and ``end`` the first and the last) at ``times`` (None: 0, 1, ...)."""
 
     name: str
     start: str
     end: str
+    keys: tuple[str, ...] = ()
+    times: tuple[float, ...] | None = None
+
+    def describe(self) -> dict:
+        spline = {"keys": list(self.keys), "times": self.times} if self.keys else {}
+        return {"name": self.name, "start": self.start, "end": self.end, **spline}
 
 
 @dataclass
@@ -218,7 +226,11 @@ class InterpolateJob(Job):
 
         {"method": "lie-winding", "reconstruct": "poisson", "frames": 16,   # or "t": [0, 0.25, 0.5, 1.5]
          "pairs": [{"name": "twist", "from": "a.obj", "to": "b.obj"}],
-         "sequences": [{"name": "walk", "meshes": "walk/*.obj"}]}           # walk-0000: mesh 0 to 1, ...
+         "sequences": [{"name": "walk", "meshes": "walk/*.obj"},            # walk-0000: mesh 0 to 1, ...
+                       {"name": "run", "meshes": "run/*.obj", "spline": true, "times": [0, 1, 3]}]}
+
+    A sequence with ``"spline": true`` is one path, the lie-spline through all its meshes at keyframe ``times``
+    (default: evenly spaced); like a pair's, its t runs from 0 at the first key to 1 at the last.
     """
 
     method: str
@@ -228,7 +240,7 @@ class InterpolateJob(Job):
 
     def describe(self) -> dict:
         return {"method": self.method, "reconstruct": self.reconstruct, "t": self.t, "block": self.block,
-                "pairs": [p.__dict__ for p in self.pairs], "dtype": self.dtype, "repair": self.repair}  # fmt: skip
+                "pairs": [p.describe() for p in self.pairs], "dtype": self.dtype, "repair": self.repair}  # fmt: skip
 
 
 def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> InterpolateJob:
@@ -263,12 +275,25 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
         where = f"{name}: sequences[{i}]"
         label = _name(_field(item, "name", str, where), where)
         spec = _field(item, "meshes", str, where)
+        spline = _field(item, "spline", bool, where, False)
         try:
             paths = sequence_paths(spec if Path(spec).is_absolute() else str(base / spec))
         except LieshapeError as exc:
             raise LieshapeError(f"{where}: {exc}") from None
         if len(paths) < 2:
             raise LieshapeError(f"{where}: a sequence needs two meshes or more, found {len(paths)}")
+        if spline:
+            if method not in ("lie-winding", "lie-spline"):
+                raise LieshapeError(f"{where}: a spline is a lie-spline: the job's method is {method}")
+            times = None
+            if "times" in item:
+                try:
+                    times = tuple(check_times(item["times"], len(paths)).tolist())
+                except LieshapeError as exc:
+                    raise LieshapeError(f"{where}: {exc}") from None
+            keys = tuple(str(p) for p in paths)
+            pairs.append(Pair(label, keys[0], keys[-1], keys, times))
+            continue
         pairs += [Pair(f"{label}-{k:04d}", str(paths[k]), str(paths[k + 1])) for k in range(len(paths) - 1)]
     if not pairs:
         raise LieshapeError(f"{name}: no 'pairs' and no 'sequences'")

@@ -74,12 +74,19 @@ def build_interpolation(method: str, reconstruct: str, pair: Pair, repair: bool)
     the reconstruction's factorisation) done once for all its t."""
     from ..io.meshes import read_mesh
     from ..meshes.methods import interpolation
+    from ..meshes.spline import MeshSpline
 
     V0, F = read_mesh(pair.start, repair=repair)
-    V1, F1 = read_mesh(pair.end, repair=repair)
-    if F1.shape != F.shape or not np.array_equal(F1, F):
-        raise LieshapeError(f"{pair.end}: connectivity differs from {pair.start}'s")
-    return interpolation(V0, V1, F, method, reconstruct)
+    meshes = [V0]
+    for path in pair.keys[1:] or (pair.end,):
+        Vk, Fk = read_mesh(path, repair=repair)
+        if Fk.shape != F.shape or not np.array_equal(Fk, F):
+            raise LieshapeError(f"{path}: connectivity differs from {pair.start}'s")
+        meshes.append(Vk)
+    if not pair.keys:
+        return interpolation(V0, meshes[1], F, method, reconstruct)
+    times = np.linspace(0.0, 1.0, len(meshes)) if pair.times is None else np.asarray(pair.times, dtype=float)
+    return MeshSpline(meshes, F, (times - times[0]) / (times[-1] - times[0]), reconstruct=reconstruct)
 
 
 class Posed:
@@ -344,6 +351,8 @@ def run_interpolate(
             failures.append({"item": f"paths/{pair.name}", "error": _message(exc)})
             continue
         attrs = {"path": pair.name, "from": pair.start, "to": pair.end, "method": job.method, "t": job.t}
+        if pair.keys:
+            attrs.update(method="lie-spline", keys=list(pair.keys), times=pair.times)
         args = (job.method, job.reconstruct, pair, job.repair)
         units.append(Unit(f"paths/{pair.name}", n, attrs, build_interpolation, args))
 
