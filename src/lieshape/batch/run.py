@@ -350,9 +350,15 @@ def run_interpolate(
         except LieshapeError as exc:
             failures.append({"item": f"paths/{pair.name}", "error": _message(exc)})
             continue
-        attrs = {"path": pair.name, "from": pair.start, "to": pair.end, "method": job.method, "t": job.t}
+        attrs: dict[str, Any] = {
+            "path": pair.name,
+            "from": pair.start,
+            "to": pair.end,
+            "method": job.method,
+            "t": job.t,
+        }
         if pair.keys:
-            attrs.update(method="lie-spline", keys=list(pair.keys), times=pair.times)
+            attrs |= {"method": "lie-spline", "keys": list(pair.keys), "times": pair.times and list(pair.times)}
         args = (job.method, job.reconstruct, pair, job.repair)
         units.append(Unit(f"paths/{pair.name}", n, attrs, build_interpolation, args))
 

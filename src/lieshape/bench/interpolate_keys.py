@@ -16,6 +16,7 @@ the true frame: mean and max vertex error in % of the bounding-box diagonal, per
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 
@@ -67,7 +68,7 @@ def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
     key_ids = np.arange(0, len(frames), spacing)
     held = [i for i in range(key_ids[0], key_ids[-1]) if i % spacing]
     keys, times = frames[key_ids], key_ids.astype(float)
-    makers = {
+    makers: dict[str, Callable[[], Callable[[float], np.ndarray]]] = {
         "lie-spline": lambda: MeshSpline(keys, F, times),
         "catmull-rom": lambda: VertexSpline(keys, times),
         "linear": lambda: PerInterval(keys, times, lambda a, b: lambda t: (1.0 - t) * a + t * b),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -251,9 +252,10 @@ def cmd_interpolate(args) -> int:
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
+    path: Callable[[float], np.ndarray]
     if len(keys) > 2:
-        path = MeshSpline(keys, F, key_times, reconstruct=args.reconstruct)
-        meta.update(method="lie-spline", keys=paths, times=path.times.tolist())
+        spline = path = MeshSpline(keys, F, key_times, reconstruct=args.reconstruct)
+        meta.update(method="lie-spline", keys=paths, times=spline.times.tolist())
     else:
         pair = interpolation(V0, keys[1], F, method=args.method, reconstruct=args.reconstruct)
         a, b = key_times or (0.0, 1.0)

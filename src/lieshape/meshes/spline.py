@@ -8,13 +8,14 @@ eq. 2.5-2.6, segment k of the curve is a geodesic times a correction that vanish
 
 with X_k = log(K_k^-1 K_{k+1}) (one branch per element, below) and W_k the body velocity at key k per unit time.
 N_k(0) = K_k, N_k(1) = K_k exp(X_k) = K_{k+1}, and the time derivatives at the ends are K_k W_k and K_{k+1} W_{k+1}
-(h(0) = h(1) = 0 and the differential of exp at 0 is the identity): the curve is C1 through every key. The thesis' global recurrence for B_i
-(eq. 2.6) is numerically unstable over many keys (``affine.spline``); here the velocities are local, so each
-segment depends on its four nearest keys: W_k = (d_k X_{k-1} / d_{k-1} + d_{k-1} X_k / d_k) / (d_{k-1} + d_k), the
-derivative of the parabola through three keys (Catmull-Rom for even times, exact for quadratic motion in a vector
-space), and at the ends the parabola's end derivative W_0 = 2 X_0 / d_0 - W_1 (and mirrored), so a constant-speed
-one-parameter motion is reproduced exactly. Outside [t_0, t_{K-1}] the curve continues along the end velocity,
-K_0 exp((t - t_0) W_0): C1, and for two keys the geodesic's own extrapolation.
+(h(0) = h(1) = 0 and the differential of exp at 0 is the identity): the curve is C1 through every key. The thesis'
+global recurrence for B_i (eq. 2.6) is numerically unstable over many keys (``affine.spline``); here the velocities
+are local, so each segment depends on its four nearest keys:
+W_k = (d_k X_{k-1} / d_{k-1} + d_{k-1} X_k / d_k) / (d_{k-1} + d_k), the derivative of the parabola through three
+keys (Catmull-Rom for even times, exact for quadratic motion in a vector space), and at the ends the parabola's end
+derivative W_0 = 2 X_0 / d_0 - W_1 (and mirrored), so a constant-speed one-parameter motion is reproduced exactly.
+Outside [t_0, t_{K-1}] the curve continues along the end velocity, K_0 exp((t - t_0) W_0): C1, and for two keys
+the geodesic's own extrapolation.
 
 Branches: per segment the rotation part of X_k is unwrapped over the dual graph (``unwrap``, as ``lie-unwrap``),
 then each later segment's whole turns per connected component are the ones nearest to the previous segment's
