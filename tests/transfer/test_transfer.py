@@ -26,6 +26,7 @@ from lieshape.transfer import (
     read_markers,
     vertex_faces,
 )
+from lieshape.transfer.deformation_transfer import fit_similarity
 from lieshape.transfer.frame_relative import MODES, FrameRelative, reference_corners
 
 ROT = so3_exp(np.array([0.3, -1.2, 0.7]))
@@ -131,10 +132,36 @@ def test_pose_transfer_exactness(mesh):
     Q = V * np.array([1.2, 0.7, 1.0]) + 0.01 * np.sin(3 * V)
     tr = make_transfer("lie", V, F, Q, F, pose=True)
     assert np.abs(tr(V) - Q).max() < 1e-9 * diag(Q)  # the reference pose: the target reference
-    # a pose that is a similarity copy of the source reference: the same copy of the target reference
-    assert np.abs(tr(similarity(V)) - similarity(Q)).max() < 1e-9 * diag(similarity(Q))
+    # a pose that is a similarity copy h of the source reference: h in the references' fitted frame g, g h g^-1 Q
+    R, sigma, shift = fit_similarity(V, Q)
+    g = lambda X: sigma * X @ R.T + shift  # noqa: E731
+    g_inv = lambda X: ((X - shift) @ R) / sigma  # noqa: E731
+    assert np.abs(tr(similarity(V)) - g(similarity(g_inv(Q)))).max() < 1e-9 * diag(Q)
     P1 = pose_of(V)
     assert np.abs(make_transfer("lie", V, F, V, F, pose=True)(P1) - P1).max() < 1e-9 * diag(V)
+
+
+@pytest.mark.parametrize("mesh", MESHES)
+def test_pose_transfer_onto_a_similar_copy_gives_the_similar_poses(mesh):
+    """Target reference = a turned, scaled, moved copy of the source reference: the same copy of every pose."""
+    V, F = mesh()
+    tr = make_transfer("lie", V, F, similarity(V), F, pose=True)
+    for seed in range(2):
+        P1 = pose_of(V, seed)
+        assert np.abs(tr(P1) - similarity(P1)).max() < 1e-9 * diag(similarity(V))
+    # and the equivariance composes: a copy of a non-similar target gets the copies of that target's poses
+    Q = V * np.array([1.2, 0.7, 1.0]) + 0.01 * np.sin(3 * V)
+    P1 = pose_of(V)
+    moved = make_transfer("lie", V, F, similarity(Q), F, pose=True)(P1)
+    assert np.abs(moved - similarity(make_transfer("lie", V, F, Q, F, pose=True)(P1))).max() < 1e-9 * diag(moved)
+
+
+def test_fit_similarity_recovers_a_similarity():
+    rng = np.random.default_rng(5)
+    a = rng.normal(size=(30, 3))
+    R, sigma, shift = fit_similarity(a, similarity(a))
+    np.testing.assert_allclose(R, ROT, atol=1e-12)
+    assert abs(sigma - 1.7) < 1e-12 and np.allclose(shift, [1.0, 2.0, -3.0], atol=1e-12)
 
 
 @needs_sumner
@@ -143,6 +170,17 @@ def test_real_mesh_similarity_copy():
     d = data_dir() / "sumner" / "horse-gallop"
     V0, F = read_mesh(d / "horse-gallop-rest.obj")
     tr = make_transfer("lie", V0, F, similarity(V0), F)
+    for name in ("0005.obj", "0030.obj"):
+        P1, _ = read_mesh(d / name)
+        assert np.abs(tr(P1) - similarity(P1)).max() < 1e-9 * diag(similarity(V0))
+
+
+@needs_sumner
+def test_real_mesh_pose_transfer_onto_a_similar_copy():
+    """Gallop poses pose-transferred onto a turned, scaled, moved copy of the horse: the copy of every pose."""
+    d = data_dir() / "sumner" / "horse-gallop"
+    V0, F = read_mesh(d / "horse-gallop-rest.obj")
+    tr = make_transfer("lie", V0, F, similarity(V0), F, pose=True)
     for name in ("0005.obj", "0030.obj"):
         P1, _ = read_mesh(d / name)
         assert np.abs(tr(P1) - similarity(P1)).max() < 1e-9 * diag(similarity(V0))

@@ -6,6 +6,12 @@ Registered meshes (one connectivity, no correspondence given): every element's d
 canonical frame (``frame_relative``: M_Q1 = exp(log(M_P1 M_P0^-1)) M_Q0, computed as the group product it equals).
 ``method="rotation-only"`` keeps only the SE(3) part of that tangent (Shabayek et al. 2017: Q0's shear and scale
 stay). ``pose=True`` is pose transfer (sec. 4.3.1): the difference between the references moved onto each pose.
+Pose transfer is equivariant under similarities of the target reference: with g = argmin_{sigma, R, b} sum_v
+|sigma R p0_v + b - q0_v|^2 the similarity that best maps the source reference's vertices onto the target's
+(Umeyama, ``fit_similarity``), the result is Q1 = g(T(P0, P1, g^-1 Q0)), T the frame-relative pose transfer
+M_Q1 = M_Q0 M_P0^-1 M_P1. So a target that is a turned, scaled, moved copy g P0 of the source reference gets the same
+copy g P1 of every pose (T alone carries the whole turn in each element's own frame, which conjugates it by the
+element's pose rotation); a pose that is a similarity h P0 of the source gets g h g^-1 Q0.
 
 Different meshes (a ``Correspondence`` from markers, Alg. 4): target face i takes the deformation of its source
 faces C_i. How a tangent moves from a source face's frame to a target face's frame, precisely: the source face j
@@ -46,7 +52,20 @@ from ..registry import TRANSFER
 from .correspondence import Correspondence, references, size_ratio
 from .frame_relative import FrameRelative
 
-__all__ = ["METHODS", "DeformationTransfer"]
+__all__ = ["METHODS", "DeformationTransfer", "fit_similarity"]
+
+
+def fit_similarity(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, float, np.ndarray]:
+    """The rotation R, scale sigma and shift that best map points a (n, 3) onto b (n, 3) in least squares,
+    b ~ sigma R a + shift (Umeyama 1991; R a proper rotation)."""
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    a0, b0 = a - ca, b - cb
+    U, S, Vt = np.linalg.svd(b0.T @ a0)
+    D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
+    R = U @ D @ Vt
+    sigma = float(np.trace(np.diag(S) @ D) / max(np.einsum("ij,ij->", a0, a0), 1e-300))
+    return R, sigma, cb - sigma * R @ ca
+
 
 METHODS = TRANSFER.subset("lie", "rotation-only")
 
@@ -82,6 +101,10 @@ class DeformationTransfer:
         P0, Q0 = self.VP0[self.FP], self.VQ0[self.FQ]
         if self.registered:
             mode = "pose" if self.pose else ("transfer" if method == "lie" else "rotation-only")
+            if self.pose:  # T on the target reference brought onto the source's, then moved back (module docstring)
+                self._similarity = fit_similarity(self.VP0, self.VQ0)
+                R, sigma, shift = self._similarity
+                Q0 = (((self.VQ0 - shift) @ R) / sigma)[self.FQ]
             self._frame_relative = FrameRelative(P0, Q0, mode)
             self._corners = np.empty(Q0.shape)  # the kernel's output, reused per pose
             return
@@ -116,11 +139,8 @@ class DeformationTransfer:
             return np.eye(3), sigma
         if corr.source_points is None or len(corr.source_points) < 3:
             raise LieshapeError("align=True needs at least 3 marker pairs in the correspondence")
-        a, b = corr.source_points, corr.target_points
-        a0, b0 = a - a.mean(axis=0), b - b.mean(axis=0)
-        U, S, Vt = np.linalg.svd(b0.T @ a0)
-        D = np.diag([1.0, 1.0, np.sign(np.linalg.det(U @ Vt))])
-        return U @ D @ Vt, float(np.trace(np.diag(S) @ D) / max(np.einsum("ij,ij->", a0, a0), 1e-300))
+        R, scale, _ = fit_similarity(corr.source_points, corr.target_points)
+        return R, scale
 
     def _general_corners(self, V1: np.ndarray) -> np.ndarray:
         P1 = V1[self.FP]
@@ -163,7 +183,11 @@ class DeformationTransfer:
         if V1.shape != self.VP0.shape:
             raise LieshapeError(f"source pose has {V1.shape[0]} vertices, the source reference {len(self.VP0)}")
         if self.registered:
-            return self._frame_relative.corners(V1, self.FP, out=self._corners)
+            corners = self._frame_relative.corners(V1, self.FP, out=self._corners)
+            if self.pose:
+                R, sigma, shift = self._similarity
+                return sigma * corners @ R.T + shift
+            return corners
         return self._general_corners(V1)
 
     def __call__(self, source_pose) -> np.ndarray:
