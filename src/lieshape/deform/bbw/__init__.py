@@ -23,8 +23,13 @@ start from the unconstrained optimum ``X0`` (one sparse Cholesky of ``Q_ff``); i
     against, slow beyond a few thousand elements.
 
 Every active-set result passes a KKT check (:mod:`.kkt`) before it is returned; the weights are then clipped to
-[0, 1] only after checking that no constraint was violated by more than ``CLEANUP_TOL``. With ``cache_dir`` the
-weights are stored on disk and reused (:mod:`.cache`).
+[0, 1] only after checking that no constraint was violated by more than ``CLEANUP_TOL``. On large meshes (Q_ff's
+condition ~1e11 at 1M faces) the unconstrained optimum and the primal solver's solves are refined through the
+factored energy (:meth:`.problem.Problem.refined`: to ~1e-11); the dual solver's Green's functions are not,
+so ``"active-set"`` picks the primal solver where plain solves are less accurate than ``_DUAL_MAX_ROW_ERROR``
+(the 410k-face bar), and a result of the dual is checked to the plain solves' measured accuracy. The
+tolerances follow the solves' measured accuracy (:func:`.problem.tolerance`). With ``cache_dir`` the weights are
+stored on disk and reused (:mod:`.cache`).
 
 The modules: ``problem`` (the QP, its handles and its clean-up), ``dual``, ``primal``, ``reference`` (the
 solvers), ``kkt`` (their check), ``cache``.
@@ -40,9 +45,9 @@ from ...linalg.cholesky import SparseSolver
 from ...meshes.dual_laplacian import dual_laplacian
 from .cache import cached
 from .dual import WorkingSetTooLarge, green_functions, solve_active_set
-from .kkt import check_kkt
+from .kkt import KKT_TOL, check_kkt
 from .primal import solve_primal
-from .problem import CLEANUP_TOL, FEAS_TOL, Problem, clean
+from .problem import CLEANUP_TOL, REFINE_ABOVE, Problem, clean, row_error, tolerance, unit_rows
 from .reference import REFERENCE_SOLVERS, solve_reference
 
 __all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
@@ -51,6 +56,9 @@ SOLVERS = ("active-set", "dual-active-set", "primal-active-set", *REFERENCE_SOLV
 _DUAL_MAX_HANDLES = 8  # "active-set": more handles than this go to the primal solver (the crossover of their costs)
 _DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (its dense fallback system: 2 GB) hands
 # over to the primal solver
+_DUAL_MAX_ROW_ERROR = 1e-7  # "active-set": plain solves whose rows sum to 1 only to worse than this (8e-7 on the
+# bar of 1000 x 1 x 1 segments, 8e-6 at 410k faces) go to the primal solver, whose solves are refined (the dual's
+# Green's functions are not)
 
 
 def biharmonic_dual(V, F, handles, *, cache_dir=None) -> np.ndarray:
@@ -107,8 +115,10 @@ def _biharmonic(V, F, handles) -> np.ndarray:
     P = Problem(V, F, handles)
     if P.k == 1:
         return np.ones((P.m, 1))
-    X = SparseSolver(P.Qff).solve(-P.B) if len(P.free) else np.zeros((0, P.k))
-    return P.assemble(X)
+    if not len(P.free):
+        return P.assemble(np.zeros((0, P.k)))
+    solve = SparseSolver(P.Qff).solve
+    return P.assemble(P.refined(solve, solve(-P.B)))
 
 
 def _bbw(V, F, handles, solver: str) -> np.ndarray:
@@ -118,21 +128,31 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     if solver in REFERENCE_SOLVERS:
         return P.assemble(clean(solve_reference(P.Qff, P.B, solver)))
     max_entries = None
-    if solver == "active-set":
+    auto = solver == "active-set"
+    if auto:
         solver = "dual-active-set" if P.k <= _DUAL_MAX_HANDLES else "primal-active-set"
         max_entries = _DUAL_MAX_ENTRIES
     green = green_functions(P.Qff) if solver == "dual-active-set" else None
-    X0 = (green or SparseSolver(P.Qff)).solve(-P.B)  # one factor serves X0 and the dual's Green's functions
-    if X0.min() >= -FEAS_TOL:
-        return P.assemble(clean(X0))  # the unbounded optimum is feasible, hence optimal
+    solve = (green or SparseSolver(P.Qff)).solve  # one factor serves X0 and the dual's Green's functions
+    X0 = solve(-P.B)
+    raw_error = row_error(X0)  # the accuracy of plain solves (the dual's Green's functions)
+    refine = raw_error > REFINE_ABOVE  # ill-conditioned (large meshes): refine every solve through P.gradient
+    if auto and raw_error > _DUAL_MAX_ROW_ERROR:
+        solver = "primal-active-set"
+    X0 = P.refined(solve, X0)
+    tol = tolerance(row_error(X0))
+    Xu = unit_rows(X0)
+    if Xu.min() >= -tol:
+        return P.assemble(clean(Xu, tol))  # the unbounded optimum is feasible, hence optimal
     X = None
     with status(f"BBW weights ({P.m} elements, {P.k} handles)", unit=" solves") as tick:
         if solver == "dual-active-set":
             try:
                 X, A = solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries, log=tick)
+                tol = max(tol, raw_error)  # only as accurate as its plain solves
             except WorkingSetTooLarge:
                 X = None
         if X is None:
-            X, A = solve_primal(P.Qff, P.B, X0, log=tick)
-    check_kkt(P.Qff, P.B, X, A)
-    return P.assemble(clean(X))
+            X, A = solve_primal(P.Qff, P.B, X0, log=tick, gradient=P.gradient if refine else None)
+    check_kkt(P.Qff, P.B, X, A, tol=max(KKT_TOL, tol))
+    return P.assemble(clean(X, tol))

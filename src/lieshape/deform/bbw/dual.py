@@ -23,7 +23,9 @@ that solve's own error; an apparent optimum is re-solved to ``_CG_TOL`` and chec
 accepted.
 
 The weights are feasible to ``FEAS_TOL``, the accuracy the solves themselves have at 100k elements (their rows sum
-to 1 only to ~1e-7 there, see :func:`_unit_rows`): smaller violations cannot be told from the solves' own error.
+to 1 only to ~1e-7 there, see :func:`.problem.unit_rows`): smaller violations cannot be told from the solves' own error.
+The solves are not refined (:meth:`.problem.Problem.refined`): on larger meshes, whose plain solves are less
+accurate, the result is only as accurate as they are, and ``"active-set"`` picks the primal solver there.
 Fast while the band is small (few handles, or handles whose weights are feasible almost everywhere); with many
 handles the band covers (elements x handles) and the per-column blocks do not fit: the caller hands over to the
 primal solver (:mod:`.primal`) then.
@@ -39,7 +41,7 @@ import scipy.sparse as sp
 from ...errors import NumericalError
 from ...linalg.dense import lower_symmetric_product, submatrix, symmetric_block
 from ...linalg.green import GreenFunctions
-from .problem import FEAS_TOL
+from .problem import FEAS_TOL, unit_rows
 
 __all__ = ["WorkingSetTooLarge", "green_functions", "solve_active_set"]
 
@@ -76,7 +78,7 @@ def solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, 
         green = green_functions(Qff)
     if X0 is None:
         X0 = green.solve(-B)
-    X0 = _unit_rows(X0)
+    X0 = unit_rows(X0)
     if X0.min() >= -FEAS_TOL:
         return X0, np.zeros_like(X0)  # the unbounded optimum is feasible, hence optimal
     nbr = Qff.tocsr()  # neighbourhoods (the stencil of Q, diagonal included) for the local-minimum test
@@ -130,18 +132,9 @@ def solve_active_set(Qff: sp.csr_matrix, B: np.ndarray, *, green=None, X0=None, 
     raise NumericalError(f"bbw active-set solver did not converge in {_MAX_ITER} iterations; try solver='clarabel'")
 
 
-def _unit_rows(X: np.ndarray) -> np.ndarray:
-    """X with each row shifted (equally over its k entries) to sum to exactly 1.
-
-    The solves' rows sum to 1 (or 0) only to the conditioning of Q_ff, not to their residual: at 100k faces a
-    residual of 1e-15 leaves row sums off by ~1e-7 (iterative refinement does not reduce it), enough to fail the
-    KKT check. The exact solution's rows sum to 1, so the shift moves X towards it."""
-    return X + (1.0 - X.sum(axis=1, keepdims=True)) / X.shape[1]
-
-
 @nb.njit(cache=True)
 def _shifted(X0, Y):
-    """X0 + Y - mean_j Y in one pass: Y's rows sum to 0 only to the solves' accuracy (see _unit_rows)."""
+    """X0 + Y - mean_j Y in one pass: Y's rows sum to 0 only to the solves' accuracy (see problem.unit_rows)."""
     n, k = Y.shape
     X = np.empty((n, k))
     for i in range(n):

@@ -3,8 +3,9 @@
 For the coupled QP in scaled units (:class:`.problem.Problem`: ``Qff``, ``B``), X (n, k) the weights of the free
 elements and A (n, k) the bound multipliers (``lambda = mean_j A_ij``): stationarity ``Qff X + B + lambda - A = 0``
 relative to the gradient's size, the multipliers' sign relative to their size, complementarity ``X = 0`` where
-``A > 0``, and feasibility (``X >= 0``, rows summing to 1). ``tol = 1e-7`` is the accuracy of the solves (see
-``problem.FEAS_TOL``).
+``A > 0``, and feasibility (``X >= 0``, rows summing to 1). ``tol = KKT_TOL`` is the accuracy of the solves (see
+``problem.FEAS_TOL``); the caller passes more only where it measured the solves to be less accurate
+(:func:`.problem.tolerance`).
 """
 
 from __future__ import annotations
@@ -13,7 +14,9 @@ import numpy as np
 
 from ...errors import NumericalError
 
-__all__ = ["check_kkt", "kkt_residuals"]
+__all__ = ["KKT_TOL", "check_kkt", "kkt_residuals"]
+
+KKT_TOL = 1e-7  # the accuracy of the solves at 100k elements (problem.FEAS_TOL); more where they are less accurate
 
 
 def kkt_residuals(Qff, B, X, A) -> dict[str, float]:
@@ -30,7 +33,7 @@ def kkt_residuals(Qff, B, X, A) -> dict[str, float]:
     }
 
 
-def check_kkt(Qff, B, X, A, tol: float = 1e-7) -> None:
+def check_kkt(Qff, B, X, A, tol: float = KKT_TOL) -> None:
     """Raise unless every residual of :func:`kkt_residuals` is at most ``tol``."""
     bad = {k: v for k, v in kkt_residuals(Qff, B, X, A).items() if not v <= tol}
     if bad:

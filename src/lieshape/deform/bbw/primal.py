@@ -91,25 +91,37 @@ def reduced_system(Qff: sp.csr_matrix, B: np.ndarray, S: np.ndarray, ref: np.nda
     return H, g, N, cS, rows_e, cols_e
 
 
-def face_optimum(Qff, B, S, ref) -> np.ndarray:
-    """The minimiser with x = 0 off S and rows summing to one."""
+def face_optimum(Qff, B, S, ref, gradient=None) -> np.ndarray:
+    """The minimiser with x = 0 off S and rows summing to one; with ``gradient`` (X -> ``Qff X + B`` computed more
+    accurately: :meth:`.problem.Problem.gradient`) refined by one step of it."""
     n, k = B.shape
     H, g, N, cS, rows_e, cols_e = reduced_system(Qff, B, S, ref)
-    y = AmdCholesky(H).solve(-g) if H.shape[0] else np.zeros(0)  # factored once: AMD's cheaper order
     X = np.zeros((n, k))
+    if not H.shape[0]:
+        X[rows_e, cols_e] = cS
+        return X
+    factor = AmdCholesky(H)  # factored once: AMD's cheaper order
+    y = factor.solve(-g)
     X[rows_e, cols_e] = cS + N @ y
+    if gradient is not None:
+        y -= factor.solve(N.T @ gradient(X)[rows_e, cols_e])
+        X[rows_e, cols_e] = cS + N @ y
     return X
 
 
-def multipliers(Qff, B, S, X) -> np.ndarray:
+def multipliers(Qff, B, S, X, gradient=None) -> np.ndarray:
     """alpha (n, k): ``G + lambda`` off the support, 0 on it (so lambda = mean_j alpha_ij, as the check expects)."""
-    G = np.asarray(Qff @ X) + B
+    G = np.asarray(Qff @ X) + B if gradient is None else gradient(X)
     lam = -np.where(S, G, 0.0).sum(axis=1) / S.sum(axis=1)
     return np.where(S, 0.0, G + lam[:, None])
 
 
-def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None) -> tuple[np.ndarray, np.ndarray]:
-    """Optimum X (n, k) of the coupled QP and its bound multipliers A (zero on the support); see the module doc."""
+def solve_primal(
+    Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None, gradient=None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Optimum X (n, k) of the coupled QP and its bound multipliers A (zero on the support); see the module doc.
+    ``gradient``: X -> ``Qff X + B`` more accurately than the formed Qff gives it (refines each solve; for large,
+    ill-conditioned problems: :meth:`.problem.Problem.gradient`)."""
     n, k = B.shape
     pattern = Qff.copy().tocsr()
     pattern.data = np.ones_like(pattern.data)
@@ -123,8 +135,8 @@ def solve_primal(Qff: sp.csr_matrix, B: np.ndarray, X0: np.ndarray, *, log=None)
         if key in seen:
             raise NumericalError("bbw primal active-set solver cycled; try solver='dual-active-set' or 'clarabel'")
         seen.add(key)
-        X = face_optimum(Qff, B, S, ref)
-        A = multipliers(Qff, B, S, X)
+        X = face_optimum(Qff, B, S, ref, gradient)
+        A = multipliers(Qff, B, S, X, gradient)
         neg_x = S & (X < -DROP_TOL)
         scale = max(float(np.abs(A).max()), 1e-300)
         neg_a = A < -MULT_TOL * scale
