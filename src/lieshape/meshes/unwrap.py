@@ -3,19 +3,22 @@
 The principal log gives each element's relative rotation an angle in [0, pi], so a bar twisted by 3 pi
 interpolates the short way round. Like phase unwrapping, we pick per element the branch w + 2 pi k w/|w| (k in Z)
 closest to its already-unwrapped neighbours, breadth-first over the dual graph from the least-rotated element of
-each connected component (one BFS level at a time, batched). The rotation parts of the left-trivialised tangents
-are all world-frame vectors (log(R_p^T R_q) = -log of the world rotation R_q^T R_p), so neighbours compare directly.
-The translation part is recomputed for the new branch, v = V(w')^-1 d; where w' is near a non-zero multiple of
-2 pi, V is singular and the element's screw axis is undetermined: its ``reliability`` drops to 0 there, and the
-reconstruction does not use such elements to place the mesh.
+each connected component (one compiled pass over the elements in BFS order, :func:`fill_branches`). The rotation
+parts of the left-trivialised tangents are all world-frame vectors (log(R_p^T R_q) = -log of the world rotation
+R_q^T R_p), so neighbours compare directly. The translation part is recomputed for the new branch,
+v = V(w')^-1 d; where w' is near a non-zero multiple of 2 pi, V is singular and the element's screw axis is
+undetermined: its ``reliability`` drops to 0 there, and the reconstruction does not use such elements to place
+the mesh.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 from scipy.sparse.csgraph import connected_components, shortest_path
 
+from ..groups.kernel_cache import guard
 from ..groups.vectors import cross
 
 TWO_PI = 2.0 * np.pi
@@ -35,8 +38,28 @@ def unwrap_rotations(w: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np
 
 def fill_branches(w: np.ndarray, values: np.ndarray, known: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
     """Rotation vectors (m, 3): ``values`` where ``known`` (m,) is True, kept as they are; every other element gets
-    the branch of its principal ``w`` nearest to the mean of its already-filled neighbours, breadth-first from the
-    known ones (one BFS level at a time, batched). Elements not connected to a known one keep ``w``."""
+    the branch of its principal ``w`` nearest to the (adjacency-weighted) mean of its neighbours one BFS level
+    closer to the known ones, level by level outwards. Elements not connected to a known one keep ``w``.
+
+    One compiled pass over the elements in BFS order (``_fill_in_order``), each element's reference summed over
+    its row of ``adjacency`` in the row's own order: the same sums as the level-batched sparse products of
+    :func:`fill_branches_reference`, bit for bit."""
+    w = np.ascontiguousarray(w, dtype=float)
+    out = np.ascontiguousarray(np.where(known[:, None], values, w), dtype=float)
+    level = hops_from(known, adjacency)
+    level = np.where(np.isfinite(level), level, np.inf)
+    order = np.flatnonzero(np.isfinite(level) & (level > 0))
+    order = order[np.argsort(level[order], kind="stable")]
+    A = adjacency.tocsr()
+    theta = np.linalg.norm(w, axis=1)  # the principal angle and axis, as nearest_branch computes them
+    axis = np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+    _fill_in_order(order, level, A.indptr, A.indices, A.data.astype(float), theta, axis, out)
+    return out
+
+
+def fill_branches_reference(w, values, known, adjacency) -> np.ndarray:
+    """:func:`fill_branches` one BFS level at a time with sparse products (a Python loop over the levels): the
+    reference the compiled pass is tested against."""
     out = np.where(known[:, None], values, w)
     level = hops_from(known, adjacency)
     A = adjacency.tocsr()
@@ -48,6 +71,36 @@ def fill_branches(w: np.ndarray, values: np.ndarray, known: np.ndarray, adjacenc
         out[front] = nearest_branch(w[front], ref)
         done[front] = True
     return out
+
+
+@njit(cache=True)
+def _fill_in_order(order, level, indptr, indices, data, theta, axis, out):
+    """For each element i of ``order`` (ascending level): ref = the weighted mean of ``out`` over its neighbours
+    of lower level, then out[i] = the branch of (theta_i, axis_i) nearest ref (:func:`nearest_branch`)."""
+    ref = np.empty(3)
+    for i in order:
+        li = level[i]
+        ref[:] = 0.0
+        cnt = 0.0
+        for t in range(indptr[i], indptr[i + 1]):
+            j = indices[t]
+            if level[j] < li:
+                a = data[t]
+                ref[0] += a * out[j, 0]
+                ref[1] += a * out[j, 1]
+                ref[2] += a * out[j, 2]
+                cnt += a
+        cnt = max(cnt, 1.0)
+        r0, r1, r2 = ref[0] / cnt, ref[1] / cnt, ref[2] / cnt
+        th = theta[i]
+        a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
+        if not th > 1e-12:
+            rn = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
+            if rn > 1e-12:
+                a0, a1, a2 = r0 / rn, r1 / rn, r2 / rn
+        k = np.round((a0 * r0 + a1 * r1 + a2 * r2 - th) / TWO_PI)
+        ang = th + TWO_PI * k
+        out[i, 0], out[i, 1], out[i, 2] = a0 * ang, a1 * ang, a2 * ang
 
 
 def hops_from(sources: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
@@ -104,3 +157,6 @@ def translation_for_rotation(w: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, 
     v = d - 0.5 * wxd + e[:, None] * cross(w, wxd)
     reliability = np.where(k != 0, np.clip(gap / 0.5, 0.0, 1.0), 1.0)
     return v, reliability
+
+
+guard(__name__)
