@@ -1,12 +1,17 @@
 """Benchmarks behind ``lieshape bench NAME``; each returns a flat dict of figures with units in the keys.
 
 ``BENCHMARKS`` maps each name to its module and function; a benchmark's module (and numba, meshes, ...) is
-imported only when it runs, so listing the names costs nothing at CLI start-up.
+imported only when it runs, so listing the names costs nothing at CLI start-up. Every benchmark's figures start
+with the machine they were measured on (:func:`machine`): the CPU model, the cores this process may use and the
+threads the timed code runs with (figures from different CPUs are not comparable; ratios measured in one run are).
 """
 
 from __future__ import annotations
 
+import os
+import platform
 from importlib import import_module
+from pathlib import Path
 
 BENCHMARKS = {
     "affine": ("affine", "bench_affine"),
@@ -18,6 +23,40 @@ BENCHMARKS = {
 
 
 def benchmark(name: str):
-    """The benchmark function called ``name``."""
+    """The benchmark function called ``name``: its figures after :func:`machine`'s."""
     module, function = BENCHMARKS[name]
-    return getattr(import_module(f"{__name__}.{module}"), function)
+    run = getattr(import_module(f"{__name__}.{module}"), function)
+
+    def with_machine(*args, **kwargs) -> dict:
+        from .affine import _single_thread
+
+        header = machine()
+        with _single_thread():  # the "threads" figure, for every benchmark
+            return {**header, **run(*args, **kwargs)}
+
+    return with_machine
+
+
+def cpu_model() -> str:
+    """The CPU's model name (``/proc/cpuinfo``'s on Linux), else what ``platform`` says."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
+
+
+def machine() -> dict:
+    """``cpu``, ``cores`` (those this process may run on), and ``threads``: the benchmarks time one thread (BLAS
+    limited by threadpoolctl around each run, no numba ``prange``); ``blas_threads_default``: what BLAS would use
+    without the limit."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+    try:
+        from threadpoolctl import threadpool_info
+
+        blas = max((int(p.get("num_threads", 1)) for p in threadpool_info()), default=1)
+    except ImportError:  # pragma: no cover
+        blas = 1
+    return {"cpu": cpu_model(), "cores": cores, "threads": 1, "blas_threads_default": blas}
