@@ -237,3 +237,25 @@ def test_a_lone_element():
     V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
     path = WindingInterpolation(V, 2 * V + 1, np.array([[0, 1, 2]]))
     np.testing.assert_allclose(path(0.5), 1.5 * V + 0.5, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "mesh",
+    [
+        lambda: shapes.bar(segments=(30, 3, 3)),
+        lambda: shapes.capsule(rings=12),
+        lambda: shapes.tet_bar(segments=(8, 2, 2)),
+    ],
+)
+def test_angle_gradient_kernel_matches_the_scatter_add_reference(mesh):
+    """The compiled 2-ring moments give the numpy scatter-add reference's gradients bit for bit."""
+    from lieshape.meshes.dual_graph import dual_graph
+    from lieshape.meshes.winding import angle_gradient, angle_gradient_reference
+
+    V, F = mesh()
+    C = V[F].mean(axis=1)
+    values = np.sin(3 * C[:, 2]) + C[:, 0] * C[:, 1]
+    A = dual_graph(F)
+    got = angle_gradient(values, C, A)
+    assert np.array_equal(got, angle_gradient_reference(values, C, A))
+    assert np.abs(got).max() > 0.1

@@ -97,4 +97,28 @@ def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, x
     return out
 
 
+@njit(cache=True)
+def ring_moments(indptr, indices, points, values):
+    """Per row i of a CSR pattern (its entries j in the row's order): ``G_i = sum dp dp^T`` and ``g_i = sum dp dv``
+    with dp = points_j - points_i, dv = values_j - values_i, and each entry's |dp|^2 (for the Tikhonov scale) --
+    the moments of ``winding.angle_gradient`` without its (entries, 3, 3) temporaries."""
+    m = indptr.shape[0] - 1
+    G = np.zeros((m, 3, 3))
+    g = np.zeros((m, 3))
+    d2 = np.empty(indices.shape[0])
+    dp = np.empty(3)
+    for i in range(m):
+        for t in range(indptr[i], indptr[i + 1]):
+            j = indices[t]
+            for a in range(3):
+                dp[a] = points[j, a] - points[i, a]
+            dv = values[j] - values[i]
+            for a in range(3):
+                for b in range(3):
+                    G[i, a, b] += dp[a] * dp[b]
+                g[i, a] += dp[a] * dv
+            d2[t] = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
+    return G, g, d2
+
+
 guard(__name__)

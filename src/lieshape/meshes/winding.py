@@ -55,7 +55,7 @@ from ..groups import SE3
 from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
-from ._winding_kernel import winding_corners
+from ._winding_kernel import ring_moments, winding_corners
 from .base import check_pair, placement_weights
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
@@ -203,7 +203,22 @@ def _unwrap_around(phi, a, Phi, adjacency, anchor) -> np.ndarray:
 
 def angle_gradient(values: np.ndarray, points: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
     """Least-squares gradients (m, 3) of per-element values sampled at ``points`` (m, 3), over each element's 2-ring
-    in ``adjacency``, with a tiny Tikhonov term for directions the ring does not span (a surface's normal)."""
+    in ``adjacency``, with a tiny Tikhonov term for directions the ring does not span (a surface's normal). The
+    moments are summed in one compiled pass over the 2-ring (``ring_moments``)."""
+    m = len(values)
+    ring = adjacency + sp.eye(m, format="csr")
+    ring = (ring @ ring).tocsr()
+    G, g, d2 = ring_moments(
+        ring.indptr, ring.indices, np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(values, dtype=float)
+    )
+    scale = float(np.mean(d2)) if len(d2) else 0.0
+    scale = scale if scale > 0 else 1.0  # a lone element: no neighbours, gradient 0
+    G += 1e-6 * scale * np.eye(3)
+    return np.linalg.solve(G, g[..., None])[..., 0]
+
+
+def angle_gradient_reference(values: np.ndarray, points: np.ndarray, adjacency: sp.csr_matrix) -> np.ndarray:
+    """:func:`angle_gradient` with numpy scatter-adds over the 2-ring's entries: the reference of its kernel."""
     m = len(values)
     ring = adjacency + sp.eye(m, format="csr")
     ring = (ring @ ring).tocoo()
