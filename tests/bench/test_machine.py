@@ -14,3 +14,4 @@ def test_figures_start_with_the_machine():
     assert figures["cpu"] == cpu_model() and figures["cpu"] != "unknown"
     assert figures["cores"] == len(os.sched_getaffinity(0)) and figures["threads"] == 1
     assert figures["maps"] == 2000  # the benchmark's own figures follow
+    assert keys[-1] == "peak_rss_mb" and 10 < figures["peak_rss_mb"] < 1e5

@@ -3,7 +3,8 @@
 ``BENCHMARKS`` maps each name to its module and function; a benchmark's module (and numba, meshes, ...) is
 imported only when it runs, so listing the names costs nothing at CLI start-up. Every benchmark's figures start
 with the machine they were measured on (:func:`machine`): the CPU model, the cores this process may use and the
-threads the timed code runs with (figures from different CPUs are not comparable; ratios measured in one run are).
+threads the timed code runs with (figures from different CPUs are not comparable; ratios measured in one run are),
+and end with the process's peak memory (``peak_rss_mb``).
 """
 
 from __future__ import annotations
@@ -32,9 +33,20 @@ def benchmark(name: str):
 
         header = machine()
         with _single_thread():  # the "threads" figure, for every benchmark
-            return {**header, **run(*args, **kwargs)}
+            figures = run(*args, **kwargs)
+        return {**header, **figures, "peak_rss_mb": peak_rss_mb()}
 
     return with_machine
+
+
+def peak_rss_mb() -> float:
+    """The process's peak resident memory so far in MB (``getrusage``; 0.0 where it is not available)."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - not on Windows
+        return 0.0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / 1e6 if platform.system() == "Darwin" else rss / 1e3  # bytes on macOS, kB on Linux
 
 
 def cpu_model() -> str:
