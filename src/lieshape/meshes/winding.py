@@ -343,11 +343,14 @@ class WindingInterpolation:
         # term folds faces)
         wild = (turn > CHORD_TURN) | (chord > CHORD_SIZE * size)
         self.rate = rate = np.where(tiny | wild, 0.0, rate)  # angle change per unit length along the axis
+        del X0, X1, E0, E1, J, edges, q, b, mid, along, r, shear, kappa, chord  # per-element temporaries (the peak)
 
         # 6. placement: centroid screw paths, least-turning elements
         g = np.zeros((m, 4, 4))
         g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = Q, c1 - np.einsum("mij,mj->mi", Q, c0), 1.0
+        del Q
         self.xi, self.c0 = SE3.log(g), c0
+        del g
         turn = np.abs(Phi) + np.linalg.norm(self.w_swing, axis=1)
         weights = placement_weights(turn)
         largest = np.zeros(n_comp)
@@ -370,7 +373,7 @@ class WindingInterpolation:
                 c0,
             )
         ) + (self.placed,)
-        self._out = np.empty(X0.shape)
+        self._out = np.empty(self.offsets.shape)
         self._fused = self._fused_tables()
 
     def _fused_tables(self) -> bool:
