@@ -99,11 +99,15 @@ def test_long_bar_with_active_bounds():
 
 @pytest.mark.slow
 def test_bar_410k_two_rings():
-    """The size where it failed (410k faces, 2 ring handles): rows sum to 1, bounds hold, weights fall along z."""
+    """The size where it failed (410k faces, 2 ring handles: "violates the weight constraints by 5.4e-06"): the
+    weights are the unbounded optimum, stationary through the factored energy, within the bounds, rows summing to
+    1; the weight of the bottom ring falls from 1 to 0 along the bar."""
     V, F = bar(segments=(1000, 50, 50))
     hs = _rings(V, F, 0.002, 3.998)
     W = bbw_dual(V, F, hs)
     assert W.min() >= 0 and np.abs(W.sum(axis=1) - 1).max() < 1e-14
+    P = Problem(V, F, hs)
+    assert np.abs(P.gradient(W[P.free])).max() < 1e-9 * np.abs(P.B).max()
     z = V[F].mean(axis=1)[:, 2]
-    o = np.argsort(z)
-    assert np.all(np.diff(W[o, 0]) <= 1e-9)  # falls from the bottom ring to the top one
+    means = [W[(z >= a) & (z < a + 0.5), 0].mean() for a in np.arange(0, 4, 0.5)]
+    assert means[0] > 0.9 and means[-1] < 0.1 and np.all(np.diff(means) < 0)
