@@ -3,6 +3,8 @@ solve."""
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 import scipy.sparse as sp
@@ -98,6 +100,7 @@ def test_long_bar_with_active_bounds():
 
 
 @pytest.mark.slow
+@pytest.mark.skipif(os.environ.get("LIESHAPE_LARGE") != "1", reason="410k faces (~35 s, 2.2 GB): LIESHAPE_LARGE=1")
 def test_bar_410k_two_rings():
     """The size where it failed (410k faces, 2 ring handles: "violates the weight constraints by 5.4e-06"): the
     weights are the unbounded optimum, stationary through the factored energy, within the bounds, rows summing to
