@@ -19,6 +19,7 @@ BENCHMARKS = {
     "deform": ("deform", "bench_deform"),
     "interpolate": ("interpolate", "bench_interpolate"),
     "interpolate-accuracy": ("interpolate_accuracy", "bench_interpolate_accuracy"),
+    "scale": ("scale", "bench_scale"),
     "transfer": ("transfer", "bench_transfer"),
 }
 
