@@ -187,7 +187,7 @@ def test_transfer_usd_blend_shapes_named_by_pose(tmp_path):
     back = read_usd(tmp_path / "tr.usda")
     assert back.shape_names == ["pose0", "pose1"]  # the rest is the target reference, one shape per pose
     assert close32(back.frames[0], 1.5 * V)
-    assert close32(back.frames[2], read_mesh(tmp_path / "out" / "frame_0001.obj")[0])
+    assert close32(back.frames[2], read_mesh(tmp_path / "out" / "pose1.obj")[0])
 
 
 @pytest.mark.parametrize(

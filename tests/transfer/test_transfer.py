@@ -376,7 +376,7 @@ def test_cli_markers_and_methods(tmp_path):
                    "--target-ref", str(tmp_path / "tgt.obj"), "--markers", str(tmp_path / "m.cons"),
                    "--weights", "biharmonic", "--method", method, "-o", str(out)])  # fmt: skip
         assert rc == 0
-        X, FX = read_mesh(out / "frame_0000.obj")
+        X, FX = read_mesh(out / "pose.obj")
         assert X.shape == Vf.shape and np.array_equal(FX, Ff)
 
 

@@ -12,6 +12,9 @@ from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
 from ..registry import AFFINE_INTERPOLATION
 from .options import add_method_option
+from .outputs import FILE, INTO, one
+
+_ARRAY_OUT = one("-o", "array file", FILE, (".npy", ".json"))
 
 
 def register(sub) -> None:
@@ -24,7 +27,7 @@ def register(sub) -> None:
     q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy or .json, shape (len(t), n, 4, 4)")
-    q.set_defaults(func=cmd_interpolate)
+    q.set_defaults(func=cmd_interpolate, outputs=_ARRAY_OUT)
 
     q = asub.add_parser("tets", help="interpolate tetrahedra (n, 4, 3) or triangles (n, 3, 3), eq. 2.4")
     q.add_argument("source", help="P.npy/.json")
@@ -32,7 +35,7 @@ def register(sub) -> None:
     q.add_argument("--t", type=float, nargs="+", required=True)
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json, shape (len(t), n, k, 3)")
-    q.set_defaults(func=cmd_tets)
+    q.set_defaults(func=cmd_tets, outputs=_ARRAY_OUT)
 
     q = asub.add_parser("spline", help="C1 curve through keyframe maps (sec. 2.4.1)")
     q.add_argument("keys", help="KEYS.npy/.json: (k, 4, 4) or (k, n, 4, 4) keyframes")
@@ -45,11 +48,11 @@ def register(sub) -> None:
         help="bezier: stable cubic geodesic Bezier (default); thesis: eq. 2.5-2.6 (refuses when unstable)",
     )
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json: (samples, [n,] 4, 4)")
-    q.set_defaults(func=cmd_spline)
+    q.set_defaults(func=cmd_spline, outputs=_ARRAY_OUT)
 
     q = asub.add_parser("compare", help="the thesis' experiments as a report with pictures (Fig. 2.2, 2.3)")
     q.add_argument("-o", "--output", default="demo-output", help="folder for report.md, tables and PNGs")
-    q.set_defaults(func=cmd_compare)
+    q.set_defaults(func=cmd_compare, outputs=one("-o", "report folder", INTO))
 
 
 def _in(path: str, fn):

@@ -6,6 +6,8 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
+from .outputs import INTO, one
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -48,7 +50,7 @@ def _job(jobs, name: str, help: str, description: str) -> None:
     t.add_argument("--workers", type=_positive, help="LocalCluster worker processes (default: one a core)")
     t.add_argument("--threads-per-worker", type=_positive, default=1, help="LocalCluster threads per worker")
     t.add_argument("--fail-fast", action="store_true", help="stop at the first failed item")
-    t.set_defaults(func=cmd_batch)
+    t.set_defaults(func=cmd_batch, outputs=one("-o", "zarr store", INTO), staged=False)  # resumed in place
 
 
 def _positive(text: str) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..compare import COMPARISONS
+from .outputs import INTO, one
 
 
 def register(sub) -> None:
@@ -17,7 +18,7 @@ def register(sub) -> None:
     p.add_argument("name", choices=COMPARISONS)
     p.add_argument("-o", "--output", required=True, help="output folder")
     p.add_argument("--quick", action="store_true", help="small cases only (a smoke run)")
-    p.set_defaults(func=cmd_compare)
+    p.set_defaults(func=cmd_compare, outputs=one("-o", "report folder", INTO))
 
 
 def cmd_compare(args) -> int:

@@ -11,6 +11,7 @@ from ..io.meshes import read_mesh, write_mesh
 from ..registry import DEFORMATION, HANDLE_WEIGHTS
 from .meshes import add_exports, add_preview, check_exports, check_preview, export_up, write_preview, write_sequence
 from .options import add_method_option, say_up_notes
+from .outputs import FILE, FOLDER, Out, export_outputs
 
 
 def register(sub) -> None:
@@ -34,7 +35,18 @@ def register(sub) -> None:
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     add_exports(p, "also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)")
     add_preview(p, "rest and result side by side (--frames: up to 5 evenly chosen, rest first), handles coloured")
-    p.set_defaults(func=cmd_deform)
+    p.set_defaults(func=cmd_deform, outputs=_outputs)
+
+
+def _outputs(args) -> list[Out]:
+    """``-o``: a mesh file, or a folder of frames with ``--frames``; and the exports."""
+    from ..io.meshes import MESH_FORMATS
+
+    if args.frames is not None:
+        main = Out(args.output, "-o", "frames folder", FOLDER)
+    else:
+        main = Out(args.output, "-o", "mesh file", FILE, MESH_FORMATS)
+    return [main, *export_outputs(args)]
 
 
 def cmd_deform(args) -> int:

@@ -4,13 +4,22 @@
 - 2: bad input (``lieshape: error: ...``, any :class:`~lieshape.errors.LieshapeError`, and bad arguments);
 - 3: numerical failure on valid input (``lieshape: error: numerical failure: ...``,
   :class:`~lieshape.errors.NumericalError`: a factorisation or solver failed; the message says what to try);
-- 130: interrupted.
+- 130: interrupted (SIGINT, Ctrl+C: ``lieshape: interrupted``); 143: terminated (SIGTERM: ``lieshape: terminated``).
+
+Outputs (``cli.outputs``, ``io.staging``): every output path a command is given is checked before any work; the
+command then runs in one output transaction, so its outputs are put in place together at the end, or, on any
+error or signal before that, none is and the staging names are removed. A signal that arrives while the outputs are
+being renamed into place is taken once they all are. Any OSError (disk full, permission denied) is one line, exit 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
+import signal
 import sys
+import threading
 import warnings
 
 from ..errors import LieshapeError, NumericalError
@@ -18,6 +27,12 @@ from . import affine, batch, bench, compare, deform, gui, meshes, render, transf
 
 EXIT_BAD_INPUT = 2
 EXIT_NUMERICAL = 3
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
+EXIT_TERMINATED = 143  # 128 + SIGTERM
+
+
+class Terminated(KeyboardInterrupt):
+    """Raised by the SIGTERM handler: unwinds like Ctrl+C, so every clean-up (staging, temporary files) runs."""
 
 
 class _Parser(argparse.ArgumentParser):
@@ -66,16 +81,67 @@ def _main(argv) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with _sigterm_raises():
+            return _run(args)
     except NumericalError as exc:
         print(f"lieshape: error: numerical failure: {exc}", file=sys.stderr)
         return EXIT_NUMERICAL
     except LieshapeError as exc:
         print(f"lieshape: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"lieshape: error: {os_error_line(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except Terminated:
+        print("lieshape: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
     except KeyboardInterrupt:
         print("lieshape: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
+
+
+def _run(args) -> int:
+    """Check the command's output paths, then run it in one output transaction (none for ``staged=False``)."""
+    from ..io.staging import transaction
+    from .outputs import check_outputs
+
+    outputs = getattr(args, "outputs", None)
+    if outputs is not None:
+        check_outputs(outputs(args))
+    if not getattr(args, "staged", True):
+        return int(args.func(args) or 0)
+    with transaction():
+        return int(args.func(args) or 0)
+
+
+def os_error_line(exc: OSError) -> str:
+    """``PATH: what went wrong`` for an OSError (``exc.filename`` when it has one), e.g. ``out/a.obj: no space
+    left on device``."""
+    what = (exc.strerror or str(exc) or type(exc).__name__).rstrip(".")
+    what = what[:1].lower() + what[1:]
+    if exc.filename is not None:
+        where = os.fsdecode(exc.filename)
+        if exc.filename2 is not None:
+            where += f" -> {os.fsdecode(exc.filename2)}"
+        return f"{where}: {what}"
+    return what
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """SIGTERM raises :class:`Terminated` while the command runs (main thread only; the old handler restored)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def terminated(signum, frame):
+        raise Terminated()
+
+    old = signal.signal(signal.SIGTERM, terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -13,6 +13,7 @@ from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 from .options import add_method_option, add_up_option, resolve_up, say_up_notes
+from .outputs import sequence_outputs
 
 
 def register(sub) -> None:
@@ -23,7 +24,7 @@ def register(sub) -> None:
     add_method_option(p, "--method", MESH_INTERPOLATION, "lie-winding")
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
-    p.set_defaults(func=cmd_interpolate)
+    p.set_defaults(func=cmd_interpolate, outputs=sequence_outputs)
 
     p = sub.add_parser("morph", help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)")
     p.add_argument("base", help="base mesh")
@@ -32,7 +33,7 @@ def register(sub) -> None:
     _times(p, default_frames=5)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
-    p.set_defaults(func=cmd_morph)
+    p.set_defaults(func=cmd_morph, outputs=sequence_outputs)
 
 
 def _times(p, default_frames=None) -> None:

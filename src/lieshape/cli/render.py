@@ -12,6 +12,7 @@ from ..io.arrays import load_array
 from ..io.json_files import read_json
 from ..io.meshes import read_mesh
 from .options import add_up_option, resolve_up, say_up_notes
+from .outputs import FILE, one
 
 LAYOUTS = ("row", "grid")
 
@@ -43,7 +44,7 @@ def register(sub) -> None:
     add_up_option(p)
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
-    p.set_defaults(func=cmd_render)
+    p.set_defaults(func=cmd_render, outputs=one("-o", "picture", FILE))
 
 
 def _one_per_mesh(files: list[str], n: int, option: str) -> list[str]:

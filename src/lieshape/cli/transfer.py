@@ -8,11 +8,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.frames import stem_names
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence, sequence_paths
 from ..registry import HANDLE_WEIGHTS, TRANSFER
 from .meshes import _outputs, check_exports, check_preview, export_up, output_extension, write_preview, write_sequence
 from .options import add_method_option, say_up_notes
+from .outputs import sequence_outputs
 
 
 def register(sub) -> None:
@@ -22,7 +24,8 @@ def register(sub) -> None:
         description="Deformation transfer (thesis Alg. 3-4): every source pose P1 of the source reference P0 gives "
         "the target reference Q0 the same deformation. Registered meshes (one connectivity) need nothing else; "
         "different meshes need marker pairs. --pose-transfer moves the difference between the references onto "
-        "each pose instead (sec. 4.3.1, registered meshes).",
+        "each pose instead (sec. 4.3.1, registered meshes). Each result is named after its source pose (OUT/STEM.<ext>, "
+        "STEM-2 ... for a name seen before) and listed with it in OUT/frames.json.",
     )
     p.add_argument("--source-ref", required=True, metavar="P0", help="source reference mesh")
     p.add_argument(
@@ -46,7 +49,7 @@ def register(sub) -> None:
     )
     p.add_argument("--weights-cache", help="folder to cache the marker weights per (mesh, markers)")
     _outputs(p)
-    p.set_defaults(func=cmd_transfer)
+    p.set_defaults(func=cmd_transfer, outputs=sequence_outputs)
 
 
 def _pose_paths(specs: list[str]) -> list[Path]:
@@ -107,7 +110,7 @@ def cmd_transfer(args) -> int:
     }
     entries = [{"source": str(p), "index": i} for i, p in enumerate(paths)]
     tap = write_sequence(args, entries, lambda e: tr(poses[e["index"]]), FQ, ext, up, meta=meta, desc="transfer",
-                         rest=VQ0, k=4)  # fmt: skip
+                         rest=VQ0, k=4, names=stem_names(paths))  # fmt: skip
     print(f"wrote {len(paths)} transferred poses to {args.output}")
     if args.preview is not None:  # source poses above, their transfers below
         write_preview(

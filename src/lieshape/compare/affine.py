@@ -21,6 +21,7 @@ from ..affine.metrics import average_relative_acceleration, tetrahedron_grid, tr
 from ..affine.reordering import reordering_sensitivity
 from ..elements import triangle_fourth_vertex
 from ..io.arrays import atomic_write
+from ..io.staging import make_folder
 
 COLOURS = {"lie": "#d4a017", "polar": "#1f77b4", "sumner": "#9467bd", "alexa": "#8c564b", "sam": "#d62728"}
 LABELS = {
@@ -317,7 +318,7 @@ def _fmt(v) -> str:
 def write_report(out_dir, progress: bool = False) -> Path:
     """Run the experiments and write report.md, report.json and the PNGs into ``out_dir``; returns report.md."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    make_folder(out)
     say = print if progress else (lambda *a, **k: None)
     t0 = time.perf_counter()
     say("[1/4] planar examples (Fig. 2.2, Table 2.1) ...", flush=True)

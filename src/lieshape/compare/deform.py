@@ -6,14 +6,13 @@ one PNG with rest / lie / lie-refined / ARAP rendered side by side above bar cha
 
 from __future__ import annotations
 
-import json
 import time
 from pathlib import Path
 
 from ..deform.metrics import report
 from ..io.progress import progress
 from ..registry import DEFORMATION
-from .figures import markdown_table, renders_beside_plots
+from .figures import markdown_table, renders_beside_plots, report_folder, write_report_files
 
 METHODS = DEFORMATION.subset("lie", "lie-refined", "arap")
 
@@ -47,7 +46,7 @@ def compare_deform(out, quick: bool = False) -> dict:
     from ..bench.scenarios import all_scenarios
 
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    report_folder(out)
     summary, lines = {}, ["# Deformation: lie / lie-refined vs libigl ARAP (10 iterations, same handles)", ""]
     for case in progress(all_scenarios(quick), desc="compare deform", unit="scenario"):
         r = run_scenario(case)
@@ -69,6 +68,5 @@ def compare_deform(out, quick: bool = False) -> dict:
                  m[k]["handle_error_rel_bbox"], m[k]["time_s"]] for k in METHODS]  # fmt: skip
         lines += [markdown_table(["method", "ARAP energy", "flipped %", "area min", "area max", "handle error",
                                   "time s"], rows), ""]  # fmt: skip
-    (out / "report.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
-    (out / "report.md").write_text("\n".join(lines) + "\n")
+    write_report_files(out, summary, lines, default=float)
     return summary

@@ -8,6 +8,21 @@ from pathlib import Path
 import numpy as np
 
 from ..io.arrays import atomic_write
+from ..io.staging import make_folder
+
+
+def report_folder(out) -> Path:
+    """The report folder ``out``, made when missing (and removed again if the command's outputs roll back)."""
+    return make_folder(out)
+
+
+def write_report_files(out, summary: dict, lines: list[str], **json_options) -> None:
+    """``out/report.json`` (``summary``) and ``out/report.md`` (``lines``), each written atomically."""
+    import json
+
+    text = json.dumps(summary, indent=1, **json_options) + "\n"
+    atomic_write(Path(out) / "report.json", lambda tmp: Path(tmp).write_text(text))
+    atomic_write(Path(out) / "report.md", lambda tmp: Path(tmp).write_text("\n".join(lines) + "\n"))
 
 
 def renders_beside_plots(path, meshes, titles, plots, *, view=(20.0, -60.0), suptitle=None) -> Path:

@@ -6,7 +6,6 @@ line plot per shape; and per shape the in-betweens at t = 0.5 of every method re
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +14,7 @@ from .. import shapes
 from ..io.progress import progress
 from ..meshes.methods import interpolation
 from ..registry import MESH_INTERPOLATION
-from .figures import line_plot, markdown_table, renders_beside_plots
+from .figures import line_plot, markdown_table, renders_beside_plots, report_folder, write_report_files
 
 TIMES = (0.25, 0.5, 0.75, -0.25, 1.25)
 METHODS = MESH_INTERPOLATION.subset("linear", "lie", "lie-unwrap", "lie-segmented", "lie-winding")
@@ -30,7 +29,7 @@ CASES = [
 
 def compare_interpolate(out, quick: bool = False) -> dict:
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    report_folder(out)
     cases = [(s, k, a[:2]) for s, k, a in CASES[:1] + CASES[3:4]] if quick else CASES
     summary, lines = {}, ["# Interpolation against analytic in-betweens (max error, % of bbox diagonal)", ""]
     for shape, kind, angles in progress(cases, desc="compare interpolate", unit="case"):
@@ -61,6 +60,5 @@ def compare_interpolate(out, quick: bool = False) -> dict:
         lines += [f"## {shape} {kind}", "", f"![{slug}]({slug}.png)", "", f"![{slug} errors]({slug}_errors.png)", ""]
         rows = [[a] + [errors[m][i] for m in METHODS] for i, a in enumerate(angles)]
         lines += [markdown_table(["angle / pi"] + list(METHODS), rows), ""]
-    (out / "report.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "report.md").write_text("\n".join(lines) + "\n")
+    write_report_files(out, summary, lines)
     return summary

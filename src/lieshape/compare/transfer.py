@@ -9,7 +9,6 @@ above their metrics.
 
 from __future__ import annotations
 
-import json
 import time
 import warnings
 from pathlib import Path
@@ -22,7 +21,7 @@ from ..io.data import data_dir
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence
 from ..registry import TRANSFER
-from .figures import line_plot, markdown_table, render_sheet, renders_beside_plots
+from .figures import line_plot, markdown_table, render_sheet, renders_beside_plots, report_folder, write_report_files
 
 METHODS = TRANSFER.subset("lie", "sumner")
 UP = [2, 0, 1]  # the data is y-up; pictures are z-up
@@ -63,7 +62,7 @@ def compare_transfer(out, quick: bool = False) -> dict:
     if not (root / "camel_ref.obj").is_file():
         raise LieshapeError(f"{root}: the Sumner data (camel_ref.obj, horse-gallop/, horse-poses/) is not there")
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    report_folder(out)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # camel_ref.obj: 14 duplicate faces dropped
         camel = read_mesh(root / "camel_ref.obj", repair=True)
@@ -136,6 +135,5 @@ def compare_transfer(out, quick: bool = False) -> dict:
             lines.append(f"**{m}**: setup {s['setup_s']:.2f} s, flipped {s['flipped_percent_mean']:.3f} % mean / "
                          f"{s['flipped_percent_max']:.3f} % max, area ratio {s['area_ratio_min']:.3f} .. "
                          f"{s['area_ratio_max']:.2f}, {s['ms_mean']:.1f} ms per pose\n")  # fmt: skip
-    (out / "report.json").write_text(json.dumps(summary, indent=1) + "\n")
-    (out / "report.md").write_text("\n".join(lines) + "\n")
+    write_report_files(out, summary, lines)
     return summary

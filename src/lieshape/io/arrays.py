@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
+from .staging import check_file, make_folder, place
 
 SUFFIXES = (".npy", ".json")
 
@@ -42,15 +43,16 @@ def load_array(path: StrPath) -> np.ndarray:
 
 
 def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:
-    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it into place."""
+    """Call ``write(tmp_path)`` on a temporary file beside ``path``, then rename it into place (at the end of the
+    output transaction in progress, if any: ``io.staging``)."""
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(p.parent)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent)
     os.close(fd)
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs get the usual permissions
-        os.replace(tmp, p)
+        place(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -60,17 +62,7 @@ def check_output_file(path: StrPath, option: str, noun: str) -> Path:
     """``path`` as a Path when a file can be written there (not a folder, in a folder that exists or can be made,
     writable); else LieshapeError, e.g. ``FILE: --usd needs a file name, this is a folder`` or ``FILE: cannot
     write the USD stage: permission denied`` (``option`` and ``noun`` name what is written)."""
-    p = Path(path)
-    if p.is_dir():
-        raise LieshapeError(f"{p}: {option} needs a file name, this is a folder")
-    parent = p.parent
-    while not parent.exists() and parent != parent.parent:
-        parent = parent.parent
-    if not parent.is_dir():
-        raise LieshapeError(f"{p}: cannot write the {noun}: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK) or (p.exists() and not os.access(p, os.W_OK)):
-        raise LieshapeError(f"{p}: cannot write the {noun}: permission denied")
-    return p
+    return check_file(path, option, noun)
 
 
 def check_times(times: ArrayLike, count: int | None = None) -> np.ndarray:

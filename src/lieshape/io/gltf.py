@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .arrays import StrPath, atomic_write, check_times
+from .arrays import StrPath, atomic_write, check_output_file, check_times
 from .up_axis import rotate
 
 __all__ = ["GlbFrames", "read_glb", "read_glb_frames", "surface_frames", "write_glb"]
@@ -38,12 +38,13 @@ _MAX_GLB = 2**32 - 1
 INTERPOLATIONS = ("LINEAR", "STEP")
 
 
-def check_glb_path(path: StrPath) -> Path:
-    """``path`` as a Path; LieshapeError unless it ends in ``.glb``."""
+def check_glb_path(path: StrPath, option: str = "--glb") -> Path:
+    """``path`` as a Path when a ``.glb`` can be written there (suffix ``.glb``, not a folder, in a folder that
+    exists or can be made and is writable); else LieshapeError, before any work is done."""
     p = Path(path)
     if p.suffix.lower() != ".glb":
         raise LieshapeError(f"{p}: a glTF binary file must end in .glb")
-    return p
+    return check_output_file(p, option, "glTF binary")
 
 
 def uniform_times(count: int, fps: float = 24.0) -> np.ndarray:
