@@ -128,7 +128,7 @@ def test_transfer_preview_source_poses_over_results(bars):
     png = d / "transfer.png"
     args = ["transfer", "--source-ref", str(d / "a.obj"), "--source", str(d / "a.obj"), str(d / "b.obj")]
     assert main(args + ["--target-ref", str(d / "target.obj"), "-o", str(d / "tr"), "--preview", str(png)]) == 0
-    assert len(list((d / "tr").glob("frame_*.obj"))) == 2
+    assert sorted(p.name for p in (d / "tr").glob("*.obj")) == ["a.obj", "b.obj"]  # named after the poses
     _check_png(png, 2, rows=2)
 
 

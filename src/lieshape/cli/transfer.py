@@ -24,8 +24,8 @@ def register(sub) -> None:
         description="Deformation transfer (thesis Alg. 3-4): every source pose P1 of the source reference P0 gives "
         "the target reference Q0 the same deformation. Registered meshes (one connectivity) need nothing else; "
         "different meshes need marker pairs. --pose-transfer moves the difference between the references onto "
-        "each pose instead (sec. 4.3.1, registered meshes). Each result is named after its source pose (OUT/STEM.<ext>, "
-        "STEM-2 ... for a name seen before) and listed with it in OUT/frames.json.",
+        "each pose instead (sec. 4.3.1, registered meshes). Each result is named after its source pose "
+        "(OUT/STEM.<ext>, STEM-2 ... for a name seen before) and listed with it in OUT/frames.json.",
     )
     p.add_argument("--source-ref", required=True, metavar="P0", help="source reference mesh")
     p.add_argument(

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from ..io.arrays import atomic_write
-from ..io.staging import make_folder
+from ..io.staging import make_folder, scratch
 
 
 def report_folder(out) -> Path:
@@ -37,7 +36,7 @@ def renders_beside_plots(path, meshes, titles, plots, *, view=(20.0, -60.0), sup
 
     from ..render import render_meshes
 
-    with tempfile.TemporaryDirectory() as tmp:
+    with scratch() as tmp:
         shot = Path(tmp) / "render.png"
         render_meshes(meshes, shot, titles=titles, view=view, size=(360 * len(meshes), 320))
         image = plt.imread(shot)

@@ -32,7 +32,7 @@ from pathlib import Path
 
 from ..errors import LieshapeError
 
-__all__ = ["Transaction", "check_file", "check_folder", "make_folder", "place", "transaction"]
+__all__ = ["Transaction", "check_file", "check_folder", "make_folder", "place", "scratch", "transaction"]
 
 _ACTIVE: ContextVar[Transaction | None] = ContextVar("lieshape_output_transaction", default=None)
 
@@ -184,6 +184,21 @@ def place(tmp: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
         os.replace(tmp, target)
     else:
         tx.add(Path(tmp), target)
+
+
+@contextlib.contextmanager
+def scratch(prefix: str = ".lieshape.") -> Iterator[Path]:
+    """A temporary folder for intermediate files that are read back at once (written there without waiting for
+    the transaction's commit), removed at the end of the block."""
+    with tempfile.TemporaryDirectory(prefix=prefix) as tmp:
+        tx = _ACTIVE.get()
+        if tx is not None:
+            tx.staging.append(Path(tmp))
+        try:
+            yield Path(tmp)
+        finally:
+            if tx is not None and Path(tmp) in tx.staging:
+                tx.staging.remove(Path(tmp))
 
 
 def make_folder(path: str | os.PathLike[str]) -> Path:

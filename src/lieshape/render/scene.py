@@ -155,13 +155,12 @@ def render_rows(path, rows: list[dict]) -> Path:
     one :func:`render_meshes` call (``meshes``, ``titles``, ``size``, ...); narrower rows are centred on white."""
     if len(rows) == 1:
         return render_meshes(path=path, **rows[0])
-    import tempfile
-
     from PIL import Image
 
+    from ..io.staging import scratch
     from .writers import write_png
 
-    with tempfile.TemporaryDirectory(prefix=".rows.") as tmp:
+    with scratch(".rows.") as tmp:
         images = []
         for i, row in enumerate(rows):
             shot = Path(tmp) / f"row{i}.png"
