@@ -79,7 +79,7 @@ def write_frames(
         from .usd import check_usd_path
 
         check_usd_path(usd)
-    out = check_folder(out_dir, "the output folder", "frames")
+    out = check_folder(out_dir, "out_dir", "frames folder")
     keep = glb is not None or usd is not None
     ext = ext if ext.startswith(".") else "." + ext
     entries = list(entries)

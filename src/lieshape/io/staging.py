@@ -51,15 +51,25 @@ def _remove(path: Path) -> None:
 
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
-    """Hold SIGINT and SIGTERM back while the block runs (they are taken after it); main thread, POSIX only."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+    """Hold SIGINT and SIGTERM back while the block runs: they are recorded and raised again after it, for the
+    handlers that were there (main thread only, where Python runs signal handlers)."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    held: list[int] = []
+
+    def hold(signum, frame):
+        if signum not in held:
+            held.append(signum)
+
+    old = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for s, handler in old.items():
+            signal.signal(s, signal.SIG_DFL if handler is None else handler)
+        for s in held:
+            signal.raise_signal(s)
 
 
 class Transaction:
@@ -107,7 +117,8 @@ class Transaction:
             self.staged, self.staging = [], []
             for _, _, aside in done:
                 if aside is not None:
-                    _remove(aside)
+                    with contextlib.suppress(OSError):  # the new outputs are in place: the old copy is garbage
+                        _remove(aside)
 
     def rollback(self) -> None:
         """Remove every staged output and the folders made for them; the targets stay as they were."""
@@ -135,6 +146,7 @@ def _swap(staged: Path, target: Path) -> Path | None:
             os.rename(aside, target)
             raise
         return aside
+    linked = False
     if target.exists() or target.is_symlink():
         fd, name = tempfile.mkstemp(prefix=f".{target.name}.old.", dir=target.parent)
         os.close(fd)
@@ -142,13 +154,16 @@ def _swap(staged: Path, target: Path) -> Path | None:
         try:
             os.unlink(aside)
             os.link(target, aside, follow_symlinks=False)  # the old file stays at target until it is replaced
+            linked = True
         except OSError:
             aside.unlink(missing_ok=True)
             os.replace(target, aside)
     try:
         os.replace(staged, target)
     except BaseException:
-        if aside is not None:
+        if linked:
+            aside.unlink()  # type: ignore[union-attr]  # target was not touched
+        elif aside is not None:
             os.replace(aside, target)
         raise
     return aside
