@@ -26,7 +26,7 @@ def every_glb_is_valid(request):
     """After each test that uses tmp_path: validate every .glb left under it (errors fail the test at teardown)."""
     tmp_path = request.getfixturevalue("tmp_path") if "tmp_path" in request.fixturenames else None
     yield
-    written = sorted(tmp_path.rglob("*.glb")) if tmp_path is not None else []
+    written = sorted(p for p in tmp_path.rglob("*.glb") if p.is_file()) if tmp_path is not None else []
     if written:
         from _gltf import validate
 

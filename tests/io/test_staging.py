@@ -187,11 +187,13 @@ def test_check_folder_refuses(places, name, message):
     assert str(info.value).startswith(str(places / name))
 
 
-@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0, reason="root may write anywhere")
-def test_checks_refuse_a_folder_that_is_not_writable(places):
+def test_checks_refuse_a_folder_that_is_not_writable(places, monkeypatch):
     locked = places / "locked"
     locked.mkdir()
     locked.chmod(0o555)
+    if os.geteuid() == 0:  # root may write anywhere: the folder says it is not writable
+        real = staging.os.access
+        monkeypatch.setattr(staging.os, "access", lambda p, mode: Path(p) != locked and real(p, mode))
     try:
         with pytest.raises(LieshapeError, match="not writable"):
             check_file(locked / "x.glb", "--glb", "glTF binary")

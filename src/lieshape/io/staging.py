@@ -58,7 +58,7 @@ def signals_held() -> Iterator[None]:
         return
     held: list[int] = []
 
-    def hold(signum, frame):
+    def hold(signum: int, frame: object) -> None:
         if signum not in held:
             held.append(signum)
 
@@ -68,8 +68,8 @@ def signals_held() -> Iterator[None]:
     finally:
         for s, handler in old.items():
             signal.signal(s, signal.SIG_DFL if handler is None else handler)
-        for s in held:
-            signal.raise_signal(s)
+        for signum in held:
+            signal.raise_signal(signum)
 
 
 class Transaction:
@@ -181,15 +181,16 @@ def transaction() -> Iterator[Transaction]:
     token = _ACTIVE.set(tx)
     try:
         yield tx
+    except BaseException:
         _ACTIVE.reset(token)
-        token = None
+        tx.rollback()
+        raise
+    _ACTIVE.reset(token)
+    try:
         tx.commit()
     except BaseException:
         tx.rollback()
         raise
-    finally:
-        if token is not None:
-            _ACTIVE.reset(token)
 
 
 def place(tmp: str | os.PathLike[str], target: str | os.PathLike[str]) -> None:
