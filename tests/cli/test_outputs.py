@@ -187,8 +187,8 @@ def test_an_oserror_in_a_writer_is_one_line(bar, capsys, monkeypatch):
                         "denied", tmp)))  # fmt: skip
     before = _tree(d)
     assert main(["interpolate", str(d / "a.obj"), str(d / "b.obj"), "--t", "0.5", "-o", str(d / "seq")]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("lieshape: error: ") and err.endswith(": permission denied\n") and err.count("\n") == 1
+    err = capsys.readouterr().err  # the frame's name in the output folder, not its staging name
+    assert err == f"lieshape: error: {d / 'seq' / 'frame_0000.obj'}: permission denied\n"
     assert _tree(d) == before
 
 

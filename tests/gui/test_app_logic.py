@@ -532,3 +532,15 @@ def test_up_axis_guessed_switched_and_followed_by_new_handles():
         assert app.up == "-y" and tuple(app.deform_tab.axis_in.value) == (0.0, -1.0, 0.0)
     finally:
         app.stop()
+
+
+def test_save_fields_refuse_paths_no_file_can_be_written_to(tmp_path):
+    from lieshape.gui.tab import file_path
+    from lieshape.io.meshes import MESH_FORMATS
+
+    (tmp_path / "file.txt").write_text("x")
+    (tmp_path / "dir.obj").mkdir()
+    for name, words in [("dir.obj", "this is a folder"), ("file.txt/a.obj", "is not a folder"), ("a.abc", "end in")]:
+        with pytest.raises(LieshapeError, match=words):
+            file_path(str(tmp_path / name), "mesh", MESH_FORMATS)
+    assert file_path(str(tmp_path / "new" / "a.obj"), "mesh", MESH_FORMATS) == tmp_path / "new" / "a.obj"

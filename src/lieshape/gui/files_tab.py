@@ -61,9 +61,9 @@ class FilesTab(Tab):
         self._open(V, F, name, "uploaded", name, event.client)
 
     def _on_save_mesh(self, event) -> None:
-        from ..io.meshes import write_mesh
+        from ..io.meshes import MESH_FORMATS, write_mesh
 
-        path = file_path(self.save_mesh_path.value)
+        path = file_path(self.save_mesh_path.value, "mesh", MESH_FORMATS)
         self.app.wait_deform()
         write_mesh(path, self.app.vertices, self.app.F)
         self.app.say("saved mesh", str(path.resolve()), "green", event.client)
@@ -71,7 +71,7 @@ class FilesTab(Tab):
     def _on_save_handles(self, event) -> None:
         from ..io.arrays import atomic_write
 
-        path = file_path(self.handles_path.value)
+        path = file_path(self.handles_path.value, "handles file")
         text = json.dumps(self.app.session.to_json(), indent=1) + "\n"
         atomic_write(path, lambda tmp: Path(tmp).write_text(text))
         replay = f"lieshape deform MESH --handles {path.name} --weights {self.app.engine.weights} -o OUT"

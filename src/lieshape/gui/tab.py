@@ -158,9 +158,15 @@ class ResultTab(Tab):
         self.result_mesh.set_visible(shown)
 
 
-def file_path(text: str) -> Path:
-    """The path typed into a file field (LieshapeError when it is empty)."""
+def file_path(text: str, saves: str | None = None, suffixes: tuple[str, ...] | None = None) -> Path:
+    """The path typed into a file field (LieshapeError when it is empty; with ``saves``, the noun of what is saved
+    there, also when no such file can be written there: ``io.staging.check_file``)."""
     text = (text or "").strip()
     if not text:
         raise LieshapeError("type a file name first")
-    return Path(text).expanduser()
+    p = Path(text).expanduser()
+    if saves is not None:
+        from ..io.staging import check_file
+
+        check_file(p, "the file field", saves, suffixes)
+    return p

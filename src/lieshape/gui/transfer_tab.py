@@ -70,10 +70,10 @@ class TransferTab(ResultTab):
         app.side_worker.submit("transfer", job)
 
     def _on_save(self, event) -> None:
-        from ..io.meshes import write_mesh
+        from ..io.meshes import MESH_FORMATS, write_mesh
 
         if self.result is None:
             raise LieshapeError("nothing transferred yet")
-        path = file_path(self.out_path.value)
+        path = file_path(self.out_path.value, "mesh", MESH_FORMATS)
         write_mesh(path, self.result, self.app.F)
         self.app.say("saved", str(path.resolve()), "green", event.client)

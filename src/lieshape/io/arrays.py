@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import LieshapeError
-from .staging import check_file, make_folder, place
+from .staging import check_file, make_folder, place, public_name
 
 SUFFIXES = (".npy", ".json")
 
@@ -53,6 +53,11 @@ def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs get the usual permissions
         place(tmp, p)
+    except OSError as exc:  # name the output, not its temporary file
+        Path(tmp).unlink(missing_ok=True)
+        if exc.filename is None or os.fspath(exc.filename) == tmp:
+            exc.filename = str(public_name(p))
+        raise
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

@@ -100,6 +100,13 @@ class Transaction:
     def in_staging(self, path: Path) -> bool:
         return any(_inside(path, d) for d in self.staging)
 
+    def public_name(self, path: Path) -> Path:
+        """``path`` with a staging folder in it replaced by the folder it becomes (for messages)."""
+        for staged, target in self.staged:
+            if staged in self.staging and _inside(path, staged):
+                return target / path.relative_to(staged)
+        return path
+
     def commit(self) -> None:
         """Rename every staged output onto its target; on any failure undo the renames done and re-raise."""
         with signals_held():
@@ -215,6 +222,12 @@ def scratch(prefix: str = ".lieshape.") -> Iterator[Path]:
         finally:
             if tx is not None and Path(tmp) in tx.staging:
                 tx.staging.remove(Path(tmp))
+
+
+def public_name(path: str | os.PathLike[str]) -> Path:
+    """The name ``path`` will have once the transaction in progress is committed (for messages)."""
+    tx = _ACTIVE.get()
+    return Path(path) if tx is None else tx.public_name(Path(path))
 
 
 def make_folder(path: str | os.PathLike[str]) -> Path:
