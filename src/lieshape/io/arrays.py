@@ -55,7 +55,7 @@ def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:
         place(tmp, p)
     except OSError as exc:  # name the output, not its temporary file
         Path(tmp).unlink(missing_ok=True)
-        if exc.filename is None or os.fspath(exc.filename) == tmp:
+        if exc.strerror is not None and (exc.filename is None or os.fspath(exc.filename) == tmp):
             exc.filename = str(public_name(p))
         raise
     except BaseException:
