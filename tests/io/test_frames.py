@@ -74,3 +74,12 @@ def test_an_output_folder_that_is_a_file_is_refused_before_any_frame(tmp_path, b
     with pytest.raises(LieshapeError, match="this is a file"):
         write_frames(tmp_path / "seq", [{"t": 0.0}], lambda e: calls.append(e) or V, F, "obj")
     assert not calls and (tmp_path / "seq").read_text() == "a file"
+
+
+def test_a_link_to_a_folder_replaces_the_folder_it_links_to(tmp_path, bar):
+    V, F = bar
+    (tmp_path / "real").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "real")
+    _write(tmp_path / "link", V, F, 2)
+    assert (tmp_path / "link").is_symlink()
+    assert sorted(p.name for p in (tmp_path / "real").iterdir()) == ["frame_0000.obj", "frame_0001.obj", "frames.json"]

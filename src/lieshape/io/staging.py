@@ -89,8 +89,11 @@ class Transaction:
         self.staged.append((staged, target))
 
     def folder(self, target: Path) -> Path:
-        """A new, empty staging folder beside ``target`` that replaces ``target`` as a whole at the commit."""
+        """A new, empty staging folder beside ``target`` that replaces ``target`` as a whole at the commit (a link
+        to a folder: the folder it links to)."""
         target = Path(target)
+        if target.is_symlink() and target.is_dir():
+            target = target.resolve()
         make_folder(target.parent)
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
         self.staging.append(tmp)
@@ -121,7 +124,7 @@ class Transaction:
                         if aside is not None:
                             os.rename(aside, target)
                 raise
-            self.staged, self.staging = [], []
+            self.staged, self.staging, self.made = [], [], []
             for _, _, aside in done:
                 if aside is not None:
                     with contextlib.suppress(OSError):  # the new outputs are in place: the old copy is garbage
