@@ -23,7 +23,7 @@ def register(sub) -> None:
     add_up_option(p, "the mesh's up axis, also the default rotation axis of handles (a switch in the page changes it)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
     p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")
-    p.set_defaults(func=cmd_gui)
+    p.set_defaults(func=cmd_gui, staged=False)  # saves from the page are written at once
 
 
 def default_mesh():
