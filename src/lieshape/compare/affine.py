@@ -21,6 +21,7 @@ from ..affine.metrics import average_relative_acceleration, tetrahedron_grid, tr
 from ..affine.reordering import reordering_sensitivity
 from ..elements import triangle_fourth_vertex
 from ..io.arrays import atomic_write
+from ..io.progress import stage
 
 COLOURS = {"lie": "#d4a017", "polar": "#1f77b4", "sumner": "#9467bd", "alexa": "#8c564b", "sam": "#d62728"}
 LABELS = {
@@ -318,15 +319,15 @@ def write_report(out_dir, progress: bool = False) -> Path:
     """Run the experiments and write report.md, report.json and the PNGs into ``out_dir``; returns report.md."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    say = print if progress else (lambda *a, **k: None)
+    say = stage if progress else (lambda name: None)
     t0 = time.perf_counter()
-    say("[1/4] planar examples (Fig. 2.2, Table 2.1) ...", flush=True)
+    say("[1/4] planar examples (Fig. 2.2, Table 2.1)")
     planar = _planar_results()
-    say("[2/4] rotation + growing shear sweep (Fig. 2.3) ...", flush=True)
+    say("[2/4] rotation + growing shear sweep (Fig. 2.3)")
     sweep = _sweep_results()
-    say("[3/4] vertex reordering (sec. 2.5.2) ...", flush=True)
+    say("[3/4] vertex reordering (sec. 2.5.2)")
     reorder = _reordering_results()
-    say("[4/4] pictures ...", flush=True)
+    say("[4/4] pictures")
     for name, draw, data in (
         ("planar.png", _draw_planar, planar),
         ("sweep.png", _draw_sweep, sweep),

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.progress import progress, stage
 from ..io.up_axis import parse_up, rotate
 from . import offscreen
 from .surface import check_mesh, surface
@@ -136,16 +137,19 @@ def render_meshes(
         plotter.enable_anti_aliasing("ssaa", all_renderers=True)
         frames = []
         if sequence:
-            for p in panels:
+            for p in progress(panels, desc="drawing", unit="frame"):
                 _fill(plotter, [p], 1, style, bar)
                 frames.append(_shoot(plotter, [(0, 0)], centre, distance, eyes[0]))
                 plotter.clear()
         else:
             _fill(plotter, panels, cols, style, bar)
             cells = [(i // cols, i % cols) for i in range(n)]
-            frames = [_shoot(plotter, cells, centre, distance, e) for e in eyes]
+            shots = progress(eyes, desc="drawing", unit="view") if len(eyes) > 1 else eyes
+            frames = [_shoot(plotter, cells, centre, distance, e) for e in shots]
     finally:
         plotter.close()
+    if len(frames) > 1:
+        stage(f"writing {Path(path).name} ({len(frames)} frames)")
     write_frames(path, frames, fps)
     return Path(path)
 

@@ -18,6 +18,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import LieshapeError
+from ..io.progress import stage
 from ..meshes.dual_laplacian import element_measures
 from ..registry import HANDLE_WEIGHTS
 from .markers import Markers
@@ -161,8 +162,11 @@ def marker_correspondence(
 
     fs, ft = markers.faces(VP, FP, VQ, FQ, name)
     solve = dual_weights.bbw_dual if HANDLE_WEIGHTS.check(weights) == "bbw" else dual_weights.biharmonic_dual
+    stage(f"marker weights ({weights}, {len(fs)} markers) on the source")
     WP = solve(VP, FP, [np.array([f]) for f in fs], cache_dir=cache_dir)
+    stage(f"marker weights ({weights}, {len(ft)} markers) on the target")
     WQ = solve(VQ, FQ, [np.array([f]) for f in ft], cache_dir=cache_dir)
+    stage(f"matching {len(FQ)} target faces to the source's in weight space")
     M = match_weights(WP, WQ, neighbours)
     ps, pt = markers.points(VP, FP, VQ, FQ)
     return Correspondence(M, fs, ft, ps, pt)
