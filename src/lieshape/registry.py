@@ -18,6 +18,7 @@ from .errors import LieshapeError
 
 __all__ = [
     "AFFINE_INTERPOLATION",
+    "DEFAULT_HANDLE_WEIGHTS",
     "DEFORMATION",
     "HANDLE_WEIGHTS",
     "MESH_INTERPOLATION",
@@ -133,6 +134,10 @@ HANDLE_WEIGHTS = Registry(
         "biharmonic": "unconstrained biharmonic weights: one factorisation, fast to set up; may leave [0, 1]",
     },
 )
+
+#: The handle weights of ``lieshape deform``, ``Deformer`` and the browser app when none are named (one default for
+#: all: a handle set posed in the app deforms the same way on the command line).
+DEFAULT_HANDLE_WEIGHTS = HANDLE_WEIGHTS.check("bbw")
 
 TRANSFER = Registry(
     "deformation transfer",

@@ -67,10 +67,32 @@ def test_morph_two_targets(tmp_path, capsys):
     write_mesh(tmp_path / "b.obj", V * [1.0, 1.0, 1.5], F)
     out = tmp_path / "out"
     args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "a.obj"), str(tmp_path / "b.obj")]
-    assert main(args + ["--weights", "0", "1", "--t", "1", "-o", str(out)]) == 0
+    assert main(args + ["--mix", "0", "1", "--t", "1", "-o", str(out)]) == 0
     np.testing.assert_allclose(read_mesh(out / "frame_0000.obj")[0], V * [1.0, 1.0, 1.5], atol=1e-9)
-    assert main(args + ["--weights", "1", "-o", str(out)]) == 2
+    assert json.loads((out / "frames.json").read_text())["mix"] == [0.0, 1.0]
+    assert capsys.readouterr().err == ""
+    assert main(args + ["--mix", "1", "-o", str(out)]) == 2
     assert "2 targets" in capsys.readouterr().err
+
+
+def test_morph_weights_is_the_old_spelling_of_mix(tmp_path, capsys):
+    """``morph --weights`` still works, with one deprecation line; the result equals ``--mix``'s."""
+    V, F = shapes.cylinder(rings=10, sectors=12)
+    write_mesh(tmp_path / "base.obj", V, F)
+    write_mesh(tmp_path / "a.obj", shapes.twist(V, np.pi / 3), F)
+    args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "a.obj"), "--t", "0.5"]
+    assert main(args + ["--mix", "0.5", "-o", str(tmp_path / "new")]) == 0
+    capsys.readouterr()
+    assert main(args + ["--weights", "0.5", "-o", str(tmp_path / "old")]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--weights is deprecated" in err[0] and "--mix 0.5" in err[0]
+    np.testing.assert_array_equal(read_mesh(tmp_path / "old" / "frame_0000.obj")[0],
+                                  read_mesh(tmp_path / "new" / "frame_0000.obj")[0])  # fmt: skip
+    for extra, needle in (([], "--mix: give one number per target"), (["--mix", "1", "--weights", "1"], "only")):
+        assert main(args + extra + ["-o", str(tmp_path / "bad")]) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and needle in err
+    assert not (tmp_path / "bad").exists()
 
 
 def test_bad_inputs_one_line_exit_2_and_nothing_written(twisted_bar, capsys):

@@ -17,6 +17,7 @@ from lieshape.gui.picking import grow_rings, pick_element, pick_triangle, ray_hi
 from lieshape.gui.session import DeformEngine, HandleSession, quaternion_matrix
 from lieshape.gui.worker import LatestWorker
 from lieshape.meshes.dual_graph import dual_graph
+from lieshape.registry import DEFAULT_HANDLE_WEIGHTS
 from lieshape.shapes import bar, tet_bar
 
 
@@ -242,7 +243,7 @@ def test_translation_only_replays_exactly(small_bar, tmp_path):
     path = tmp_path / "h.json"
     path.write_text(json.dumps(s.to_json()))
     handles = read_handles(path, len(F), 9, s.centroid)
-    Y = Deformer(V, F, [h.elements for h in handles], "biharmonic").update([h.motion for h in handles])
+    Y = Deformer(V, F, [h.elements for h in handles], DEFAULT_HANDLE_WEIGHTS).update([h.motion for h in handles])
     np.testing.assert_array_equal(DeformEngine(V, F).vertices(s.snapshot()), Y)
 
 
@@ -296,7 +297,7 @@ def test_tet_session_deforms_like_the_deformer():
     s.add_handle([int(np.argmax(z))], fixed=False)
     s.set_motion(axis=[0, 0, 1], angle_deg=200)
     X = DeformEngine(V, T).vertices(s.snapshot())
-    Y = Deformer(V, T, s.element_sets(), "biharmonic").update(s.motions())
+    Y = Deformer(V, T, s.element_sets(), DEFAULT_HANDLE_WEIGHTS).update(s.motions())
     np.testing.assert_array_equal(X, Y)
     assert s.to_json()["handles"][1]["rotate"]["angle_deg"] == 200
 
@@ -435,7 +436,7 @@ def test_app_wiring_without_a_browser(tmp_path):
         deform.translate_in.value = (0.0, 0.0, 0.3)
         deform._on_apply_motion(_Event())
         assert app.wait_idle(60)
-        want = Deformer(V, F, app.session.element_sets(), "biharmonic").update(app.session.motions())
+        want = Deformer(V, F, app.session.element_sets(), DEFAULT_HANDLE_WEIGHTS).update(app.session.motions())
         np.testing.assert_array_equal(app.vertices, want)
         assert "handles: 2 (1 fixed, 1 moving)" in app.status_text
         assert set(deform._gizmos) == {1}

@@ -216,7 +216,7 @@ def test_cli_interpolate_and_morph_glb(twisted_bar):
     args = ["interpolate", str(d / "a.obj"), str(d / "b.obj"), "--t", "1", "0", "-o", str(d / "j"), "--glb"]
     assert main(args + [str(d / "rev.glb")]) == 0
     np.testing.assert_allclose(read_glb(d / "rev.glb").times, [0, 1 / 24], rtol=1e-6)
-    args = ["morph", str(d / "a.obj"), str(d / "b.obj"), "--weights", "1", "--frames", "3", "-o", str(d / "m")]
+    args = ["morph", str(d / "a.obj"), str(d / "b.obj"), "--mix", "1", "--frames", "3", "-o", str(d / "m")]
     assert main(args + ["--glb", str(d / "morph.glb")]) == 0
     assert len(read_glb_frames(d / "morph.glb")) == 3
     assert main(args + ["--glb", str(d / "morph.gltf")]) == 2  # one-line error, nothing written

@@ -155,7 +155,7 @@ def test_morph_and_deform_frames_usd(tmp_path):
     V, F = shapes.bar(segments=(10, 2, 2))
     write_mesh(tmp_path / "base.obj", V, F)
     write_mesh(tmp_path / "t.obj", shapes.twist(V, np.pi / 2), F)
-    args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "t.obj"), "--weights", "1", "--frames", "3"]
+    args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "t.obj"), "--mix", "1", "--frames", "3"]
     assert main(args + ["-o", str(tmp_path / "m"), "--usd", str(tmp_path / "m.usda"), "--up", "+z"]) == 0
     assert len(read_usd(tmp_path / "m.usda").frames) == 3
     top = np.flatnonzero(V[F].mean(axis=1)[:, 2] > V[:, 2].max() - 0.3).tolist()

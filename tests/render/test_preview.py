@@ -91,7 +91,7 @@ def test_interpolate_preview_is_a_row_of_five_frames(bars):
 def test_morph_preview_with_fewer_frames_than_panels(bars):
     d = bars
     png = d / "morph.png"
-    args = ["morph", str(d / "a.obj"), str(d / "b.obj"), "--weights", "1", "--frames", "3", "-o", str(d / "m")]
+    args = ["morph", str(d / "a.obj"), str(d / "b.obj"), "--mix", "1", "--frames", "3", "-o", str(d / "m")]
     assert main(args + ["--preview", str(png)]) == 0
     _check_png(png, 3)
 
@@ -136,7 +136,7 @@ def _commands(d):
     a, b, h = str(d / "a.obj"), str(d / "b.obj"), str(d / "h.json")
     return {
         "interpolate": ["interpolate", a, b, "--t", "0", "1", "-o", str(d / "out"), "--glb", str(d / "x.glb")],
-        "morph": ["morph", a, b, "--weights", "1", "-o", str(d / "out")],
+        "morph": ["morph", a, b, "--mix", "1", "-o", str(d / "out")],
         "deform": ["deform", a, "--handles", h, "-o", str(d / "out.obj"), "--glb", str(d / "x.glb")],
         "deform-frames": ["deform", a, "--handles", h, "--frames", "3", "-o", str(d / "out")],
         "transfer": ["transfer", "--source-ref", a, "--source", b, "--target-ref", a, "-o", str(d / "out")],

@@ -130,7 +130,7 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
         specs = [specs]
     if not isinstance(specs, list) or not specs or not all(isinstance(s, str) for s in specs):
         raise LieshapeError(f"{where}: 'poses' must be a path or a non-empty list of paths")
-    poses = [pose for spec in specs for pose in _poses(spec, base, where)]
+    poses = [pose for spec in specs for pose in _poses(spec, base, where, reference)]
     raw_targets = _field(data, "targets", list, name)
     if not raw_targets:
         raise LieshapeError(f"{name}: 'targets' is empty")
@@ -149,14 +149,16 @@ def _path(text: str, base: Path, where: str) -> str:
     return str(p)
 
 
-def _poses(spec: str, base: Path, where: str) -> list[Pose]:
-    from ..io.sequences import sequence_paths
+def _poses(spec: str, base: Path, where: str, reference: str | None = None) -> list[Pose]:
+    """The poses ``spec`` names; a folder's or glob's listing leaves out the source reference and files named as
+    rest meshes (``io.sequences.pose_paths``)."""
+    from ..io.sequences import pose_paths
 
     full = spec if Path(spec).is_absolute() else str(base / spec)
     if Path(full).suffix.lower() in STACK_SUFFIXES and Path(full).is_file():
         return [Pose(full, i) for i in range(len(load_stack(full)))]
     try:
-        return [Pose(str(p)) for p in sequence_paths(full)]
+        return [Pose(str(p)) for p in pose_paths([full], reference)[0]]
     except LieshapeError as exc:
         raise LieshapeError(f"{where}: {exc}") from None
 

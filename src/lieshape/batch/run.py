@@ -20,7 +20,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import LieshapeError
+from ..io.progress import counter
 from .manifest import DeformJob, InterpolateJob, Pair, Pose, Target, TransferJob, load_stack
 from .store import blocks, digest, open_store, target_arrays, verified_blocks, write_block
 
@@ -259,26 +260,6 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, thread
         yield client
 
 
-class Progress:
-    """Frames done / total, rate and ETA on stderr, at most one line a second (and the last)."""
-
-    def __init__(self, total: int, label: str, write: Callable[[str], object] | None = None):
-        self.total, self.label, self.done = total, label, 0
-        self.write = write or (lambda s: print(s, file=sys.stderr, flush=True))
-        self.t0 = self.last = time.perf_counter()
-
-    def update(self, n: int) -> None:
-        self.done += n
-        now = time.perf_counter()
-        if now - self.last < 1.0 and self.done < self.total:
-            return
-        self.last = now
-        rate = self.done / max(now - self.t0, 1e-9)
-        eta = (self.total - self.done) / rate if rate > 0 else float("inf")
-        eta_text = time.strftime("%H:%M:%S", time.gmtime(eta)) if np.isfinite(eta) else "?"
-        self.write(f"{self.label}: {self.done}/{self.total} poses, {rate:.1f} poses/s, ETA {eta_text}")
-
-
 @dataclass
 class Unit:
     """One output array of a job (one target of a transfer, one pair of an interpolation): its vertex count, its
@@ -398,7 +379,8 @@ def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dt
         if missing:
             todo[unit.name] = (unit, done, missing)
     total = sum(spans[b][1] - spans[b][0] for _, _, missing in todo.values() for b in missing)
-    bar = Progress(total, label) if progress else None
+    stack = ExitStack()  # the frames counted with rate and ETA (io.progress), closed in the finally below
+    update = stack.enter_context(counter(total, label, "frame")) if progress else None
     if progress and _dashboard(client):
         print(f"{label}: dashboard {_dashboard(client)}", file=sys.stderr)
     keys = {name: name.replace("/", "-") for name in todo}
@@ -441,14 +423,15 @@ def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dt
                 users[b] -= 1
                 if users[b] == 0:
                     del loads[b]
-                if bar is not None:
-                    bar.update(e - s)
+                if update is not None:
+                    update(e - s)
             for name, (rows, digests) in marks.items():  # after the data: these blocks are complete
                 todo[name][1].oindex[np.array(rows), :] = np.stack(digests)
             if fail_fast and summary.failures:
                 first = summary.failures[0]
                 raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")
     finally:
+        stack.close()
         pending = [f for f in [*chunks, *loads.values(), *setups.values()] if hasattr(f, "cancel")]
         client.cancel(pending)
         root.attrs["failures"] = summary.failures

@@ -11,14 +11,21 @@ from ..affine.spline import affine_spline
 from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
 from ..registry import AFFINE_INTERPOLATION
-from .options import add_method_option
+from .options import add_method_option, examples
 
 
 def register(sub) -> None:
     p = sub.add_parser("affine", help="interpolate 3D affine maps and elements (thesis ch. 2)")
     asub = p.add_subparsers(dest="affine_command", required=True, parser_class=type(p))
 
-    q = asub.add_parser("interpolate", help="interpolate 4x4 maps from the identity, or pairwise with --to")
+    q = asub.add_parser(
+        "interpolate",
+        help="interpolate 4x4 maps from the identity, or pairwise with --to",
+        epilog=examples(
+            "lieshape affine interpolate maps.npy --t 0 0.25 0.5 1 -o path.npy",
+            "lieshape affine interpolate A.json --to B.json --t 0.5 --method polar -o mid.json",
+        ),
+    )
     q.add_argument("maps", help="MAPS.npy or .json: one 4x4 map or an (n, 4, 4) stack")
     q.add_argument("--to", help="B.npy/.json: interpolate from MAPS to B pairwise")
     q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
@@ -26,15 +33,23 @@ def register(sub) -> None:
     q.add_argument("-o", "--output", required=True, help="OUT.npy or .json, shape (len(t), n, 4, 4)")
     q.set_defaults(func=cmd_interpolate)
 
-    q = asub.add_parser("tets", help="interpolate tetrahedra (n, 4, 3) or triangles (n, 3, 3), eq. 2.4")
+    q = asub.add_parser(
+        "tets",
+        help="interpolate tetrahedra (n, 4, 3) or triangles (n, 3, 3), eq. 2.4",
+        epilog=examples("lieshape affine tets P.npy Q.npy --t 0 0.5 1 -o PQ.npy"),
+    )
     q.add_argument("source", help="P.npy/.json")
     q.add_argument("target", help="Q.npy/.json, same shape as P")
-    q.add_argument("--t", type=float, nargs="+", required=True)
+    q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json, shape (len(t), n, k, 3)")
     q.set_defaults(func=cmd_tets)
 
-    q = asub.add_parser("spline", help="C1 curve through keyframe maps (sec. 2.4.1)")
+    q = asub.add_parser(
+        "spline",
+        help="C1 curve through keyframe maps (sec. 2.4.1)",
+        epilog=examples("lieshape affine spline keys.npy --samples 100 -o curve.npy"),
+    )
     q.add_argument("keys", help="KEYS.npy/.json: (k, 4, 4) or (k, n, 4, 4) keyframes")
     q.add_argument("--samples", type=int, required=True, help="number of samples over the whole curve")
     q.add_argument("--subdivide", type=int, default=0, help="insert geodesic midpoints this many times first")
@@ -47,7 +62,11 @@ def register(sub) -> None:
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json: (samples, [n,] 4, 4)")
     q.set_defaults(func=cmd_spline)
 
-    q = asub.add_parser("compare", help="the thesis' experiments as a report with pictures (Fig. 2.2, 2.3)")
+    q = asub.add_parser(
+        "compare",
+        help="the thesis' experiments as a report with pictures (Fig. 2.2, 2.3)",
+        epilog=examples("lieshape affine compare -o reports/affine"),
+    )
     q.add_argument("-o", "--output", default="demo-output", help="folder for report.md, tables and PNGs")
     q.set_defaults(func=cmd_compare)
 

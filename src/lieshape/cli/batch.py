@@ -41,7 +41,10 @@ def register(sub) -> None:
 
 
 def _job(jobs, name: str, help: str, description: str) -> None:
-    t = jobs.add_parser(name, help=help, description=description)
+    from .options import examples
+
+    example = f"lieshape batch {name} --manifest {name}.yaml -o {name}.zarr --workers 4"
+    t = jobs.add_parser(name, help=help, description=description, epilog=examples(example))
     t.add_argument("--manifest", required=True, metavar="JOB.json|JOB.yaml", help="the job (see README)")
     t.add_argument("-o", "--output", required=True, metavar="STORE.zarr", help="zarr store (resumed if it exists)")
     t.add_argument("--scheduler", metavar="tcp://HOST:8786", help="a running Dask scheduler (default: LocalCluster)")

@@ -5,10 +5,15 @@ from __future__ import annotations
 import json
 
 from ..errors import LieshapeError
+from .options import examples
 
 
 def register(sub) -> None:
-    p = sub.add_parser("bench", help="run a benchmark: " + ", ".join(_names()))
+    p = sub.add_parser(
+        "bench",
+        help="run a benchmark: " + ", ".join(_names()),
+        epilog=examples("lieshape bench affine --json", "lieshape bench deform --n 20000"),
+    )
     p.add_argument("name", help="benchmark name: " + ", ".join(_names()))
     p.add_argument("--json", action="store_true", help="print one JSON object of the figures")
     p.add_argument("--n", type=int, default=None, help="problem size (benchmark-specific default)")
@@ -26,6 +31,9 @@ def cmd_bench(args) -> int:
 
     if args.name not in BENCHMARKS:
         raise LieshapeError(f"unknown benchmark {args.name!r}; choose one of {', '.join(sorted(BENCHMARKS))}")
+    from ..io.progress import stage
+
+    stage(f"benchmark {args.name}")
     figures = benchmark(args.name)(n=args.n)
     if args.json:
         print(json.dumps(figures))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from ..compare import COMPARISONS
+from .options import examples
 
 
 def register(sub) -> None:
@@ -13,8 +14,9 @@ def register(sub) -> None:
         "each method's result above bar charts of its metrics). deform: the chapter 3 scenarios against libigl "
         "ARAP; interpolate: analytic twists and bends against their true in-betweens; transfer: horse to camel, "
         "lie vs Sumner.",
+        epilog=examples("lieshape compare deform -o reports/deform --quick"),
     )
-    p.add_argument("name", choices=COMPARISONS)
+    p.add_argument("name", choices=COMPARISONS, help="which comparison: " + ", ".join(COMPARISONS))
     p.add_argument("-o", "--output", required=True, help="output folder")
     p.add_argument("--quick", action="store_true", help="small cases only (a smoke run)")
     p.set_defaults(func=cmd_compare)
@@ -23,7 +25,10 @@ def register(sub) -> None:
 def cmd_compare(args) -> int:
     from importlib import import_module
 
+    from ..io.progress import stage
+
     run = getattr(import_module(f"lieshape.compare.{args.name}"), f"compare_{args.name}")
+    stage(f"compare {args.name}")
     run(args.output, quick=args.quick)
     print(f"wrote {args.output}/report.md")
     return 0

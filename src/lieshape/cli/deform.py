@@ -8,18 +8,28 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.meshes import read_mesh, write_mesh
-from ..registry import DEFORMATION, HANDLE_WEIGHTS
+from ..io.progress import stage
+from ..registry import DEFAULT_HANDLE_WEIGHTS, DEFORMATION, HANDLE_WEIGHTS
 from .meshes import add_exports, add_preview, check_exports, check_preview, export_up, write_preview, write_sequence
-from .options import add_method_option, say_up_notes
+from .options import add_method_option, examples, say_up_notes
 
 
 def register(sub) -> None:
-    p = sub.add_parser("deform", help="deform a mesh by handles (fixed / rotated any angle / moved / 4x4 maps)")
+    p = sub.add_parser(
+        "deform",
+        help="deform a mesh by handles (fixed / rotated any angle / moved / 4x4 maps)",
+        description="Pose MESH by the handles of H.json (thesis Alg. 1): each handle's faces follow its motion "
+        "exactly, the rest is blended by per-face weights on the dual graph and reconstructed.",
+        epilog=examples(
+            "lieshape deform bar.obj --handles twist.json -o twisted.obj --preview twisted.png",
+            "lieshape deform bar.obj --handles twist.json --frames 24 -o frames/ --weights-cache weights/",
+        ),
+    )
     p.add_argument("mesh", help="rest mesh (triangles or tetrahedra)")
     p.add_argument("--handles", required=True, help='H.json: {"handles": [{"faces": [...], ...}, ...]}')
     p.add_argument("-o", "--output", required=True, help="output mesh file, or folder with --frames")
     add_method_option(p, "--method", DEFORMATION, "lie")
-    add_method_option(p, "--weights", HANDLE_WEIGHTS, "bbw")
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, DEFAULT_HANDLE_WEIGHTS, "handle weights")
     p.add_argument("--weights-cache", help="folder to cache weights per (mesh, handles)")
     p.add_argument("--frames", type=int, help="write N frames at fractions 0..1 of the handle motion into a folder")
     p.add_argument(
@@ -39,10 +49,11 @@ def register(sub) -> None:
 
 def cmd_deform(args) -> int:
     from ..deform.deformer import Deformer
-    from ..deform.handles import handle_targets, read_handles
+    from ..deform.handles import check_disjoint, handle_targets, read_handles
 
     check_exports(args)
     check_preview(args.preview)
+    stage("reading the mesh")
     V, F = read_mesh(args.mesh, repair=args.repair)
     up = export_up(args, V, F)
     dim = 12 if F.shape[1] == 4 else 9
@@ -51,6 +62,7 @@ def cmd_deform(args) -> int:
         return V[np.unique(F[el])].mean(axis=0)
 
     handles = read_handles(args.handles, len(F), dim, centroid)
+    check_disjoint(F, [h.elements for h in handles], args.handles)
     hel = [h.elements for h in handles]  # the handles, coloured in the preview
     if args.frames is not None and args.frames < 1:
         raise LieshapeError("--frames must be at least 1")
@@ -62,6 +74,7 @@ def cmd_deform(args) -> int:
             raise LieshapeError(f"{args.handles}: ARAP needs positions: 'tangent' handles are for --method lie")
         elements, motions = [h.elements for h in handles], [h.motion for h in handles]
         verts, _ = handle_targets(V, F, elements, motions)
+        stage("setting up ARAP")
         arap = ArapDeformer(V, F, verts, iterations=args.iterations or 10)
 
         def frame(t):
@@ -81,6 +94,7 @@ def cmd_deform(args) -> int:
                 if Fj.shape != F.shape or not np.array_equal(Fj, F):
                     raise LieshapeError(f"{path}: connectivity differs from {args.mesh}'s")
                 examples.append(Xj)
+            stage(f"learning from {len(examples)} examples")
             space = DeformationSpace.learn(V, F, examples, args.components)
 
         def frame(t):
@@ -88,6 +102,7 @@ def cmd_deform(args) -> int:
 
     if args.frames is None:
         out = Path(args.output)
+        stage(f"deforming ({args.method})")
         result = frame(1.0)
         write_mesh(out, result, F)
         print(f"wrote {out}")
@@ -103,6 +118,7 @@ def cmd_deform(args) -> int:
                       shape_names=[args.method] if args.usd_blendshapes else None)  # fmt: skip
             print(f"wrote {args.usd}")
         if args.preview is not None:
+            stage(f"drawing {args.preview}")
             write_preview(args.preview, [[(V, F, "rest", hel), (result, F, args.method, hel)]], up=up)
         say_up_notes(args)
         return 0
@@ -116,6 +132,7 @@ def cmd_deform(args) -> int:
         panels = [(X, F, "rest" if times[i] == 0 else f"{args.method} t = {times[i]:.2g}", hel) for i, X in tap.kept]
         if times[0] != 0:
             panels.insert(0, (V, F, "rest", hel))
+        stage(f"drawing {args.preview}")
         write_preview(args.preview, [panels], up=up)
     say_up_notes(args)
     return 0

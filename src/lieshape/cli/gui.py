@@ -6,20 +6,23 @@ import os
 import sys
 
 from ..errors import LieshapeError
-from ..registry import HANDLE_WEIGHTS
-from .options import add_method_option, add_up_option, resolve_up, say_up_notes
+from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
+from .options import add_method_option, add_up_option, examples, resolve_up, say_up_notes
 
 
 def register(sub) -> None:
     p = sub.add_parser(
         "gui",
         help="interactive deformation in the browser: click handles, drag gizmos, save mesh and --handles JSON",
+        description="Serve the browser app (viser) for MESH: add handles by clicking, turn and move them with the "
+        "gizmo or typed values, save the posed mesh and the handles as lieshape deform --handles JSON.",
+        epilog=examples("lieshape gui armadillo.obj --handles head.json --port 8081 --no-browser"),
     )
     p.add_argument("mesh", nargs="?", help="rest mesh (triangles or tetrahedra); default: a bundled bar")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
     p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
-    add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "handle weights (bbw: lieshape deform's default)")
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, DEFAULT_HANDLE_WEIGHTS, "handle weights (as lieshape deform's)")
     add_up_option(p, "the mesh's up axis, also the default rotation axis of handles (a switch in the page changes it)")
     p.add_argument("--no-browser", action="store_true", help="do not open a browser tab (only print the URL)")
     p.add_argument("--repair", action="store_true", help="repair fixable mesh problems instead of refusing")

@@ -11,12 +11,22 @@ from ..errors import LieshapeError
 from ..io.arrays import check_output_file
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
+from ..io.progress import stage
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
-from .options import add_method_option, add_up_option, resolve_up, say_up_notes
+from .options import add_method_option, add_up_option, examples, resolve_up, say_up_notes
 
 
 def register(sub) -> None:
-    p = sub.add_parser("interpolate", help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6)")
+    p = sub.add_parser(
+        "interpolate",
+        help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6)",
+        description="Frames along the geodesic of M^n between two meshes with the same elements (thesis Alg. "
+        "5-6): t = 0 is SOURCE, t = 1 TARGET, other t in-between (t < 0 or > 1 extrapolates).",
+        epilog=examples(
+            "lieshape interpolate rest.obj pose.obj --frames 9 -o frames/",
+            "lieshape interpolate a.vtu b.vtu --t -0.5 0.5 1.5 --method lie --reconstruct ls -o out/ --glb out.glb",
+        ),
+    )
     p.add_argument("source", help="source mesh (triangles or tetrahedra)")
     p.add_argument("target", help="target mesh, same connectivity")
     _times(p)
@@ -25,10 +35,19 @@ def register(sub) -> None:
     _outputs(p)
     p.set_defaults(func=cmd_interpolate)
 
-    p = sub.add_parser("morph", help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)")
+    p = sub.add_parser(
+        "morph",
+        help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)",
+        description="Frames from BASE (t = 0) towards the mix of the TARGETS' deformations (t = 1), each target's "
+        "share given by --mix.",
+        epilog=examples("lieshape morph base.obj smile.obj frown.obj --mix 0.7 0.3 --frames 9 -o morph/"),
+    )
     p.add_argument("base", help="base mesh")
     p.add_argument("targets", nargs="+", help="target meshes, same connectivity")
-    p.add_argument("--weights", type=float, nargs="+", required=True, help="one weight per target")
+    p.add_argument(
+        "--mix", type=float, nargs="+", metavar="W", help="one number per target: its share of the deformation"
+    )
+    p.add_argument("--weights", type=float, nargs="+", dest="legacy_mix", help=argparse.SUPPRESS)  # old --mix
     _times(p, default_frames=5)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
@@ -38,8 +57,10 @@ def register(sub) -> None:
 def _times(p, default_frames=None) -> None:
     g = p.add_mutually_exclusive_group(required=default_frames is None)
     g.add_argument("--t", type=float, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
-    g.add_argument("--frames", type=int, help="N evenly spaced times over --range (default 0 1)")
-    p.add_argument("--range", type=float, nargs=2, default=(0.0, 1.0), metavar=("A", "B"))
+    g.add_argument("--frames", type=int, help="N evenly spaced times over --range")
+    p.add_argument(
+        "--range", type=float, nargs=2, default=(0.0, 1.0), metavar=("A", "B"), help="first and last time of --frames"
+    )
     p.set_defaults(default_frames=default_frames)
 
 
@@ -168,6 +189,7 @@ def write_preview(path, rows, up: str = "z") -> Path:
 def sequence_preview(path, tap: FrameTap, F, label, up: str = "z") -> None:
     """The row of kept frames of a sequence, titled by ``label(index)``."""
     if path is not None:
+        stage(f"drawing {path}")
         write_preview(path, [[(V, F, label(i)) for i, V in tap.kept]], up=up)
 
 
@@ -225,6 +247,7 @@ def cmd_interpolate(args) -> int:
     t = times_of(args)
     check_exports(args)
     check_preview(args.preview)
+    stage("reading meshes")
     V0, F = read_mesh(args.source, repair=args.repair)
     V1, F1 = read_mesh(args.target, repair=args.repair)
     _same_connectivity(args.source, F, args.target, F1)
@@ -232,19 +255,38 @@ def cmd_interpolate(args) -> int:
         raise LieshapeError(f"{args.target}: {len(V1)} vertices, {args.source} has {len(V0)}")
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
+    stage(f"setting up {args.method} interpolation ({len(F)} elements)")
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
     return _write_times(args, t, path, F, ext, meta, "interpolate", up)
 
 
+def morph_mix(args) -> list[float]:
+    """``--mix``, or the deprecated ``--weights`` spelling of it (one note on stderr); LieshapeError when neither
+    or both are given."""
+    import sys
+
+    if args.legacy_mix is not None:
+        if args.mix is not None:
+            raise LieshapeError("give --mix only (--weights is its old spelling)")
+        print(f"lieshape: note: morph --weights is deprecated: write --mix {' '.join(map(repr, args.legacy_mix))}",
+              file=sys.stderr)  # fmt: skip
+        return list(args.legacy_mix)
+    if args.mix is None:
+        raise LieshapeError("--mix: give one number per target (the share of its deformation)")
+    return list(args.mix)
+
+
 def cmd_morph(args) -> int:
     from ..meshes.interpolate import MeshMorph
 
-    if len(args.weights) != len(args.targets):
-        raise LieshapeError(f"--weights: {len(args.weights)} weights for {len(args.targets)} targets")
+    mix = morph_mix(args)
+    if len(mix) != len(args.targets):
+        raise LieshapeError(f"--mix: {len(mix)} numbers for {len(args.targets)} targets")
     t = times_of(args)
     check_exports(args)
     check_preview(args.preview)
+    stage("reading meshes")
     V0, F = read_mesh(args.base, repair=args.repair)
     targets = []
     for path in args.targets:
@@ -253,6 +295,7 @@ def cmd_morph(args) -> int:
         targets.append(Vk)
     ext = output_extension(args, args.base, F)
     up = export_up(args, V0, F)
-    morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
-    meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
+    stage(f"setting up the morph ({len(targets)} targets, {len(F)} elements)")
+    morph = MeshMorph(V0, targets, F, mix, reconstruct=args.reconstruct)
+    meta = {"base": args.base, "targets": args.targets, "mix": mix, "reconstruct": args.reconstruct}
     return _write_times(args, t, morph, F, ext, meta, "morph", up)

@@ -2,12 +2,64 @@
 
 from __future__ import annotations
 
+import argparse
+
 from ..registry import Registry
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Descriptions and epilogs (the examples) kept as written; every option's help ends with its default when it
+    has one (not None / False) and the help does not already say it."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if (
+            action.option_strings
+            and default not in (None, False, argparse.SUPPRESS)
+            and "default" not in text
+            and "%(default)" not in text
+        ):
+            shown = " ".join(map(str, default)) if isinstance(default, (list, tuple)) else "%(default)s"
+            text += f" (default: {shown})"
+        return text
+
+
+def examples(*lines: str) -> str:
+    """The epilog of a subcommand's help: its example command lines (each parsed by tests/cli/test_help.py)."""
+    return "example" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+
+
+def add_progress_options(p, suppress: bool = False) -> None:
+    """``--quiet`` and ``--progress``, on the main parser and (``suppress``: no default that would overwrite the
+    main parser's) after every subcommand."""
+    default = argparse.SUPPRESS if suppress else None
+    p.add_argument(
+        "-q",
+        "--quiet",
+        action="store_true",
+        default=argparse.SUPPRESS if suppress else False,
+        help="no progress bars or stage lines on stderr",
+    )
+    p.add_argument(
+        "--progress",
+        choices=("auto", "always", "never"),
+        default=default,
+        help="stage names, counts and ETA on stderr: auto (default: when stderr is a terminal; $LIESHAPE_PROGRESS "
+        "overrides it), always, never",
+    )
+
+
+def progress_mode(args) -> str | None:
+    """``--progress`` when given, else ``never`` with ``--quiet``, else None (``$LIESHAPE_PROGRESS`` or auto)."""
+    if getattr(args, "progress", None) is not None:
+        return args.progress
+    return "never" if getattr(args, "quiet", False) else None
 
 
 def add_method_option(p, flag: str, registry: Registry, default: str, what: str | None = None) -> None:
     """Add ``flag`` to parser ``p`` with the registered names as its choices and their descriptions as its help."""
-    what = what or f"{registry.kind} {registry.noun}"
+    what = what or (registry.kind if registry.noun in registry.kind else f"{registry.kind} {registry.noun}")
     text = f"{what} (default {default}). {registry.help()}".replace("%", "%%")  # argparse formats help with %
     p.add_argument(flag, choices=registry.names, default=default, help=text)
 

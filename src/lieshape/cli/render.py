@@ -11,7 +11,8 @@ from ..errors import LieshapeError
 from ..io.arrays import load_array
 from ..io.json_files import read_json
 from ..io.meshes import read_mesh
-from .options import add_up_option, resolve_up, say_up_notes
+from ..io.progress import progress, stage
+from .options import add_up_option, examples, resolve_up, say_up_notes
 
 LAYOUTS = ("row", "grid")
 
@@ -20,10 +21,14 @@ def register(sub) -> None:
     p = sub.add_parser(
         "render",
         help="draw meshes off-screen to a PNG (side by side), GIF or MP4 (one frame per mesh, or --turntable)",
+        epilog=examples(
+            "lieshape render rest.obj posed.obj --titles rest posed -o side_by_side.png",
+            "lieshape render posed.obj --area-distortion rest.obj --turntable 36 -o turn.gif",
+        ),
     )
     p.add_argument("meshes", nargs="+", metavar="MESH", help="meshes (triangles or tetrahedra, drawn by boundary)")
     p.add_argument("-o", "--output", required=True, help="OUT.png, OUT.gif or OUT.mp4 (MP4 needs imageio-ffmpeg)")
-    p.add_argument("--layout", choices=LAYOUTS, default="row", help="panels in one row, or an about square grid")
+    p.add_argument("--layout", choices=LAYOUTS, default="row", help="panels in one row, or a roughly square grid")
     colour = p.add_mutually_exclusive_group()
     colour.add_argument(
         "--scalars", nargs="+", metavar="FILE", help="per-element values (.npy / .json), a file per mesh or one for all"
@@ -38,8 +43,17 @@ def register(sub) -> None:
     )
     p.add_argument("--titles", nargs="*", metavar="T", help="one title per mesh (none given: the file names)")
     p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
-    p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels")
-    p.add_argument("--view", type=float, nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees")
+    p.add_argument(
+        "--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels (default: by panel count)"
+    )
+    p.add_argument(
+        "--view",
+        type=float,
+        nargs=2,
+        default=(20.0, -60.0),
+        metavar=("ELEV", "AZIM"),
+        help="camera elevation and azimuth in degrees",
+    )
     add_up_option(p)
     p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
@@ -112,7 +126,7 @@ def cmd_render(args) -> int:
     n = len(args.meshes)
     if args.titles is not None and args.titles and len(args.titles) != n:
         raise LieshapeError(f"--titles: give one title per mesh ({n}), got {len(args.titles)}")
-    meshes = [read_mesh(path, repair=args.repair) for path in args.meshes]
+    meshes = [read_mesh(path, repair=args.repair) for path in progress(args.meshes, desc="reading", unit="mesh")]
     up = resolve_up(args, *meshes[0])
 
     kw = {}
@@ -137,6 +151,7 @@ def cmd_render(args) -> int:
     if args.titles is not None:
         kw["titles"] = args.titles or [Path(p).name for p in args.meshes]
 
+    stage(f"drawing {args.output}")
     out = render_meshes(
         meshes,
         args.output,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -9,10 +10,11 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.meshes import read_mesh
-from ..io.sequences import read_sequence, sequence_paths
+from ..io.progress import stage
+from ..io.sequences import pose_paths, read_sequence
 from ..registry import HANDLE_WEIGHTS, TRANSFER
 from .meshes import _outputs, check_exports, check_preview, export_up, output_extension, write_preview, write_sequence
-from .options import add_method_option, say_up_notes
+from .options import add_method_option, examples, say_up_notes
 
 
 def register(sub) -> None:
@@ -23,10 +25,20 @@ def register(sub) -> None:
         "the target reference Q0 the same deformation. Registered meshes (one connectivity) need nothing else; "
         "different meshes need marker pairs. --pose-transfer moves the difference between the references onto "
         "each pose instead (sec. 4.3.1, registered meshes).",
+        epilog=examples(
+            "lieshape transfer --source-ref horse-gallop/horse-gallop-rest.obj --source horse-gallop/ "
+            "--target-ref camel_ref.obj --markers horse_camel.cons --repair -o camel-gallop/ --glb camel.glb",
+            "lieshape transfer --source-ref P0.obj --source P1.obj P2.obj --target-ref Q0.obj -o out/",
+        ),
     )
     p.add_argument("--source-ref", required=True, metavar="P0", help="source reference mesh")
     p.add_argument(
-        "--source", required=True, nargs="+", metavar="P1", help="source poses: files, folders or globs (in order)"
+        "--source",
+        required=True,
+        nargs="+",
+        metavar="P1",
+        help="source poses: files, folders or globs (in order); a folder's listing leaves out the source reference "
+        "and files named as rest / reference meshes",
     )
     p.add_argument("--target-ref", required=True, metavar="Q0", help="target reference mesh")
     p.add_argument("--markers", metavar="M.cons|M.json", help="marker pairs when the meshes differ (Alg. 4)")
@@ -49,22 +61,18 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_transfer)
 
 
-def _pose_paths(specs: list[str]) -> list[Path]:
-    paths: list[Path] = []
-    for spec in specs:
-        paths.extend(sequence_paths(spec))
-    return paths
-
-
 def cmd_transfer(args) -> int:
     from ..transfer import make_transfer, marker_correspondence, read_markers
 
     check_exports(args)
     check_preview(args.preview)
+    stage("reading the references")
     VP0, FP = read_mesh(args.source_ref, repair=args.repair)
     VQ0, FQ = read_mesh(args.target_ref, repair=args.repair)
     up = export_up(args, VQ0, FQ)
-    paths = _pose_paths(args.source)
+    paths, skipped = pose_paths(args.source, args.source_ref)
+    left_out = [f"{p} ({'the source reference' if _same(p, args.source_ref) else 'named as a rest mesh'})"
+                for p in skipped]  # fmt: skip
     _, poses, FS = read_sequence(paths)
     if FS.shape != FP.shape or not np.array_equal(FS, FP):
         raise LieshapeError(f"{paths[0]}: faces differ from the source reference {args.source_ref}'s")
@@ -92,6 +100,7 @@ def cmd_transfer(args) -> int:
         )
     ext = output_extension(args, args.target_ref, FQ)
     t0 = time.perf_counter()
+    stage(f"setting up the {args.method} transfer ({len(FQ)} target elements)")
     tr = make_transfer(
         args.method, VP0, FP, VQ0, FQ, correspondence=correspondence, pose=args.pose_transfer, align=args.align
     )
@@ -110,6 +119,7 @@ def cmd_transfer(args) -> int:
                          rest=VQ0, k=4)  # fmt: skip
     print(f"wrote {len(paths)} transferred poses to {args.output}")
     if args.preview is not None:  # source poses above, their transfers below
+        stage(f"drawing {args.preview}")
         write_preview(
             args.preview,
             [
@@ -118,5 +128,15 @@ def cmd_transfer(args) -> int:
             ],
             up=up,
         )
+    for text in left_out:
+        print(f"lieshape: note: --source: left out {text}; name the file on its own to use it as a pose",
+              file=sys.stderr)  # fmt: skip
     say_up_notes(args)
     return 0
+
+
+def _same(a, b) -> bool:
+    try:
+        return Path(a).samefile(b)
+    except OSError:
+        return False

@@ -23,23 +23,25 @@ from ..elements import encode, group_of
 from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..groups.se3 import nearest_rotation, polar_decomposition
+from ..io.progress import stage
 from ..meshes.encoding import encode_mesh
 from ..meshes.fast_frames import corners_at
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch, translation_for_rotation
-from ..registry import HANDLE_WEIGHTS
+from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
 from . import _fast_update as _fast
-from .handles import Handle, Motion
+from .handles import Handle, Motion, check_disjoint
 
 
 class Deformer:
     """Setup once for a rest mesh (V, F) and a list of handle element sets; ``update`` per new handle motions.
 
-    ``weights``: ``"bbw"`` (bounded biharmonic on the dual graph, the default), ``"biharmonic"`` (unconstrained,
-    cheaper) or an (m, k) array.
+    ``weights``: ``"bbw"`` (bounded biharmonic on the dual graph), ``"biharmonic"`` (unconstrained, cheaper) or
+    an (m, k) array; default ``registry.DEFAULT_HANDLE_WEIGHTS``. The long steps are reported as stages
+    (``io.progress``).
     """
 
-    def __init__(self, V, F, handles: list[np.ndarray], weights="bbw", cache_dir=None):
+    def __init__(self, V, F, handles: list[np.ndarray], weights=DEFAULT_HANDLE_WEIGHTS, cache_dir=None):
         self.V = np.asarray(V, dtype=float)
         self.F = np.asarray(F, dtype=np.int64)
         self.group = group_of(self.F.shape[1])
@@ -49,13 +51,13 @@ class Deformer:
         self.base = encode_mesh(self.V, self.F)
         self.W = self._weights(weights, cache_dir)
         self.handle_vertices = [np.unique(self.F[h]) for h in self.handles]
+        check_disjoint(self.F, self.handles)
         owner = np.full(len(self.V), -1)
         for k, hv in enumerate(self.handle_vertices):
-            if (owner[hv] >= 0).any():
-                raise LieshapeError(f"handle {k} shares vertices with handle {int(owner[hv][owner[hv] >= 0][0])}")
             owner[hv] = k
         self.constrained = np.flatnonzero(owner >= 0)
         self._owner = owner[self.constrained]
+        stage(f"factorising ({len(self.V)} vertices)")
         self.reconstructor = PoissonReconstructor(self.V, self.F, self.constrained)
         self._handle_base = [self.base.take(h) for h in self.handles]
         self._handle_sel = [np.flatnonzero(self._owner == k) for k in range(len(self.handles))]
@@ -69,6 +71,7 @@ class Deformer:
         if isinstance(weights, str):
             from . import weights as bbw
 
+            stage(f"handle weights ({weights}, {k} handles, {m} elements)")
             if HANDLE_WEIGHTS.check(weights) == "bbw":
                 return bbw.bbw_dual(self.V, self.F, self.handles, cache_dir=cache_dir)
             return bbw.biharmonic_dual(self.V, self.F, self.handles)
@@ -211,6 +214,6 @@ class Deformer:
         return values
 
 
-def deform(V, F, handles: list[Handle], weights="bbw", t: float = 1.0, cache_dir=None) -> np.ndarray:
+def deform(V, F, handles: list[Handle], weights=DEFAULT_HANDLE_WEIGHTS, t: float = 1.0, cache_dir=None) -> np.ndarray:
     """One-shot: ``Deformer(V, F, [h.elements ...]).update([h.motion ...], t)``."""
     return Deformer(V, F, [h.elements for h in handles], weights, cache_dir).update([h.motion for h in handles], t)

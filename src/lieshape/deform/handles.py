@@ -110,7 +110,11 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
         if el.size == 0:
             raise LieshapeError(f"{where}.faces: expected a non-empty list of element indices")
         if el.min() < 0 or el.max() >= n_elements:
-            raise LieshapeError(f"{where}.faces: index out of range [0, {n_elements})")
+            bad = int(el.max()) if el.max() >= n_elements else int(el.min())
+            raise LieshapeError(
+                f"{where}.faces: face indices are out of range for this mesh ({n_elements} faces; index {bad}): "
+                "were the handles made for another mesh?"
+            )
         kinds = [k for k in ("fixed", "matrix", "tangent") if h.get(k) not in (None, False)]
         moving = "rotate" in h or "translate" in h
         if len(kinds) + moving > 1:
@@ -159,6 +163,21 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
             raise LieshapeError(f"{where}: no motion (give fixed, rotate/translate, matrix or tangent)")
         out.append(Handle(el, m))
     return out
+
+
+def check_disjoint(F: np.ndarray, elements: list[np.ndarray], source: str = "handles") -> None:
+    """Refuse handles that share a vertex (each handle vertex is a hard constraint of one handle), in one line
+    naming both; handles made for another mesh whose indices happen to fit usually fail here, hence the hint."""
+    owner = np.full(int(F.max()) + 1 if F.size else 0, -1)
+    for k, el in enumerate(elements):
+        verts = np.unique(F[np.asarray(el, dtype=np.int64)])
+        taken = owner[verts]
+        if (taken >= 0).any():
+            raise LieshapeError(
+                f"{source}: handles[{k}] shares vertices with handles[{int(taken[taken >= 0][0])}] (handles must not "
+                f"touch; were they made for another mesh? this one has {len(F)} faces)"
+            )
+        owner[verts] = k
 
 
 def read_handles(path, n_elements: int, dim: int, centroid=None) -> list[Handle]:

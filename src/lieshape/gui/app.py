@@ -28,7 +28,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.up_axis import UP_AXES, axis_vector, guess_up, parse_up
-from ..registry import HANDLE_WEIGHTS
+from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
 from .deform_tab import DeformTab
 from .extras import find_transfer
 from .files_tab import FilesTab
@@ -67,7 +67,7 @@ class GuiApp:
         name: str = "mesh",
         host: str = "127.0.0.1",
         port: int = 8080,
-        weights: str = "biharmonic",
+        weights: str = DEFAULT_HANDLE_WEIGHTS,
         transfer=_AUTO,
         up: str | None = None,
         verbose: bool = False,

@@ -29,10 +29,10 @@ from ..groups.quaternions import quaternion_matrix as groups_quaternion_matrix
 from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
 from ..meshes.dual_graph import dual_graph
 from ..meshes.unwrap import nearest_branch
-from ..registry import HANDLE_WEIGHTS
+from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
 from .picking import grow_rings, surface_of, touching
 
-WEIGHTS = HANDLE_WEIGHTS.subset("biharmonic", "bbw")  # all of them, the app's default first
+WEIGHTS = (DEFAULT_HANDLE_WEIGHTS, *(w for w in HANDLE_WEIGHTS if w != DEFAULT_HANDLE_WEIGHTS))  # default first
 
 
 def _vec3(value, name: str) -> np.ndarray:
@@ -430,7 +430,7 @@ class HandleSession:
 class DeformEngine:
     """Vertices for handle snapshots of one rest mesh; keeps the last few deformers (per handle set, weights)."""
 
-    def __init__(self, V, F, weights: str = "biharmonic", cache_size: int = 6):
+    def __init__(self, V, F, weights: str = DEFAULT_HANDLE_WEIGHTS, cache_size: int = 6):
         HANDLE_WEIGHTS.check(weights)
         self.V = np.asarray(V, dtype=float)
         self.F = np.asarray(F, dtype=np.int64)

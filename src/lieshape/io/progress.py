@@ -65,8 +65,9 @@ class TqdmReporter(Reporter):
     def stage(self, name: str) -> None:
         with self._lock:
             self._end_stage()
-            self._bar = self._tqdm(total=None, desc=name, bar_format="{desc}: {elapsed}", file=self.file, leave=True)
-            self._bar.refresh()
+            bar = self._tqdm(total=None, desc=name, bar_format="{desc}: {elapsed}", file=self.file, leave=True)
+            bar.refresh()
+            self._bar = bar
         if self._ticker is None:
             self._ticker = threading.Thread(target=self._tick, name="lieshape-progress", daemon=True)
             self._ticker.start()
@@ -200,4 +201,8 @@ def status(desc: str, *, unit: str = "it", show: bool | None = None) -> Iterator
     elif rep is _SILENT and show:
         rep = TqdmReporter()
     with rep.counter(None, desc, unit) as update:
-        yield lambda text="": update(1, text)
+
+        def tick(text: str = "") -> None:
+            update(1, text)
+
+        yield tick

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import glob
 import re
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -66,6 +65,51 @@ def sequence_paths(spec: StrPath | Sequence[StrPath]) -> list[Path]:
     return sorted(found, key=lambda f: natural_key(str(f)))
 
 
+#: Words that mark a file as a rest / reference mesh rather than a pose (``horse-gallop-rest.obj``, ``horse_ref``).
+REFERENCE_WORDS = ("rest", "ref", "reference", "neutral")
+
+
+def is_reference_name(path: StrPath) -> bool:
+    """Whether the file's name marks it as a rest / reference mesh: one of ``REFERENCE_WORDS`` as a word of its
+    stem (words split at anything but letters and digits)."""
+    return any(w in REFERENCE_WORDS for w in re.split(r"[^a-z0-9]+", Path(path).stem.lower()))
+
+
+def pose_paths(specs: Sequence[StrPath], reference: StrPath | None = None) -> tuple[list[Path], list[Path]]:
+    """The pose files ``specs`` name (each a file, folder or glob, see :func:`sequence_paths`; in order) and the
+    files left out of them. A folder or a glob lists an animation's frames, and animation folders often hold the
+    rest mesh too (the gallop's ``horse-gallop-rest.obj``, sorted last: the animation would jump back to rest at
+    the end): from a listing, the ``reference`` file itself and files whose names mark them as rest / reference
+    meshes (:func:`is_reference_name`) are left out, unless that would leave the listing empty. A file named on its
+    own is always kept.
+
+    Example::
+
+        poses, skipped = pose_paths(["sumner/horse-gallop"], "sumner/horse-gallop/horse-gallop-rest.obj")
+        # 48 frames 0001.obj .. 0048.obj; skipped: [.../horse-gallop-rest.obj]
+    """
+    ref = Path(reference) if reference is not None else None
+
+    def same_as_reference(p: Path) -> bool:
+        try:
+            return ref is not None and ref.exists() and p.samefile(ref)
+        except OSError:
+            return False
+
+    paths: list[Path] = []
+    skipped: list[Path] = []
+    for spec in specs:
+        found = sequence_paths(spec)
+        text = str(spec)
+        if Path(text).is_dir() or (any(c in text for c in "*?[") and not Path(text).exists()):
+            drop = [p for p in found if same_as_reference(p) or is_reference_name(p)]
+            if drop and len(drop) < len(found):
+                skipped += drop
+                found = [p for p in found if p not in drop]
+        paths += found
+    return paths, skipped
+
+
 def read_sequence(
     spec: StrPath | Sequence[StrPath], *, progress: bool = True
 ) -> tuple[list[Path], np.ndarray, np.ndarray]:
@@ -73,7 +117,7 @@ def read_sequence(
 
     All files must share the first file's vertex count and face list exactly, else a LieshapeError naming the
     first file that differs. Each file is validated as by :func:`~lieshape.io.meshes.read_mesh` (no repair).
-    A tqdm progress bar goes to stderr when it is a terminal and ``progress`` is true.
+    The files read are counted by the progress reporter (``io.progress``) unless ``progress`` is false.
 
     Example::
 
@@ -83,7 +127,7 @@ def read_sequence(
     paths = sequence_paths(spec)
     frames: list[np.ndarray] = []
     F0 = None
-    for path in _bar(paths, desc="reading meshes", unit="mesh", show=progress and sys.stderr.isatty()):
+    for path in _bar(paths, desc="reading meshes", unit="mesh", show=None if progress else False):
         V, F = _read_raw(path)
         if F0 is None:
             V, F0 = _validate(V, F, str(path), False, DEGENERATE_TOL, stacklevel=2)

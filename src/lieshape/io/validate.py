@@ -23,9 +23,13 @@ DEGENERATE_TOL = 1e-12
 
 class MeshValidationError(LieshapeError):
     """A mesh failed validation. ``problems`` maps each problem (e.g. ``"faces are degenerate (zero area)"``) to
-    the element (or vertex) indices concerned; ``indices`` are those of the first problem."""
+    the element (or vertex) indices concerned; ``indices`` are those of the first problem; ``repairable``: whether
+    ``repair=True`` fixes every problem (drops or flips those elements)."""
 
-    def __init__(self, name: str, problems: list[tuple[str, np.ndarray, int]]):
+    repairable = False
+
+    def __init__(self, name: str, problems: list[tuple[str, np.ndarray, int]], repairable: bool = False):
+        self.repairable = repairable
         parts = [str(DegenerateElementError(what, idx, total)) for what, idx, total in problems]
         LieshapeError.__init__(self, f"{name}: " + "; ".join(parts))
         self.problems = {what: np.asarray(idx, dtype=int) for what, idx, _ in problems}
@@ -107,7 +111,8 @@ def _validate(
         what = "faces lie in non-orientable components (cannot repair)"
         raise MeshValidationError(name, [(what, np.flatnonzero(nonorientable), m)])
     if not repair:
-        raise (DegenerateMeshError if (degenerate.any() or wrong.any()) else MeshValidationError)(name, problems)
+        kind = DegenerateMeshError if (degenerate.any() or wrong.any()) else MeshValidationError
+        raise kind(name, problems, repairable=not nonorientable.any())
 
     F = F.copy()
     F[wrong] = F[wrong][:, [0, 1, 3, 2] if tet else [0, 2, 1]]
