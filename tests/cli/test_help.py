@@ -40,7 +40,7 @@ def test_every_option_and_argument_has_help(name, parser):
 
 @pytest.mark.parametrize("name,parser", LEAVES, ids=[n for n, _ in LEAVES])
 def test_every_subcommand_has_an_example_that_parses(name, parser):
-    epilog = parser.epilog or ""
+    epilog = (parser.epilog or "").replace("\\\n", " ")  # continuation lines
     lines = [line.strip() for line in epilog.splitlines() if line.strip().startswith("lieshape ")]
     assert lines, f"{name}: no example in its help"
     words = name.split()[1:]

@@ -1,4 +1,5 @@
-"""Command-line options whose values are method names: choices and ``--help`` from ``lieshape.registry``."""
+"""Command-line options shared by the subcommands: method names (choices and ``--help`` from ``lieshape.registry``),
+the up axis, progress, and the help formatting (defaults shown, examples epilog)."""
 
 from __future__ import annotations
 
@@ -6,10 +7,17 @@ import argparse
 
 from ..registry import Registry
 
+EXAMPLES = "example"  # how every examples epilog starts (kept as written by HelpFormatter)
 
-class HelpFormatter(argparse.RawDescriptionHelpFormatter):
-    """Descriptions and epilogs (the examples) kept as written; every option's help ends with its default when it
-    has one (not None / False) and the help does not already say it."""
+
+class HelpFormatter(argparse.HelpFormatter):
+    """The examples epilog kept as written (descriptions wrapped as usual); every option's help ends with its
+    default when it has one (not None / False) and the help does not already say it."""
+
+    def _fill_text(self, text, width, indent):
+        if text.startswith(EXAMPLES):
+            return "".join(indent + line for line in text.splitlines(keepends=True))
+        return super()._fill_text(text, width, indent)
 
     def _get_help_string(self, action):
         text = action.help or ""
@@ -26,8 +34,10 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 
 def examples(*lines: str) -> str:
-    """The epilog of a subcommand's help: its example command lines (each parsed by tests/cli/test_help.py)."""
-    return "example" + ("s" if len(lines) > 1 else "") + ":\n" + "\n".join(f"  {line}" for line in lines)
+    """The epilog of a subcommand's help: its example command lines (each parsed by tests/cli/test_help.py); a
+    line may hold ``\\`` + newline continuations."""
+    body = "\n".join("  " + line.replace("\\\n", "\\\n      ") for line in lines)
+    return EXAMPLES + ("s" if len(lines) > 1 else "") + ":\n" + body
 
 
 def add_progress_options(p, suppress: bool = False) -> None:

@@ -26,7 +26,7 @@ def register(sub) -> None:
         "different meshes need marker pairs. --pose-transfer moves the difference between the references onto "
         "each pose instead (sec. 4.3.1, registered meshes).",
         epilog=examples(
-            "lieshape transfer --source-ref horse-gallop/horse-gallop-rest.obj --source horse-gallop/ "
+            "lieshape transfer --source-ref horse-gallop/horse-gallop-rest.obj --source horse-gallop/ \\\n"
             "--target-ref camel_ref.obj --markers horse_camel.cons --repair -o camel-gallop/ --glb camel.glb",
             "lieshape transfer --source-ref P0.obj --source P1.obj P2.obj --target-ref Q0.obj -o out/",
         ),

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..deform.handles import Motion, parse_handles
+from ..deform.handles import Motion, check_disjoint, parse_handles
 from ..errors import LieshapeError
 from ..groups.quaternions import quaternion_matrix as groups_quaternion_matrix
 from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
@@ -386,14 +386,10 @@ class HandleSession:
         rotate/translate handles, and 4x4 ``matrix`` handles when they are rigid. Undoable."""
         with self.lock:
             parsed = parse_handles(data, len(self.F), self.dim, self.centroid, source=source)
+            check_disjoint(self.F, [h.elements for h in parsed], source)
             specs = []
-            owner = np.full(len(self.V), -1)
             for i, (h, raw) in enumerate(zip(parsed, data["handles"], strict=True)):
                 el = np.unique(h.elements)
-                verts = np.unique(self.F[el])
-                if (owner[verts] >= 0).any():
-                    raise LieshapeError(f"{source}: handles[{i}] shares vertices with handles[{owner[verts].max()}]")
-                owner[verts] = i
                 m = h.motion
                 spec = HandleSpec(el, self.centroid(el), fixed=m.fixed)
                 if m.tangent is not None:
