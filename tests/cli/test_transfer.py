@@ -49,3 +49,14 @@ def test_a_rest_mesh_beside_the_poses_is_left_out_but_kept_when_named(tmp_path, 
     frames = json.loads((tmp_path / "named" / "frames.json").read_text())["frames"]
     assert [f["source"] for f in frames] == [str(folder / "0001.obj"), str(folder / "bar_ref.obj")]
     assert "left out" not in capsys.readouterr().err
+
+
+def test_transfer_reports_its_stages_and_counts_the_poses(tmp_path, capsys):
+    _, _, folder = _animation_folder(tmp_path)
+    argv = ["transfer", "--source-ref", str(folder / "bar-rest.obj"), "--source", str(folder), "--target-ref",
+            str(tmp_path / "target.obj"), "-o", str(tmp_path / "out"), "--progress", "always"]  # fmt: skip
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    for name in ("reading the references", "reading meshes", "setting up the lie transfer", "transfer: 100%"):
+        assert name in err
+    assert "3/3" in err
