@@ -12,16 +12,26 @@ from ..errors import LieshapeError
 from ..io.arrays import check_output_file
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
+from ..io.progress import stage
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
-from .options import add_method_option, add_up_option, resolve_up, say_up_notes
+from .options import add_method_option, add_up_option, examples, resolve_up, say_up_notes
 from .outputs import sequence_outputs
 
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "interpolate", help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6), or a C1 spline "
-        "through more keyframes (sec. 2.4.1)"
-    )  # fmt: skip
+        "interpolate",
+        help="interpolate / extrapolate two meshes of one connectivity (Alg. 5-6), or a C1 spline through more "
+        "keyframes (sec. 2.4.1)",
+        description="Frames along the geodesic of M^n between two meshes with the same elements (thesis Alg. "
+        "5-6): t = 0 is SOURCE, t = 1 TARGET, other t in-between (t < 0 or > 1 extrapolates). With more than two "
+        "meshes, the C1 lie-spline through all of them as keyframes (thesis sec. 2.4.1, eqs. 2.5-2.6).",
+        epilog=examples(
+            "lieshape interpolate rest.obj pose.obj --frames 9 -o frames/",
+            "lieshape interpolate a.vtu b.vtu --t -0.5 0.5 1.5 --method lie --reconstruct ls -o out/ --glb out.glb",
+            "lieshape interpolate k0.obj k1.obj k2.obj k3.obj --times 0 1 3 4 --frames 41 -o frames/",
+        ),
+    )
     p.add_argument("source", help="source mesh (triangles or tetrahedra)")
     p.add_argument("target", help="target mesh, same connectivity")
     p.add_argument("more", nargs="*", metavar="KEY", help="further keyframes: the lie-spline through all of them")
@@ -33,10 +43,19 @@ def register(sub) -> None:
     _outputs(p)
     p.set_defaults(func=cmd_interpolate, outputs=sequence_outputs)
 
-    p = sub.add_parser("morph", help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)")
+    p = sub.add_parser(
+        "morph",
+        help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)",
+        description="Frames from BASE (t = 0) towards the mix of the TARGETS' deformations (t = 1), each target's "
+        "share given by --mix.",
+        epilog=examples("lieshape morph base.obj smile.obj frown.obj --mix 0.7 0.3 --frames 9 -o morph/"),
+    )
     p.add_argument("base", help="base mesh")
     p.add_argument("targets", nargs="+", help="target meshes, same connectivity")
-    p.add_argument("--weights", type=float, nargs="+", required=True, help="one weight per target")
+    p.add_argument(
+        "--mix", type=float, nargs="+", metavar="W", help="one number per target: its share of the deformation"
+    )
+    p.add_argument("--weights", type=float, nargs="+", dest="legacy_mix", help=argparse.SUPPRESS)  # old --mix
     _times(p, default_frames=5)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
@@ -46,8 +65,14 @@ def register(sub) -> None:
 def _times(p, default_frames=None) -> None:
     g = p.add_mutually_exclusive_group(required=default_frames is None)
     g.add_argument("--t", type=float, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
-    g.add_argument("--frames", type=int, help="N evenly spaced times over --range (default 0 1)")
-    p.add_argument("--range", type=float, nargs=2, metavar=("A", "B"))
+    g.add_argument("--frames", type=int, help="N evenly spaced times over --range")
+    p.add_argument(
+        "--range",
+        type=float,
+        nargs=2,
+        metavar=("A", "B"),
+        help="first and last time of --frames (default: 0 1, or the first and last keyframe times)",
+    )
     p.set_defaults(default_frames=default_frames)
 
 
@@ -176,6 +201,7 @@ def write_preview(path, rows, up: str = "z") -> Path:
 def sequence_preview(path, tap: FrameTap, F, label, up: str = "z") -> None:
     """The row of kept frames of a sequence, titled by ``label(index)``."""
     if path is not None:
+        stage(f"drawing {path}")
         write_preview(path, [[(V, F, label(i)) for i, V in tap.kept]], up=up)
 
 
@@ -242,6 +268,7 @@ def cmd_interpolate(args) -> int:
     t = times_of(args)
     check_exports(args)
     check_preview(args.preview)
+    stage("reading meshes")
     V0, F = read_mesh(args.source, repair=args.repair)
     keys = [V0]
     for p in paths[1:]:
@@ -252,6 +279,7 @@ def cmd_interpolate(args) -> int:
         keys.append(Vk)
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
+    stage(f"setting up {args.method if len(keys) == 2 else 'lie-spline'} interpolation ({len(F)} elements)")
     meta = {"source": args.source, "target": args.target, "method": args.method, "reconstruct": args.reconstruct}
     path: Callable[[float], np.ndarray]
     if len(keys) > 2:
@@ -266,14 +294,32 @@ def cmd_interpolate(args) -> int:
     return _write_times(args, t, path, F, ext, meta, "interpolate", up)
 
 
+def morph_mix(args) -> list[float]:
+    """``--mix``, or the deprecated ``--weights`` spelling of it (one note on stderr); LieshapeError when neither
+    or both are given."""
+    import sys
+
+    if args.legacy_mix is not None:
+        if args.mix is not None:
+            raise LieshapeError("give --mix only (--weights is its old spelling)")
+        print(f"lieshape: note: morph --weights is deprecated: write --mix {' '.join(map(repr, args.legacy_mix))}",
+              file=sys.stderr)  # fmt: skip
+        return list(args.legacy_mix)
+    if args.mix is None:
+        raise LieshapeError("--mix: give one number per target (the share of its deformation)")
+    return list(args.mix)
+
+
 def cmd_morph(args) -> int:
     from ..meshes.interpolate import MeshMorph
 
-    if len(args.weights) != len(args.targets):
-        raise LieshapeError(f"--weights: {len(args.weights)} weights for {len(args.targets)} targets")
+    mix = morph_mix(args)
+    if len(mix) != len(args.targets):
+        raise LieshapeError(f"--mix: {len(mix)} numbers for {len(args.targets)} targets")
     t = times_of(args)
     check_exports(args)
     check_preview(args.preview)
+    stage("reading meshes")
     V0, F = read_mesh(args.base, repair=args.repair)
     targets = []
     for path in args.targets:
@@ -282,6 +328,7 @@ def cmd_morph(args) -> int:
         targets.append(Vk)
     ext = output_extension(args, args.base, F)
     up = export_up(args, V0, F)
-    morph = MeshMorph(V0, targets, F, args.weights, reconstruct=args.reconstruct)
-    meta = {"base": args.base, "targets": args.targets, "weights": args.weights, "reconstruct": args.reconstruct}
+    stage(f"setting up the morph ({len(targets)} targets, {len(F)} elements)")
+    morph = MeshMorph(V0, targets, F, mix, reconstruct=args.reconstruct)
+    meta = {"base": args.base, "targets": args.targets, "mix": mix, "reconstruct": args.reconstruct}
     return _write_times(args, t, morph, F, ext, meta, "morph", up)

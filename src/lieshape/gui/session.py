@@ -23,16 +23,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..deform.handles import Motion, parse_handles
+from ..deform.handles import Motion, check_disjoint, parse_handles
 from ..errors import LieshapeError
 from ..groups.quaternions import quaternion_matrix as groups_quaternion_matrix
 from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
 from ..meshes.dual_graph import dual_graph
 from ..meshes.unwrap import nearest_branch
-from ..registry import HANDLE_WEIGHTS
+from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
 from .picking import grow_rings, surface_of, touching
 
-WEIGHTS = HANDLE_WEIGHTS.subset("biharmonic", "bbw")  # all of them, the app's default first
+WEIGHTS = (DEFAULT_HANDLE_WEIGHTS, *(w for w in HANDLE_WEIGHTS if w != DEFAULT_HANDLE_WEIGHTS))  # default first
 
 
 def _vec3(value, name: str) -> np.ndarray:
@@ -386,14 +386,10 @@ class HandleSession:
         rotate/translate handles, and 4x4 ``matrix`` handles when they are rigid. Undoable."""
         with self.lock:
             parsed = parse_handles(data, len(self.F), self.dim, self.centroid, source=source)
+            check_disjoint(self.F, [h.elements for h in parsed], source)
             specs = []
-            owner = np.full(len(self.V), -1)
             for i, (h, raw) in enumerate(zip(parsed, data["handles"], strict=True)):
                 el = np.unique(h.elements)
-                verts = np.unique(self.F[el])
-                if (owner[verts] >= 0).any():
-                    raise LieshapeError(f"{source}: handles[{i}] shares vertices with handles[{owner[verts].max()}]")
-                owner[verts] = i
                 m = h.motion
                 spec = HandleSpec(el, self.centroid(el), fixed=m.fixed)
                 if m.tangent is not None:
@@ -430,7 +426,7 @@ class HandleSession:
 class DeformEngine:
     """Vertices for handle snapshots of one rest mesh; keeps the last few deformers (per handle set, weights)."""
 
-    def __init__(self, V, F, weights: str = "biharmonic", cache_size: int = 6):
+    def __init__(self, V, F, weights: str = DEFAULT_HANDLE_WEIGHTS, cache_size: int = 6):
         HANDLE_WEIGHTS.check(weights)
         self.V = np.asarray(V, dtype=float)
         self.F = np.asarray(F, dtype=np.int64)
