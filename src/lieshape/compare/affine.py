@@ -424,7 +424,7 @@ def write_report(out_dir, progress: bool = False) -> Path:
         Path(tmp).write_text(json.dumps(data, indent=1))
 
     atomic_write(out / "report.json", _json)
-    say(f"done in {time.perf_counter() - t0:.1f} s", flush=True)
+    say(f"done in {time.perf_counter() - t0:.1f} s")
     return report
 
 
