@@ -15,7 +15,6 @@ markers must share the source's connectivity (registered meshes).
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -94,15 +93,17 @@ def read_manifest(path: str | Path, kind: str = "transfer"):
         text = p.read_text()
     except OSError as exc:
         raise LieshapeError(f"{p}: cannot read the manifest ({exc.strerror or exc})") from None
-    try:
-        if p.suffix.lower() in (".yaml", ".yml"):
-            import yaml
+    if p.suffix.lower() in (".yaml", ".yml"):
+        import yaml
 
+        try:
             data = yaml.safe_load(text)
-        else:
-            data = json.loads(text)
-    except Exception as exc:  # json.JSONDecodeError, yaml.YAMLError: the parser's message, first line
-        raise LieshapeError(f"{p}: not a valid manifest ({str(exc).splitlines()[0]})") from None
+        except Exception as exc:  # yaml.YAMLError: the parser's message, first line
+            raise LieshapeError(f"{p}: not a valid manifest ({str(exc).splitlines()[0]})") from None
+    else:
+        from ..io.json_files import parse_json
+
+        data = parse_json(text, str(p))  # bounded: depth, integer sizes, finite numbers
     parse = {"interpolate": parse_interpolate_manifest, "deform": parse_deform_manifest}.get(kind, parse_manifest)
     return parse(data, base=p.parent, name=str(p))
 
@@ -163,16 +164,15 @@ def _poses(spec: str, base: Path, where: str) -> list[Pose]:
 
 def load_stack(path: str) -> np.ndarray:
     """A pose stack (k, n, 3), memory-mapped for .npy; LieshapeError when it is not one."""
-    try:
-        if path.lower().endswith(".npz"):
-            with np.load(path) as z:
-                if len(z.files) != 1:
-                    raise LieshapeError(f"{path}: a pose stack .npz holds one array, found {len(z.files)}")
-                S = z[z.files[0]]
-        else:
-            S = np.load(path, mmap_mode="r")
-    except (OSError, ValueError) as exc:
-        raise LieshapeError(f"{path}: not a readable pose stack ({exc})") from None
+    from ..io.arrays import load_npy, load_npz
+
+    if path.lower().endswith(".npz"):
+        arrays = load_npz(path)
+        if len(arrays) != 1:
+            raise LieshapeError(f"{path}: a pose stack .npz holds one array, found {len(arrays)}")
+        S = next(iter(arrays.values()))
+    else:
+        S = load_npy(path, mmap=True)
     if S.ndim != 3 or S.shape[2] != 3:
         raise LieshapeError(f"{path}: a pose stack has shape (k, n, 3), got {S.shape}")
     return S

@@ -11,7 +11,7 @@ from ..affine.spline import affine_spline
 from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
 from ..registry import AFFINE_INTERPOLATION
-from .options import add_method_option
+from .options import add_method_option, count, time_value
 
 
 def register(sub) -> None:
@@ -21,7 +21,7 @@ def register(sub) -> None:
     q = asub.add_parser("interpolate", help="interpolate 4x4 maps from the identity, or pairwise with --to")
     q.add_argument("maps", help="MAPS.npy or .json: one 4x4 map or an (n, 4, 4) stack")
     q.add_argument("--to", help="B.npy/.json: interpolate from MAPS to B pairwise")
-    q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
+    q.add_argument("--t", type=time_value, nargs="+", required=True, help="times (any real numbers)")
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy or .json, shape (len(t), n, 4, 4)")
     q.set_defaults(func=cmd_interpolate)
@@ -29,15 +29,15 @@ def register(sub) -> None:
     q = asub.add_parser("tets", help="interpolate tetrahedra (n, 4, 3) or triangles (n, 3, 3), eq. 2.4")
     q.add_argument("source", help="P.npy/.json")
     q.add_argument("target", help="Q.npy/.json, same shape as P")
-    q.add_argument("--t", type=float, nargs="+", required=True)
+    q.add_argument("--t", type=time_value, nargs="+", required=True)
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json, shape (len(t), n, k, 3)")
     q.set_defaults(func=cmd_tets)
 
     q = asub.add_parser("spline", help="C1 curve through keyframe maps (sec. 2.4.1)")
     q.add_argument("keys", help="KEYS.npy/.json: (k, 4, 4) or (k, n, 4, 4) keyframes")
-    q.add_argument("--samples", type=int, required=True, help="number of samples over the whole curve")
-    q.add_argument("--subdivide", type=int, default=0, help="insert geodesic midpoints this many times first")
+    q.add_argument("--samples", type=count(2), required=True, help="number of samples over the whole curve")
+    q.add_argument("--subdivide", type=count(0), default=0, help="insert geodesic midpoints this many times first")
     q.add_argument(
         "--scheme",
         choices=("bezier", "thesis"),

@@ -6,6 +6,8 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable
 
+from .options import count
+
 
 def register(sub) -> None:
     p = sub.add_parser(
@@ -45,22 +47,10 @@ def _job(jobs, name: str, help: str, description: str) -> None:
     t.add_argument("--manifest", required=True, metavar="JOB.json|JOB.yaml", help="the job (see README)")
     t.add_argument("-o", "--output", required=True, metavar="STORE.zarr", help="zarr store (resumed if it exists)")
     t.add_argument("--scheduler", metavar="tcp://HOST:8786", help="a running Dask scheduler (default: LocalCluster)")
-    t.add_argument("--workers", type=_positive, help="LocalCluster worker processes (default: one a core)")
-    t.add_argument("--threads-per-worker", type=_positive, default=1, help="LocalCluster threads per worker")
+    t.add_argument("--workers", type=count(1, 4096), help="LocalCluster worker processes (default: one a core)")
+    t.add_argument("--threads-per-worker", type=count(1, 4096), default=1, help="LocalCluster threads per worker")
     t.add_argument("--fail-fast", action="store_true", help="stop at the first failed item")
     t.set_defaults(func=cmd_batch)
-
-
-def _positive(text: str) -> int:
-    import argparse
-
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
-    return n
 
 
 def cmd_batch(args) -> int:

@@ -5,13 +5,14 @@ from __future__ import annotations
 import json
 
 from ..errors import LieshapeError
+from .options import count
 
 
 def register(sub) -> None:
     p = sub.add_parser("bench", help="run a benchmark: " + ", ".join(_names()))
     p.add_argument("name", help="benchmark name: " + ", ".join(_names()))
     p.add_argument("--json", action="store_true", help="print one JSON object of the figures")
-    p.add_argument("--n", type=int, default=None, help="problem size (benchmark-specific default)")
+    p.add_argument("--n", type=count(1), default=None, help="problem size (benchmark-specific default)")
     p.set_defaults(func=cmd_bench)
 
 

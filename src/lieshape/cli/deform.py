@@ -10,7 +10,7 @@ from ..errors import LieshapeError
 from ..io.meshes import read_mesh, write_mesh
 from ..registry import DEFORMATION, HANDLE_WEIGHTS
 from .meshes import add_exports, add_preview, check_exports, check_preview, export_up, write_preview, write_sequence
-from .options import add_method_option, say_up_notes
+from .options import add_method_option, count, real, say_up_notes
 
 
 def register(sub) -> None:
@@ -21,16 +21,20 @@ def register(sub) -> None:
     add_method_option(p, "--method", DEFORMATION, "lie")
     add_method_option(p, "--weights", HANDLE_WEIGHTS, "bbw")
     p.add_argument("--weights-cache", help="folder to cache weights per (mesh, handles)")
-    p.add_argument("--frames", type=int, help="write N frames at fractions 0..1 of the handle motion into a folder")
+    p.add_argument(
+        "--frames", type=count(1), help="write N frames at fractions 0..1 of the handle motion into a folder"
+    )
     p.add_argument(
         "--iterations",
-        type=int,
+        type=count(1, 100000),
         default=None,
         help="ARAP iterations (arap, default 10) / refinement steps (lie-refined, default 3)",
     )
     p.add_argument("--data-driven", nargs="+", metavar="EXAMPLE", help="example poses of MESH (Alg. 2)")
-    p.add_argument("--components", type=int, default=1, help="principal directions kept (--data-driven)")
-    p.add_argument("--blend", type=float, default=1.0, help="0: Alg. 1 result, 1: its projection (--data-driven)")
+    p.add_argument("--components", type=count(1, 100000), default=1, help="principal directions kept (--data-driven)")
+    p.add_argument(
+        "--blend", type=real(0.0, 1.0), default=1.0, help="0: Alg. 1 result, 1: its projection (--data-driven)"
+    )
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     add_exports(p, "also write an animated glTF binary: the --frames, or without --frames rest (0 s) and result (1 s)")
     add_preview(p, "rest and result side by side (--frames: up to 5 evenly chosen, rest first), handles coloured")

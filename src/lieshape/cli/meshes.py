@@ -12,7 +12,7 @@ from ..io.arrays import check_output_file
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
-from .options import add_method_option, add_up_option, resolve_up, say_up_notes
+from .options import add_method_option, add_up_option, count, resolve_up, say_up_notes, time_value
 
 
 def register(sub) -> None:
@@ -28,7 +28,7 @@ def register(sub) -> None:
     p = sub.add_parser("morph", help="morph a base mesh towards weighted targets (Fig. 5.2, 5.5)")
     p.add_argument("base", help="base mesh")
     p.add_argument("targets", nargs="+", help="target meshes, same connectivity")
-    p.add_argument("--weights", type=float, nargs="+", required=True, help="one weight per target")
+    p.add_argument("--weights", type=time_value, nargs="+", required=True, help="one weight per target")
     _times(p, default_frames=5)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
@@ -37,9 +37,9 @@ def register(sub) -> None:
 
 def _times(p, default_frames=None) -> None:
     g = p.add_mutually_exclusive_group(required=default_frames is None)
-    g.add_argument("--t", type=float, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
-    g.add_argument("--frames", type=int, help="N evenly spaced times over --range (default 0 1)")
-    p.add_argument("--range", type=float, nargs=2, default=(0.0, 1.0), metavar=("A", "B"))
+    g.add_argument("--t", type=time_value, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
+    g.add_argument("--frames", type=count(1), help="N evenly spaced times over --range (default 0 1)")
+    p.add_argument("--range", type=time_value, nargs=2, default=(0.0, 1.0), metavar=("A", "B"))
     p.set_defaults(default_frames=default_frames)
 
 

@@ -1,8 +1,71 @@
-"""Command-line options whose values are method names: choices and ``--help`` from ``lieshape.registry``."""
+"""Command-line option helpers: method names (choices and ``--help`` from ``lieshape.registry``), the up axis,
+and the bounded number types every numeric option uses (:func:`count`, :func:`real`): a bad value is argparse's
+one line ``lieshape: error: argument --samples: ...``, exit 2, before anything is read."""
 
 from __future__ import annotations
 
+import argparse
+import math
+from collections.abc import Callable
+
 from ..registry import Registry
+
+MAX_COUNT = 2**53  #: the largest count any option takes (a size guard then says whether it fits in memory)
+REAL_LIMIT = 1e15  #: default range of a real option: |x| <= 1e15
+T_LIMIT = 1e4  #: interpolation times and morph weights: |t| <= 1e4, the range the interpolations are tested over
+
+
+def count(low: int = 0, high: int = MAX_COUNT) -> Callable[[str], int]:
+    """An argparse type: an integer in [low, high]; ``1e8`` is taken as 100000000, ``2.5``, ``nan``, ``1e400`` and
+    ``99999999999999999999`` (above ``high``) are refused with the range.
+
+    >>> count(1)("1e3"), count(0, 10)("7")
+    (1000, 7)
+    """
+
+    def parse(text: str) -> int:
+        t = text.strip()
+        try:
+            n = int(t) if len(t) <= 40 else None
+        except ValueError:
+            n = None
+        if n is None:
+            try:
+                x = float(t)
+            except ValueError:
+                raise argparse.ArgumentTypeError(f"expected an integer, got {text[:40]!r}") from None
+            if not math.isfinite(x) or x != int(x) or abs(x) > 2.0**63:
+                raise argparse.ArgumentTypeError(f"expected an integer in [{low}, {high}], got {text[:40]!r}")
+            n = int(x)
+        if not low <= n <= high:
+            raise argparse.ArgumentTypeError(f"expected an integer in [{low}, {high}], got {text[:40]}")
+        return n
+
+    parse.__name__ = "integer"  # argparse names the type in its messages
+    return parse
+
+
+def real(low: float = -REAL_LIMIT, high: float = REAL_LIMIT, open_low: bool = False) -> Callable[[str], float]:
+    """An argparse type: a finite real in [low, high] (``(low, high]`` when ``open_low``); nan, inf and values
+    outside are refused with the range.
+
+    >>> real(0, 1)("0.25")
+    0.25
+    """
+
+    def parse(text: str) -> float:
+        try:
+            x = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text[:40]!r}") from None
+        inside = (low < x if open_low else low <= x) and x <= high
+        if not math.isfinite(x) or not inside:
+            lo = "(" if open_low else "["
+            raise argparse.ArgumentTypeError(f"expected a finite number in {lo}{low:g}, {high:g}], got {text[:40]}")
+        return x
+
+    parse.__name__ = "number"
+    return parse
 
 
 def add_method_option(p, flag: str, registry: Registry, default: str, what: str | None = None) -> None:
@@ -56,3 +119,11 @@ def say_up_notes(args) -> None:
     for note in getattr(args, "up_notes", ()):
         print(f"lieshape: {note}", file=sys.stderr)
     args.up_notes = []
+
+
+def time_value(text: str) -> float:
+    """An argparse type for interpolation times, ``--range`` ends and morph weights: finite, |t| <= 1e4."""
+    return real(-T_LIMIT, T_LIMIT)(text)
+
+
+time_value.__name__ = "number"

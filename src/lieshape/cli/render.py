@@ -9,9 +9,9 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import load_array
-from ..io.json_files import read_json
+from ..io.json_files import index_list, read_json
 from ..io.meshes import read_mesh
-from .options import add_up_option, resolve_up, say_up_notes
+from .options import add_up_option, count, real, resolve_up, say_up_notes
 
 LAYOUTS = ("row", "grid")
 
@@ -37,11 +37,20 @@ def register(sub) -> None:
         "--handles", nargs="+", metavar="H.json", help='{"handles": [{"faces": [...]}, ...]}, a file per mesh or one'
     )
     p.add_argument("--titles", nargs="*", metavar="T", help="one title per mesh (none given: the file names)")
-    p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
-    p.add_argument("--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels")
-    p.add_argument("--view", type=float, nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees")
+    p.add_argument(
+        "--turntable", type=count(0), default=0, metavar="N", help="GIF / MP4 of N views turning once round z"
+    )
+    p.add_argument("--size", type=count(16, 16384), nargs=2, metavar=("W", "H"), help="picture size in pixels")
+    p.add_argument(
+        "--view", type=real(-1e6, 1e6), nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees"
+    )
     add_up_option(p)
-    p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
+    p.add_argument(
+        "--fps",
+        type=real(0.0, 1000.0, open_low=True),
+        default=10.0,
+        help="frames per second of a GIF / MP4 (default 10)",
+    )
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     p.set_defaults(func=cmd_render)
 
@@ -77,12 +86,7 @@ def read_handle_faces(path, n_elements: int) -> list[np.ndarray]:
         key = "faces" if isinstance(h, dict) and "faces" in h else "elements"
         if not isinstance(h, dict) or key not in h:
             raise LieshapeError(f"{p}: handles[{i}]: expected an object with 'faces'")
-        try:
-            el = np.asarray(h[key], dtype=np.int64).ravel()
-        except (TypeError, ValueError):
-            raise LieshapeError(f"{p}: handles[{i}].{key}: expected a list of element indices") from None
-        if el.size and (el.min() < 0 or el.max() >= n_elements):
-            raise LieshapeError(f"{p}: handles[{i}].{key}: index out of range [0, {n_elements})")
+        el = index_list(h[key], f"{p}: handles[{i}].{key}", n_elements)
         out.append(el)
     return out
 

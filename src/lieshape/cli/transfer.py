@@ -12,7 +12,7 @@ from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence, sequence_paths
 from ..registry import HANDLE_WEIGHTS, TRANSFER
 from .meshes import _outputs, check_exports, check_preview, export_up, output_extension, write_preview, write_sequence
-from .options import add_method_option, say_up_notes
+from .options import add_method_option, count, say_up_notes
 
 
 def register(sub) -> None:
@@ -30,12 +30,17 @@ def register(sub) -> None:
     )
     p.add_argument("--target-ref", required=True, metavar="Q0", help="target reference mesh")
     p.add_argument("--markers", metavar="M.cons|M.json", help="marker pairs when the meshes differ (Alg. 4)")
+    p.add_argument(
+        "--allow-many-markers",
+        action="store_true",
+        help="accept markers that pair one vertex with several (refused by default: most often a typo)",
+    )
     add_method_option(p, "--method", TRANSFER, "lie")
     p.add_argument("--pose-transfer", action="store_true", help="pose transfer (registered meshes)")
     add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "marker weights on the dual graphs")
     p.add_argument(
         "--neighbours",
-        type=int,
+        type=count(1, 1000),
         default=1,
         help="source faces per target face in weight space (1: the thesis' nearest; K > 1: K nearest, averaged)",
     )
@@ -74,7 +79,7 @@ def cmd_transfer(args) -> int:
     if args.markers:
         if args.pose_transfer:
             raise LieshapeError("--pose-transfer needs registered meshes: leave out --markers")
-        markers = read_markers(args.markers)
+        markers = read_markers(args.markers, allow_many=args.allow_many_markers)
         correspondence = marker_correspondence(
             VP0,
             FP,

@@ -9,7 +9,12 @@ A handle is a set of elements (faces or tets) moved together. Its motion is one 
 - ``{"tangent": [...]}``: the deformation vector d_k in the Lie algebra directly (footnote 2 of sec. 3.4), 12
   numbers for tets, 9 for triangles, in the layout of ``groups.product``.
 
-File: ``{"handles": [{"faces": [...], <motion>}, ...]}``. A bad field gives a one-line error naming it.
+File: ``{"handles": [{"faces": [...], <motion>}, ...]}``. A bad field gives a one-line error naming it. Fields are
+typed strictly (``lieshape.io.json_files``): indices are integers (12.7 is refused, not truncated), ``fixed`` is
+``true`` / ``false``, and numbers lie in documented ranges: coordinates (``translate``, ``center``) within
+:data:`COORD_LIMIT`, ``angle_deg`` within :data:`ANGLE_LIMIT_DEG`, ``tangent`` entries within
+:data:`TANGENT_LIMIT` (its scale part is a logarithm: exp(50) ~ 5e21 already), so that every motion is
+representable in float64.
 """
 
 from __future__ import annotations
@@ -22,7 +27,11 @@ import numpy as np
 from ..elements.affine_maps import check_affine
 from ..errors import DegenerateElementError, LieshapeError
 from ..groups.se3 import so3_exp
-from ..io.json_files import read_json
+from ..io.json_files import boolean, index_list, read_json, real, reals
+
+COORD_LIMIT = 1e12  #: largest |coordinate| of a translation or a rotation centre
+ANGLE_LIMIT_DEG = 1e6  #: largest |angle| of a rotation in degrees (about 2800 turns)
+TANGENT_LIMIT = 50.0  #: largest |entry| of a Lie-algebra tangent d_k
 
 
 @dataclass
@@ -80,16 +89,6 @@ def handle_targets(V, F, elements, motions, t: float = 1.0) -> tuple[np.ndarray,
     return np.concatenate(verts), np.concatenate(pos)
 
 
-def _vector(value, name: str, n: int = 3) -> np.ndarray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise LieshapeError(f"{name}: expected {n} numbers") from None
-    if v.shape != (n,) or not np.isfinite(v).all():
-        raise LieshapeError(f"{name}: expected {n} finite numbers, got {value!r}")
-    return v
-
-
 def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = "handles") -> list[Handle]:
     """Handles from the parsed JSON object; ``centroid(elements)`` gives the default rotation centre."""
     if not isinstance(data, dict) or not isinstance(data.get("handles"), list) or not data["handles"]:
@@ -103,27 +102,23 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
         if unknown:
             raise LieshapeError(f"{where}: unknown field {sorted(unknown)[0]!r}")
         key = "faces" if "faces" in h else "elements"
-        try:
-            el = np.asarray(h.get(key), dtype=np.int64).ravel()
-        except (TypeError, ValueError):
-            raise LieshapeError(f"{where}.faces: expected a list of element indices") from None
-        if el.size == 0:
-            raise LieshapeError(f"{where}.faces: expected a non-empty list of element indices")
-        if el.min() < 0 or el.max() >= n_elements:
-            raise LieshapeError(f"{where}.faces: index out of range [0, {n_elements})")
-        kinds = [k for k in ("fixed", "matrix", "tangent") if h.get(k) not in (None, False)]
+        el = index_list(h.get(key), f"{where}.{key}", n_elements)
+        if "name" in h and not isinstance(h["name"], str):
+            raise LieshapeError(f"{where}.name: expected a string, got {h['name']!r:.40}")
+        fixed = boolean(h["fixed"], f"{where}.fixed") if "fixed" in h else False
+        kinds = [k for k in ("matrix", "tangent") if k in h] + (["fixed"] if fixed else [])
         moving = "rotate" in h or "translate" in h
         if len(kinds) + moving > 1:
             raise LieshapeError(f"{where}: give one of fixed, rotate/translate, matrix, tangent")
         m = Motion()
-        if h.get("fixed"):
+        if fixed:
             m.fixed = True
         elif "matrix" in h:
-            try:
-                M = np.asarray(h["matrix"], dtype=float)
-            except (TypeError, ValueError):
-                raise LieshapeError(f"{where}.matrix: expected a 4x4 matrix") from None
-            if M.shape != (4, 4) or not np.isfinite(M).all() or not np.allclose(M[3], [0, 0, 0, 1]):
+            M = h["matrix"]
+            if not isinstance(M, list) or len(M) != 4:
+                raise LieshapeError(f"{where}.matrix: expected a 4x4 matrix")
+            M = np.array([reals(row, f"{where}.matrix[{j}]", 4, np.inf) for j, row in enumerate(M)])
+            if not np.allclose(M[3], [0, 0, 0, 1]):
                 raise LieshapeError(f"{where}.matrix: expected a 4x4 affine matrix with last row [0 0 0 1]")
             try:
                 check_affine(M)  # det > 0 relative to the rows' norms: no overflow / underflow at any scale
@@ -131,30 +126,28 @@ def parse_handles(data, n_elements: int, dim: int, centroid=None, source: str = 
                 raise LieshapeError(f"{where}.matrix: not orientation-preserving (det <= 0)") from None
             m.affine = M
         elif "tangent" in h:
-            m.tangent = _vector(h["tangent"], f"{where}.tangent", dim)
+            m.tangent = reals(h["tangent"], f"{where}.tangent", dim, TANGENT_LIMIT)
         elif moving:
             if "rotate" in h:
                 r = h["rotate"]
                 if not isinstance(r, dict) or "axis" not in r or "angle_deg" not in r:
                     raise LieshapeError(f"{where}.rotate: expected {{'axis': [x, y, z], 'angle_deg': a}}")
-                axis = _vector(r["axis"], f"{where}.rotate.axis")
+                extra = set(r) - {"axis", "angle_deg", "center"}
+                if extra:
+                    raise LieshapeError(f"{where}.rotate: unknown field {sorted(extra)[0]!r}")
+                axis = reals(r["axis"], f"{where}.rotate.axis", 3, np.inf)
                 if np.abs(axis).max() == 0:
                     raise LieshapeError(f"{where}.rotate.axis: must not be zero")
                 axis = axis / np.abs(axis).max()  # first scaled: |[1e308, 1e308, 0]| would overflow
-                try:
-                    angle = float(r["angle_deg"])
-                except (TypeError, ValueError):
-                    raise LieshapeError(f"{where}.rotate.angle_deg: expected a number") from None
-                if not np.isfinite(angle):
-                    raise LieshapeError(f"{where}.rotate.angle_deg: expected a finite number")
+                angle = real(r["angle_deg"], f"{where}.rotate.angle_deg", ANGLE_LIMIT_DEG)
                 m.rotation = np.radians(angle) * axis / np.linalg.norm(axis)
                 m.center = (
-                    _vector(r["center"], f"{where}.rotate.center")
+                    reals(r["center"], f"{where}.rotate.center", 3, COORD_LIMIT)
                     if "center" in r
                     else (None if centroid is None else centroid(el))
                 )
             if "translate" in h:
-                m.translation = _vector(h["translate"], f"{where}.translate")
+                m.translation = reals(h["translate"], f"{where}.translate", 3, COORD_LIMIT)
         else:
             raise LieshapeError(f"{where}: no motion (give fixed, rotate/translate, matrix or tangent)")
         out.append(Handle(el, m))

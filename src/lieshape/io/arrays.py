@@ -21,24 +21,69 @@ StrPath: TypeAlias = str | os.PathLike[str]
 
 
 def load_array(path: StrPath) -> np.ndarray:
-    """Load a float array from .npy or .json; LieshapeError naming the file on any problem."""
+    """Load a non-empty float array from .npy or .json; LieshapeError naming the file on any problem (an empty or
+    truncated .npy, a JSON file past the bounds of :func:`lieshape.io.json_files.parse_json`, ragged lists, no
+    values at all)."""
+    from .json_files import parse_json
+
     p = Path(path)
     if p.suffix.lower() not in SUFFIXES:
         raise LieshapeError(f"{p}: unsupported file type {p.suffix!r} (use .npy or .json)")
     if not p.is_file():
         raise LieshapeError(f"{p}: no such file")
-    try:
-        if p.suffix.lower() == ".npy":
-            arr = np.load(p, allow_pickle=False)
-        else:
-            arr = np.asarray(json.loads(p.read_text()), dtype=float)
-    except (OSError, ValueError, TypeError, json.JSONDecodeError) as exc:
-        raise LieshapeError(
-            f"{p}: cannot read ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
-        ) from None
+    if p.suffix.lower() == ".npy":
+        arr = load_npy(p)
+    else:
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError):
+            raise LieshapeError(f"{p}: cannot read (not a UTF-8 text file)") from None
+        data = parse_json(text, str(p))
+        try:
+            arr = np.asarray(data, dtype=float)
+        except (TypeError, ValueError):
+            raise LieshapeError(f"{p}: expected numbers in nested lists of equal lengths") from None
     if arr.dtype.kind not in "fiu":
         raise LieshapeError(f"{p}: expected numbers, got dtype {arr.dtype}")
+    if arr.size == 0:
+        raise LieshapeError(f"{p}: no values (shape {arr.shape})")
     return arr.astype(float)
+
+
+def load_npy(path: StrPath, mmap: bool = False) -> np.ndarray:
+    """The array of the .npy file ``path`` (memory-mapped when ``mmap``), no pickles; a LieshapeError naming the
+    file when it is empty, truncated or not a .npy file (numpy raises EOFError, ValueError or OSError then)."""
+    p = Path(path)
+    try:
+        arr = np.load(p, allow_pickle=False, mmap_mode="r" if mmap else None)
+    except (OSError, ValueError, EOFError, TypeError) as exc:
+        raise LieshapeError(f"{p}: cannot read the array ({_reason(exc)})") from None
+    if not isinstance(arr, np.ndarray):  # an .npz given where a .npy is meant
+        arr.close()
+        raise LieshapeError(f"{p}: an .npz archive, not a .npy array")
+    return arr
+
+
+def load_npz(path: StrPath) -> dict[str, np.ndarray]:
+    """The arrays of the .npz archive ``path`` by name, read whole, no pickles; a LieshapeError naming the file
+    when it is empty, truncated or not an archive (numpy raises EOFError, BadZipFile, ValueError then)."""
+    import zipfile
+
+    p = Path(path)
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            if not isinstance(z, np.lib.npyio.NpzFile):
+                raise ValueError("a .npy array, not an .npz archive")
+            return {name: z[name] for name in z.files}
+    except (OSError, ValueError, EOFError, TypeError, zipfile.BadZipFile, AttributeError) as exc:
+        raise LieshapeError(f"{p}: cannot read the archive ({_reason(exc)})") from None
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).splitlines()[0] if str(exc) else ""
+    if isinstance(exc, EOFError) or "EOF" in text:
+        return "empty or truncated file"
+    return text[:100] or type(exc).__name__
 
 
 def atomic_write(path: StrPath, write: Callable[[str], object]) -> None:

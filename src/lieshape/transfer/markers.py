@@ -7,6 +7,9 @@ Two file forms:
 
 Alg. 4 puts its markers on the dual graphs, i.e. on faces. A vertex marker becomes the incident face of largest
 area (:func:`vertex_faces`); face markers are used as given. Every marker must be a different face on each mesh.
+Markers are one-to-one: a source vertex (or face) paired with two targets, or two sources with one target, is
+refused (a typo in a marker file, most often) unless ``allow_many`` is given (``transfer --allow-many-markers``).
+Indices are integers of at most 2**53 (``lieshape.io.json_files``).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from ..errors import LieshapeError
 from ..io.json_files import read_json
 from ..meshes.dual_laplacian import element_measures
 
-__all__ = ["Markers", "read_markers", "vertex_faces"]
+__all__ = ["Markers", "check_one_to_one", "read_markers", "vertex_faces"]
 
 
 @dataclass(frozen=True)
@@ -102,43 +105,77 @@ def vertex_faces(V, F, vertices, name: str = "mesh") -> np.ndarray:
     return out
 
 
-def read_markers(path) -> Markers:
-    """Read a ``.cons`` or ``.json`` marker file (see the module docstring)."""
+def read_markers(path, allow_many: bool = False) -> Markers:
+    """Read a ``.cons`` or ``.json`` marker file (see the module docstring); one-to-one unless ``allow_many``."""
     p = Path(path)
     if p.suffix.lower() == ".json":
         data = read_json(p, "marker file")
         if not isinstance(data, dict) or "pairs" not in data:
             raise LieshapeError(f'{p}: expected {{"pairs": [[s, t], ...], "kind": "vertex"|"face"}}')
+        unknown = set(data) - {"pairs", "kind"}
+        if unknown:
+            raise LieshapeError(f"{p}: unknown field {sorted(unknown)[0]!r}")
         pairs = data["pairs"]
         if not isinstance(pairs, list) or not all(
             isinstance(q, list) and len(q) == 2 and all(isinstance(x, int) and not isinstance(x, bool) for x in q)
             for q in pairs
         ):
             raise LieshapeError(f"{p}: 'pairs' must be a list of [source, target] integer pairs")
-        try:
-            return Markers(np.array(pairs, dtype=np.int64).reshape(-1, 2), data.get("kind", "vertex"))
-        except LieshapeError as exc:
-            raise LieshapeError(f"{p}: {exc}") from None
+        rows, kind = pairs, data.get("kind", "vertex")
+    else:
+        rows, kind = _read_cons(p), "vertex"
     try:
-        text = p.read_text()
+        markers = Markers(np.array(rows, dtype=np.int64).reshape(-1, 2), kind)
+    except LieshapeError as exc:
+        raise LieshapeError(f"{p}: {exc}") from None
+    if not allow_many:
+        check_one_to_one(markers.pairs, str(p))
+    return markers
+
+
+def check_one_to_one(pairs: np.ndarray, name: str = "markers") -> None:
+    """Refuse a source paired with two targets or a target with two sources (LieshapeError naming the first).
+
+    >>> try:
+    ...     check_one_to_one(np.array([[0, 5], [0, 6]]), "m.cons")
+    ... except LieshapeError as exc:
+    ...     print(str(exc).split(";")[0])
+    m.cons: source 0 is paired with 2 targets (5, 6)
+    """
+    for col, side, other in ((0, "source", "targets"), (1, "target", "sources")):
+        u, c = np.unique(pairs[:, col], return_counts=True)
+        if (c > 1).any():
+            x = int(u[c > 1][0])
+            partners = ", ".join(str(int(y)) for y in pairs[pairs[:, col] == x, 1 - col][:5])
+            raise LieshapeError(
+                f"{name}: {side} {x} is paired with {int(c[c > 1][0])} {other} ({partners}); markers are "
+                "one-to-one (--allow-many-markers allows many)"
+            )
+
+
+def _read_cons(p: Path) -> list[list[int]]:
+    """The pairs of Sumner's ``.cons`` file: a count, then ``source, target`` per line (integers <= 2**53)."""
+    from ..io.json_files import MAX_INT_DIGITS
+
+    try:
+        text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         raise LieshapeError(f"{p}: cannot read the marker file") from None
     lines = [ln.strip() for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
         raise LieshapeError(f"{p}: empty marker file")
-    try:
-        count = int(lines[0])
-    except ValueError:
-        raise LieshapeError(f"{p}: line 1 must be the number of marker pairs, got {lines[0]!r}") from None
+    head = lines[0]
+    if not head.isdigit() or len(head) > MAX_INT_DIGITS:
+        raise LieshapeError(f"{p}: line 1 must be the number of marker pairs, got {head[:40]!r}")
+    count = int(head)
     rows = []
     for i, ln in enumerate(lines[1:], start=2):
         parts = ln.replace(",", " ").split()
-        if len(parts) != 2 or not all(x.lstrip("-").isdigit() for x in parts):
-            raise LieshapeError(f"{p}: line {i}: expected 'source_vertex, target_vertex', got {ln!r}")
+        if len(parts) != 2 or not all(x.isdigit() for x in parts):
+            raise LieshapeError(f"{p}: line {i}: expected 'source_vertex, target_vertex', got {ln[:60]!r}")
+        if any(len(x) > MAX_INT_DIGITS for x in parts):
+            raise LieshapeError(f"{p}: line {i}: vertex index out of range (at most 2**53)")
         rows.append([int(parts[0]), int(parts[1])])
     if len(rows) != count:
         raise LieshapeError(f"{p}: line 1 announces {count} pairs, the file has {len(rows)}")
-    try:
-        return Markers(np.array(rows, dtype=np.int64).reshape(-1, 2), "vertex")
-    except LieshapeError as exc:
-        raise LieshapeError(f"{p}: {exc}") from None
+    return rows

@@ -13,7 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ...io.arrays import atomic_write
+from ...errors import LieshapeError
+from ...io.arrays import atomic_write, load_npz
 from .problem import handle_arrays
 
 __all__ = ["cache_key", "cached"]
@@ -44,12 +45,12 @@ def cached(V, F, handles, method: str, cache_dir, compute) -> np.ndarray:
     m = len(np.asarray(F))
     if path.is_file():
         try:
-            with np.load(path, allow_pickle=False) as z:
-                W, stored = z["W"], str(z["key"])
+            z = load_npz(path)
+            W, stored = z["W"], str(z["key"])
             if stored == key and W.shape == (m, len(hs)) and np.isfinite(W).all():
                 return W
-        except (OSError, ValueError, KeyError):
-            pass  # unreadable or stale: recompute and overwrite
+        except (LieshapeError, KeyError):
+            pass  # unreadable, truncated or stale: recompute and overwrite
     W = compute()
 
     def write(tmp):
