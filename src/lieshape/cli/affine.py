@@ -10,6 +10,7 @@ from ..affine.interpolate import interpolate_elements, interpolate_maps
 from ..affine.spline import affine_spline
 from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
+from ..io.budget import JSON_BYTES_PER_NUMBER, check_memory
 from ..registry import AFFINE_INTERPOLATION
 from .options import add_method_option, count, time_value
 
@@ -115,6 +116,14 @@ def cmd_spline(args) -> int:
     if args.subdivide < 0:
         raise LieshapeError("--subdivide must be >= 0")
     k = K.shape[0] if K.ndim >= 3 else 0
+    n = int(np.prod(K.shape[1:-2])) if K.ndim >= 3 else 1  # maps per keyframe
+    keys = (max(k - 1, 1) * 2.0**args.subdivide + 1) * n  # keyframe maps after the subdivision
+    per_out = 16 * (JSON_BYTES_PER_NUMBER if args.output.lower().endswith(".json") else 8)
+    check_memory(
+        (keys * 16 * 8 * 8 + float(args.samples) * n * (16 * 8 * 4 + per_out)),  # keys and their logs; samples
+        f"affine spline --samples {args.samples} --subdivide {args.subdivide} ({n} map(s) a keyframe)",
+        "lower --samples or --subdivide",
+    )
     u = np.linspace(0.0, max(k - 1, 1), args.samples)
     out = _in(args.keys, lambda: affine_spline(K, u, args.subdivide, scheme=args.scheme))
     save_array(args.output, out)

@@ -9,7 +9,16 @@ import numpy as np
 from ..errors import LieshapeError
 from ..io.meshes import read_mesh, write_mesh
 from ..registry import DEFORMATION, HANDLE_WEIGHTS
-from .meshes import add_exports, add_preview, check_exports, check_preview, export_up, write_preview, write_sequence
+from .meshes import (
+    add_exports,
+    add_preview,
+    check_exports,
+    check_preview,
+    check_sequence_memory,
+    export_up,
+    write_preview,
+    write_sequence,
+)
 from .options import add_method_option, count, real, say_up_notes
 
 
@@ -58,6 +67,7 @@ def cmd_deform(args) -> int:
     hel = [h.elements for h in handles]  # the handles, coloured in the preview
     if args.frames is not None and args.frames < 1:
         raise LieshapeError("--frames must be at least 1")
+    check_sequence_memory(args, args.frames or 2, len(V))
     times = [1.0] if args.frames is None else list(np.linspace(0.0, 1.0, args.frames)) if args.frames > 1 else [1.0]
     if args.method == "arap":
         from ..deform.arap import ArapDeformer

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import check_output_file
+from ..io.budget import check_memory, sequence_export_bytes
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
@@ -198,9 +199,23 @@ def _same_connectivity(path0, F0, path1, F1) -> None:
         raise LieshapeError(f"{path1}: connectivity differs from {path0}'s (same elements in the same order needed)")
 
 
+def check_sequence_memory(args, frames: int, vertices: int) -> None:
+    """Refuse, with the estimate, a sequence that would not fit in memory: every frame's entry is kept for
+    frames.json, and an animation export (--glb / --usd) keeps every frame until it is written (the frame files
+    themselves are written one at a time)."""
+    exports = [flag for flag in ("glb", "usd") if getattr(args, flag, None) is not None]
+    nbytes = frames * SEQUENCE_BYTES_PER_FRAME + (sequence_export_bytes(frames, vertices) if exports else 0.0)
+    what = f"--{' and --'.join(exports)} of " if exports else "a sequence of "
+    check_memory(nbytes, f"{what}{frames} frames of {vertices} vertices", "write fewer frames or a coarser mesh")
+
+
+SEQUENCE_BYTES_PER_FRAME = 1000  # a frame's entry, its line of frames.json and its time, in Python objects
+
+
 def write_sequence(args, entries: list[dict], frame, F, ext: str, up: str, **kw) -> FrameTap:
     """Write the frames ``frame(entry)`` (folder, frames.json, --glb, --usd) keeping the preview's frames; the tap
     (``kw``: write_frames' other keywords, e.g. ``meta``, ``desc``, ``rest``, the tap's ``k``)."""
+    check_sequence_memory(args, len(entries), int(F.max()) + 1)
     tap = FrameTap(frame, len(entries), args.preview is not None, **({"k": kw.pop("k")} if "k" in kw else {}))
     write_frames(args.output, entries, tap, F, ext, glb=args.glb, usd=args.usd,
                  usd_blendshapes=args.usd_blendshapes, up=up, **kw)  # fmt: skip
@@ -230,6 +245,7 @@ def cmd_interpolate(args) -> int:
     _same_connectivity(args.source, F, args.target, F1)
     if len(V0) != len(V1):
         raise LieshapeError(f"{args.target}: {len(V1)} vertices, {args.source} has {len(V0)}")
+    check_sequence_memory(args, len(t), len(V0))
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
     path = interpolation(V0, V1, F, method=args.method, reconstruct=args.reconstruct)
@@ -246,6 +262,7 @@ def cmd_morph(args) -> int:
     check_exports(args)
     check_preview(args.preview)
     V0, F = read_mesh(args.base, repair=args.repair)
+    check_sequence_memory(args, len(t), len(V0))
     targets = []
     for path in args.targets:
         Vk, Fk = read_mesh(path, repair=args.repair)

@@ -9,6 +9,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import load_array
+from ..io.budget import check_memory
 from ..io.json_files import index_list, read_json
 from ..io.meshes import read_mesh
 from .options import add_up_option, count, real, resolve_up, say_up_notes
@@ -104,6 +105,20 @@ def area_distortion(rest_path, meshes, paths, repair: bool = False) -> np.ndarra
     return out
 
 
+def _check_frames_memory(args, n: int) -> None:
+    """Every frame of a GIF / MP4 is held until it is written (RGB, plus its palette image for a GIF): refuse a
+    --turntable or a sequence that would not fit in memory, with the estimate."""
+    from ..render.scene import PANEL
+
+    frames = args.turntable or (n if Path(args.output).suffix.lower() != ".png" else 1)
+    w, h = args.size if args.size else (PANEL[0] * (n + 1), PANEL[1] * n)  # the default size, generously
+    check_memory(
+        float(frames) * w * h * 8,
+        f"render of {frames} frames of {w}x{h} pixels",
+        "lower --turntable or --size",
+    )
+
+
 def cmd_render(args) -> int:
     from ..render import render_meshes
     from ..render.writers import output_format
@@ -116,6 +131,7 @@ def cmd_render(args) -> int:
     n = len(args.meshes)
     if args.titles is not None and args.titles and len(args.titles) != n:
         raise LieshapeError(f"--titles: give one title per mesh ({n}), got {len(args.titles)}")
+    _check_frames_memory(args, n)
     meshes = [read_mesh(path, repair=args.repair) for path in args.meshes]
     up = resolve_up(args, *meshes[0])
 

@@ -46,6 +46,12 @@ class Deformer:
         self.handles = [np.unique(np.asarray(h, dtype=np.int64)) for h in handles]
         if not self.handles:
             raise LieshapeError("a deformation needs at least one handle")
+        held = np.zeros(len(self.V), dtype=bool)
+        held[self.F[np.concatenate(self.handles)].ravel()] = True
+        if held[self.F.ravel()].all():  # no free vertex: nothing to solve for (and an empty system for the solver)
+            raise LieshapeError(
+                "the handles hold every vertex of the mesh: nothing is left to deform (leave elements out of them)"
+            )
         self.base = encode_mesh(self.V, self.F)
         self.W = self._weights(weights, cache_dir)
         self.handle_vertices = [np.unique(self.F[h]) for h in self.handles]
