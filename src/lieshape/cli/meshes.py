@@ -179,6 +179,7 @@ def times_of(args) -> list[float]:
         n = args.frames if args.frames is not None else args.default_frames
         if n is None or n < 1:
             raise LieshapeError("--frames must be at least 1")
+        check_memory(n * SEQUENCE_BYTES_PER_FRAME, f"a sequence of {n} frames", "write fewer frames")
         t = np.linspace(args.range[0], args.range[1], n).tolist() if n > 1 else [float(args.range[0])]
     if not np.isfinite(t).all():
         raise LieshapeError("times must be finite numbers")
