@@ -93,6 +93,8 @@ def read_manifest(path: str | Path, kind: str = "transfer"):
         text = p.read_text()
     except OSError as exc:
         raise LieshapeError(f"{p}: cannot read the manifest ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise LieshapeError(f"{p}: not a text file (a manifest is JSON or YAML in UTF-8)") from None
     if p.suffix.lower() in (".yaml", ".yml"):
         import yaml
 

@@ -66,7 +66,7 @@ def _one_per_mesh(files: list[str], n: int, option: str) -> list[str]:
 
 def read_scalars(path, n_elements: int) -> np.ndarray:
     """Per-element values from .npy / .json: ``n_elements`` finite-or-NaN numbers, one line naming the file else."""
-    s = load_array(path)
+    s = load_array(path, allow_null=True)  # null: no value (NaN), as save_array writes it
     if s.ndim == 2 and 1 in s.shape:
         s = s.ravel()
     if s.ndim != 1 or len(s) != n_elements:

@@ -20,10 +20,11 @@ SUFFIXES = (".npy", ".json")
 StrPath: TypeAlias = str | os.PathLike[str]
 
 
-def load_array(path: StrPath) -> np.ndarray:
+def load_array(path: StrPath, allow_null: bool = False) -> np.ndarray:
     """Load a non-empty float array from .npy or .json; LieshapeError naming the file on any problem (an empty or
-    truncated .npy, a JSON file past the bounds of :func:`lieshape.io.json_files.parse_json`, ragged lists, no
-    values at all)."""
+    truncated .npy, a JSON file past the bounds of :func:`lieshape.io.json_files.parse_json`, ragged lists,
+    anything but numbers in lists, no values at all). ``allow_null``: JSON ``null`` is read as NaN (what
+    :func:`save_array` writes for NaN), else refused."""
     from .json_files import parse_json
 
     p = Path(path)
@@ -39,6 +40,7 @@ def load_array(path: StrPath) -> np.ndarray:
         except (OSError, UnicodeDecodeError):
             raise LieshapeError(f"{p}: cannot read (not a UTF-8 text file)") from None
         data = parse_json(text, str(p))
+        _check_numbers(data, str(p), allow_null)
         try:
             arr = np.asarray(data, dtype=float)
         except (TypeError, ValueError):
@@ -48,6 +50,19 @@ def load_array(path: StrPath) -> np.ndarray:
     if arr.size == 0:
         raise LieshapeError(f"{p}: no values (shape {arr.shape})")
     return arr.astype(float)
+
+
+def _check_numbers(data: Any, name: str, allow_null: bool) -> None:
+    """Refuse anything in a JSON array but numbers (and null when ``allow_null``): true, "1", {} are no numbers."""
+    stack = [data]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, list):
+            stack.extend(v)
+        elif v is None and allow_null:
+            continue
+        elif isinstance(v, bool) or not isinstance(v, int | float):
+            raise LieshapeError(f"{name}: expected numbers in nested lists, got {json.dumps(v)[:40]}")
 
 
 def load_npy(path: StrPath, mmap: bool = False) -> np.ndarray:
@@ -83,6 +98,8 @@ def _reason(exc: BaseException) -> str:
     text = str(exc).splitlines()[0] if str(exc) else ""
     if isinstance(exc, EOFError) or "EOF" in text:
         return "empty or truncated file"
+    if "read all data" in text or "cannot reshape" in text:
+        return f"truncated file: {text[:80]}"
     return text[:100] or type(exc).__name__
 
 
