@@ -286,3 +286,13 @@ def test_handles_doctests():
 
     result = doctest.testmod(handles, raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_handles_holding_every_vertex_are_refused_before_the_solver():
+    from lieshape.deform.deformer import Deformer
+    from lieshape.errors import LieshapeError
+    from lieshape.shapes import bar
+
+    V, F = bar(segments=(4, 1, 1))
+    with pytest.raises(LieshapeError, match="every vertex"):
+        Deformer(V, F, [np.arange(len(F) // 2), np.arange(len(F) // 2, len(F))], weights="biharmonic")

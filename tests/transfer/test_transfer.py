@@ -409,3 +409,19 @@ def test_doctests(module):
 
     result = doctest.testmod(importlib.import_module(module), raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_markers_one_to_one_unless_allowed(tmp_path):
+    from lieshape.errors import LieshapeError
+    from lieshape.transfer import read_markers
+
+    for suffix, text in ((".cons", "3\n0, 0\n0, 5\n7, 7\n"), (".json", '{"pairs": [[0, 0], [4, 0], [7, 7]]}')):
+        p = tmp_path / f"m{suffix}"
+        p.write_text(text)
+        with pytest.raises(LieshapeError, match="one-to-one"):
+            read_markers(p)
+        assert read_markers(p, allow_many=True).pairs.shape == (3, 2)
+    p = tmp_path / "big.cons"
+    p.write_text(f"2\n{2**70}, 0\n1, 1\n")
+    with pytest.raises(LieshapeError, match="out of range"):
+        read_markers(p)
