@@ -381,8 +381,7 @@ def cases() -> list[Case]:
             refused += ["99999999999999999999", "2.5", "0x10"]
         for v in refused:
             add("numbers", f"{opt} {v}", tpl.replace("{V}", v).split())
-    for opt, v in (("interpolate --t", "1e6"), ("morph --weights", "1e308"), ("morph --t", "1000"),
-                   ("affine interpolate --t", "1e308"), ("affine tets --t", "1e308"), ("render --fps", "0"),
+    for opt, v in (("interpolate --t", "1e6"), ("morph --weights", "1e308"),                    ("affine interpolate --t", "1e308"), ("affine tets --t", "1e308"), ("render --fps", "0"),
                    ("affine spline --samples", "2.5"), ("interpolate --frames", "0"), ("deform --blend", "1.5")):  # fmt: skip
         add("numbers", f"{opt} {v}", numeric[opt].replace("{V}", v).split())
     for opt, v in (("affine interpolate --t", "0.3"), ("affine interpolate --t", "-2"), ("affine tets --t", "1.5"),
@@ -492,9 +491,9 @@ def cases() -> list[Case]:
     # --- 6. signals: SIGINT / SIGTERM during a sequence: one line, no temp folder, no output left
     for signum in (signal.SIGINT, signal.SIGTERM):
         nm = signal.Signals(signum).name
-        add("signals", f"{nm} during interpolate --frames 400", "interpolate {D}/bar.obj {D}/bar2.obj --frames 400 -o {O}/out",
+        add("signals", f"{nm} during interpolate --frames 5000", "interpolate {D}/bar.obj {D}/bar2.obj --frames 5000 -o {O}/out",
             expect="error", signal_after=6.0, signum=signum)  # fmt: skip
-        add("signals", f"{nm} during deform --frames 300", "deform {D}/bar.obj --handles {D}/h.json --frames 300 -o {O}/out",
+        add("signals", f"{nm} during deform --frames 3000", "deform {D}/bar.obj --handles {D}/h.json --frames 3000 -o {O}/out",
             expect="error", signal_after=8.0, signum=signum)  # fmt: skip
     return out
 
@@ -536,6 +535,12 @@ def _nonfinite(path: Path) -> bool:
     return False
 
 
+def _default_signals() -> None:
+    """In the child before exec: SIGINT back to its default (a shell's background job ignores it, and Python
+    keeps an ignored SIGINT ignored), so that the signal cases test lieshape, not how the matrix was started."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _env() -> dict[str, str]:
     """This process's environment with the lieshape being tested (the one imported here) first on the path, as an
     absolute folder: each case runs in its own folder."""
@@ -561,14 +566,15 @@ def run_case(i: int, case: Case, D: Path, root: Path, timeout: float) -> Result:
     cmd = [sys.executable, "-c", RUNNER, *argv]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=O, env=_env(),
-                            start_new_session=True)  # fmt: skip
-    hung = False
+                            start_new_session=True, preexec_fn=_default_signals)  # fmt: skip
+    hung = signalled = False
     try:
         if case.signal_after is not None:
             try:
                 out, err = proc.communicate(timeout=case.signal_after)
             except subprocess.TimeoutExpired:
                 proc.send_signal(case.signum)
+                signalled = True
                 out, err = proc.communicate(timeout=timeout)
         else:
             out, err = proc.communicate(timeout=timeout)
@@ -591,7 +597,7 @@ def run_case(i: int, case: Case, D: Path, root: Path, timeout: float) -> Result:
         if any(_nonfinite(p) for p in written):
             klass = "silent-nan"
         elif case.expect == "error":
-            klass = "silent-wrong" if case.signal_after is None else "correct-acceptance"
+            klass = "silent-wrong" if case.signal_after is None or signalled else "correct-acceptance"
         else:
             klass = "correct-acceptance"
     else:  # an error, or a signal

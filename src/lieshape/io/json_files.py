@@ -14,6 +14,7 @@ refuse anything but the type asked for: a face index 12.7 is not truncated to 12
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from ..errors import LieshapeError
-from .arrays import StrPath
 
 MAX_DEPTH = 64  #: deepest nesting of arrays / objects accepted (lieshape's files need 4)
 MAX_INT = 2**53  #: largest integer magnitude accepted (exact in float64)
@@ -89,7 +89,7 @@ def parse_json(text: str, source: str = "JSON") -> Any:
         raise LieshapeError(f"{source}: not valid JSON ({str(exc).splitlines()[0][:80]})") from None
 
 
-def read_json(path: StrPath, what: str = "file") -> Any:
+def read_json(path: str | os.PathLike[str], what: str = "file") -> Any:
     """The parsed content of the JSON file ``path`` (bounded: :func:`parse_json`); a LieshapeError naming it (and
     ``what`` it is) otherwise.
 
