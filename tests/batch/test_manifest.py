@@ -73,7 +73,7 @@ def test_bad_manifest_on_the_command_line_exits_2(files, capsys):
     (files / "bad.json").write_text("{not json")
     assert main(["batch", "transfer", "--manifest", str(files / "bad.json"), "-o", str(files / "o.zarr")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("lieshape: error: ") and "not a valid manifest" in err[0]
+    assert len(err) == 1 and err[0].startswith("lieshape: error: ") and "not valid JSON" in err[0]
     assert not (files / "o.zarr").exists()
 
 

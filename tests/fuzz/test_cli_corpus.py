@@ -253,7 +253,7 @@ NUMERIC = [
     (["deform", "{D}/bar.obj", "--handles", "{D}/h.json", "-o", "{O}/o.obj", "--blend"], ["1.5", "nan"]),
     (["render", "{D}/bar.obj", "-o", "{O}/r.gif", "--turntable"], ["-1", "3.5"]),
     (["render", "{D}/bar.obj", "-o", "{O}/r.gif", "--fps"], ["0", "inf"]),
-    (["gui", "--port"], ["70000", "-1"]),
+    (["gui", "--port"], ["99999999999999999999", "-1"]),
     (["bench", "affine", "--n"], ["0", "nan"]),
 ]
 

@@ -17,7 +17,7 @@ def register(sub) -> None:
     )
     p.add_argument("mesh", nargs="?", help="rest mesh (triangles or tetrahedra); default: a bundled bar")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
-    p.add_argument("--port", type=count(0, 65535), default=8080, help="port (default 8080; the next free one if taken)")
+    p.add_argument("--port", type=count(), default=8080, help="port (default 8080; the next free one if taken)")
     p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
     add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "handle weights (bbw: lieshape deform's default)")
     add_up_option(p, "the mesh's up axis, also the default rotation axis of handles (a switch in the page changes it)")

@@ -41,7 +41,7 @@ def register(sub) -> None:
     p.add_argument(
         "--turntable", type=count(0), default=0, metavar="N", help="GIF / MP4 of N views turning once round z"
     )
-    p.add_argument("--size", type=count(16, 16384), nargs=2, metavar=("W", "H"), help="picture size in pixels")
+    p.add_argument("--size", type=count(1, 16384), nargs=2, metavar=("W", "H"), help="picture size in pixels")
     p.add_argument(
         "--view", type=real(-1e6, 1e6), nargs=2, default=(20.0, -60.0), metavar=("ELEV", "AZIM"), help="degrees"
     )
