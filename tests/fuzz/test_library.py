@@ -21,7 +21,9 @@ from lieshape.io.arrays import load_array
 from lieshape.io.json_files import MAX_INT, parse_json
 from lieshape.transfer.markers import read_markers
 
-FUZZ = settings(max_examples=80, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
+FUZZ = settings(
+    max_examples=80, deadline=None, derandomize=True, database=None, suppress_health_check=list(HealthCheck)
+)
 
 json_values = st.recursive(
     st.none()
