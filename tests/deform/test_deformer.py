@@ -85,7 +85,13 @@ def test_handles_json_schema_errors_name_the_field():
     assert hs[0].motion.fixed and np.isclose(np.linalg.norm(hs[1].motion.rotation), 3 * np.pi)
     cases = [
         ({"handles": []}, "at least one"),
-        ({"handles": [{"faces": [99], "fixed": True}]}, "handles[0].faces: index out of range"),
+        ({"handles": [{"faces": [99], "fixed": True}]}, "handles[0].faces: index 99 out of range"),
+        ({"handles": [{"faces": [2.7], "fixed": True}]}, "handles[0].faces: expected a non-empty list of integer"),
+        ({"handles": [{"faces": [1], "fixed": "no"}]}, "handles[0].fixed: expected true or false"),
+        (
+            {"handles": [{"faces": [1], "rotate": {"axis": [1, 0, 0], "angle_deg": 1e300}}]},
+            "angle_deg: 1e.300 out of range",
+        ),
         ({"handles": [{"faces": [1], "rotate": {"axis": [0, 0, 0], "angle_deg": 5}}]}, "rotate.axis"),
         ({"handles": [{"faces": [1], "rotate": {"axis": [0, 0, 1]}}]}, "handles[0].rotate"),
         ({"handles": [{"faces": [1], "matrix": [[1, 0], [0, 1]]}]}, "handles[0].matrix"),
