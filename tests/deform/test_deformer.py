@@ -89,6 +89,12 @@ def test_handles_json_schema_errors_name_the_field():
             {"handles": [{"faces": [99], "fixed": True}]},
             "handles[0].faces: face indices are out of range for this mesh",
         ),
+        ({"handles": [{"faces": [2.7], "fixed": True}]}, "handles[0].faces: expected a non-empty list of integer"),
+        ({"handles": [{"faces": [1], "fixed": "no"}]}, "handles[0].fixed: expected true or false"),
+        (
+            {"handles": [{"faces": [1], "rotate": {"axis": [1, 0, 0], "angle_deg": 1e300}}]},
+            "angle_deg: 1e.300 out of range",
+        ),
         ({"handles": [{"faces": [1], "rotate": {"axis": [0, 0, 0], "angle_deg": 5}}]}, "rotate.axis"),
         ({"handles": [{"faces": [1], "rotate": {"axis": [0, 0, 1]}}]}, "handles[0].rotate"),
         ({"handles": [{"faces": [1], "matrix": [[1, 0], [0, 1]]}]}, "handles[0].matrix"),
@@ -289,3 +295,13 @@ def test_handles_doctests():
 
     result = doctest.testmod(handles, raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_handles_holding_every_vertex_are_refused_before_the_solver():
+    from lieshape.deform.deformer import Deformer
+    from lieshape.errors import LieshapeError
+    from lieshape.shapes import bar
+
+    V, F = bar(segments=(4, 1, 1))
+    with pytest.raises(LieshapeError, match="every vertex"):
+        Deformer(V, F, [np.arange(len(F) // 2), np.arange(len(F) // 2, len(F))], weights="biharmonic")

@@ -10,8 +10,9 @@ from ..affine.interpolate import interpolate_elements, interpolate_maps
 from ..affine.spline import affine_spline
 from ..errors import LieshapeError
 from ..io.arrays import load_array, save_array
+from ..io.budget import JSON_BYTES_PER_NUMBER, check_memory
 from ..registry import AFFINE_INTERPOLATION
-from .options import add_method_option, examples
+from .options import add_method_option, count, examples, time_value
 from .outputs import FILE, INTO, one
 
 _ARRAY_OUT = one("-o", "array file", FILE, (".npy", ".json"))
@@ -31,7 +32,7 @@ def register(sub) -> None:
     )
     q.add_argument("maps", help="MAPS.npy or .json: one 4x4 map or an (n, 4, 4) stack")
     q.add_argument("--to", help="B.npy/.json: interpolate from MAPS to B pairwise")
-    q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
+    q.add_argument("--t", type=time_value, nargs="+", required=True, help="times (any real numbers)")
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy or .json, shape (len(t), n, 4, 4)")
     q.set_defaults(func=cmd_interpolate, outputs=_ARRAY_OUT)
@@ -43,7 +44,7 @@ def register(sub) -> None:
     )
     q.add_argument("source", help="P.npy/.json")
     q.add_argument("target", help="Q.npy/.json, same shape as P")
-    q.add_argument("--t", type=float, nargs="+", required=True, help="times (any real numbers)")
+    q.add_argument("--t", type=time_value, nargs="+", required=True, help="times (any real numbers, |t| <= 1e4)")
     add_method_option(q, "--method", AFFINE_INTERPOLATION, "lie")
     q.add_argument("-o", "--output", required=True, help="OUT.npy/.json, shape (len(t), n, k, 3)")
     q.set_defaults(func=cmd_tets, outputs=_ARRAY_OUT)
@@ -54,8 +55,8 @@ def register(sub) -> None:
         epilog=examples("lieshape affine spline keys.npy --samples 100 -o curve.npy"),
     )
     q.add_argument("keys", help="KEYS.npy/.json: (k, 4, 4) or (k, n, 4, 4) keyframes")
-    q.add_argument("--samples", type=int, required=True, help="number of samples over the whole curve")
-    q.add_argument("--subdivide", type=int, default=0, help="insert geodesic midpoints this many times first")
+    q.add_argument("--samples", type=count(2), required=True, help="number of samples over the whole curve")
+    q.add_argument("--subdivide", type=count(0), default=0, help="insert geodesic midpoints this many times first")
     q.add_argument(
         "--scheme",
         choices=("bezier", "thesis"),
@@ -137,6 +138,14 @@ def cmd_spline(args) -> int:
     if args.subdivide < 0:
         raise LieshapeError("--subdivide must be >= 0")
     k = K.shape[0] if K.ndim >= 3 else 0
+    n = int(np.prod(K.shape[1:-2])) if K.ndim >= 3 else 1  # maps per keyframe
+    keys = (max(k - 1, 1) * 2.0**args.subdivide + 1) * n  # keyframe maps after the subdivision
+    per_out = 16 * (JSON_BYTES_PER_NUMBER if args.output.lower().endswith(".json") else 8)
+    check_memory(
+        (keys * 16 * 8 * 8 + float(args.samples) * n * (16 * 8 * 4 + per_out)),  # keys and their logs; samples
+        f"affine spline --samples {args.samples} --subdivide {args.subdivide} ({n} map(s) a keyframe)",
+        "lower --samples or --subdivide",
+    )
     u = np.linspace(0.0, max(k - 1, 1), args.samples)
     out = _in(args.keys, lambda: affine_spline(K, u, args.subdivide, scheme=args.scheme))
     save_array(args.output, out)

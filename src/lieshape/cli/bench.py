@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 
 from ..errors import LieshapeError
-from .options import examples
+from .options import count, examples
 
 
 def register(sub) -> None:
@@ -16,7 +16,7 @@ def register(sub) -> None:
     )
     p.add_argument("name", help="benchmark name: " + ", ".join(_names()))
     p.add_argument("--json", action="store_true", help="print one JSON object of the figures")
-    p.add_argument("--n", type=int, default=None, help="problem size (benchmark-specific default)")
+    p.add_argument("--n", type=count(1), default=None, help="problem size (benchmark-specific default)")
     p.set_defaults(func=cmd_bench)
 
 

@@ -10,11 +10,12 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import check_output_file
+from ..io.budget import check_memory, sequence_export_bytes
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..io.progress import stage
 from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
-from .options import add_method_option, add_up_option, examples, resolve_up, say_up_notes
+from .options import add_method_option, add_up_option, count, examples, resolve_up, say_up_notes, time_value
 from .outputs import sequence_outputs
 
 
@@ -53,9 +54,9 @@ def register(sub) -> None:
     p.add_argument("base", help="base mesh")
     p.add_argument("targets", nargs="+", help="target meshes, same connectivity")
     p.add_argument(
-        "--mix", type=float, nargs="+", metavar="W", help="one number per target: its share of the deformation"
+        "--mix", type=time_value, nargs="+", metavar="W", help="one number per target: its share of the deformation"
     )
-    p.add_argument("--weights", type=float, nargs="+", dest="legacy_mix", help=argparse.SUPPRESS)  # old --mix
+    p.add_argument("--weights", type=time_value, nargs="+", dest="legacy_mix", help=argparse.SUPPRESS)  # old --mix
     _times(p, default_frames=5)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
@@ -64,11 +65,11 @@ def register(sub) -> None:
 
 def _times(p, default_frames=None) -> None:
     g = p.add_mutually_exclusive_group(required=default_frames is None)
-    g.add_argument("--t", type=float, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
-    g.add_argument("--frames", type=int, help="N evenly spaced times over --range")
+    g.add_argument("--t", type=time_value, nargs="+", help="times (any real numbers; < 0 or > 1 extrapolates)")
+    g.add_argument("--frames", type=count(1), help="N evenly spaced times over --range")
     p.add_argument(
         "--range",
-        type=float,
+        type=time_value,
         nargs=2,
         metavar=("A", "B"),
         help="first and last time of --frames (default: 0 1, or the first and last keyframe times)",
@@ -212,6 +213,7 @@ def times_of(args) -> list[float]:
         n = args.frames if args.frames is not None else args.default_frames
         if n is None or n < 1:
             raise LieshapeError("--frames must be at least 1")
+        check_memory(n * SEQUENCE_BYTES_PER_FRAME, f"a sequence of {n} frames", "write fewer frames")
         a, b = args.range if args.range is not None else (0.0, 1.0)
         t = np.linspace(a, b, n).tolist() if n > 1 else [float(a)]
     if not np.isfinite(t).all():
@@ -233,9 +235,23 @@ def _same_connectivity(path0, F0, path1, F1) -> None:
         raise LieshapeError(f"{path1}: connectivity differs from {path0}'s (same elements in the same order needed)")
 
 
+def check_sequence_memory(args, frames: int, vertices: int) -> None:
+    """Refuse, with the estimate, a sequence that would not fit in memory: every frame's entry is kept for
+    frames.json, and an animation export (--glb / --usd) keeps every frame until it is written (the frame files
+    themselves are written one at a time)."""
+    exports = [flag for flag in ("glb", "usd") if getattr(args, flag, None) is not None]
+    nbytes = frames * SEQUENCE_BYTES_PER_FRAME + (sequence_export_bytes(frames, vertices) if exports else 0.0)
+    what = f"--{' and --'.join(exports)} of " if exports else "a sequence of "
+    check_memory(nbytes, f"{what}{frames} frames of {vertices} vertices", "write fewer frames or a coarser mesh")
+
+
+SEQUENCE_BYTES_PER_FRAME = 1000  # a frame's entry, its line of frames.json and its time, in Python objects
+
+
 def write_sequence(args, entries: list[dict], frame, F, ext: str, up: str, **kw) -> FrameTap:
     """Write the frames ``frame(entry)`` (folder, frames.json, --glb, --usd) keeping the preview's frames; the tap
     (``kw``: write_frames' other keywords, e.g. ``meta``, ``desc``, ``rest``, the tap's ``k``)."""
+    check_sequence_memory(args, len(entries), int(F.max()) + 1)
     tap = FrameTap(frame, len(entries), args.preview is not None, **({"k": kw.pop("k")} if "k" in kw else {}))
     write_frames(args.output, entries, tap, F, ext, glb=args.glb, usd=args.usd,
                  usd_blendshapes=args.usd_blendshapes, up=up, **kw)  # fmt: skip
@@ -277,6 +293,7 @@ def cmd_interpolate(args) -> int:
         if len(V0) != len(Vk):
             raise LieshapeError(f"{p}: {len(Vk)} vertices, {args.source} has {len(V0)}")
         keys.append(Vk)
+    check_sequence_memory(args, len(t), len(V0))
     ext = output_extension(args, args.source, F)
     up = export_up(args, V0, F)
     stage(f"setting up {args.method if len(keys) == 2 else 'lie-spline'} interpolation ({len(F)} elements)")
@@ -321,6 +338,7 @@ def cmd_morph(args) -> int:
     check_preview(args.preview)
     stage("reading meshes")
     V0, F = read_mesh(args.base, repair=args.repair)
+    check_sequence_memory(args, len(t), len(V0))
     targets = []
     for path in args.targets:
         Vk, Fk = read_mesh(path, repair=args.repair)

@@ -9,10 +9,11 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.arrays import load_array
-from ..io.json_files import read_json
+from ..io.budget import check_memory
+from ..io.json_files import index_list, read_json
 from ..io.meshes import read_mesh
 from ..io.progress import progress, stage
-from .options import add_up_option, examples, resolve_up, say_up_notes
+from .options import add_up_option, count, examples, real, resolve_up, say_up_notes
 from .outputs import FILE, one
 
 LAYOUTS = ("row", "grid")
@@ -43,20 +44,31 @@ def register(sub) -> None:
         "--handles", nargs="+", metavar="H.json", help='{"handles": [{"faces": [...]}, ...]}, a file per mesh or one'
     )
     p.add_argument("--titles", nargs="*", metavar="T", help="one title per mesh (none given: the file names)")
-    p.add_argument("--turntable", type=int, default=0, metavar="N", help="GIF / MP4 of N views turning once round z")
     p.add_argument(
-        "--size", type=int, nargs=2, metavar=("W", "H"), help="picture size in pixels (default: by panel count)"
+        "--turntable", type=count(0), default=0, metavar="N", help="GIF / MP4 of N views turning once round z"
+    )
+    p.add_argument(
+        "--size",
+        type=count(1, 16384),
+        nargs=2,
+        metavar=("W", "H"),
+        help="picture size in pixels (default: by panel count)",
     )
     p.add_argument(
         "--view",
-        type=float,
+        type=real(-1e6, 1e6),
         nargs=2,
         default=(20.0, -60.0),
         metavar=("ELEV", "AZIM"),
         help="camera elevation and azimuth in degrees",
     )
     add_up_option(p)
-    p.add_argument("--fps", type=float, default=10.0, help="frames per second of a GIF / MP4 (default 10)")
+    p.add_argument(
+        "--fps",
+        type=real(0.0, 1000.0, open_low=True),
+        default=10.0,
+        help="frames per second of a GIF / MP4 (default 10)",
+    )
     p.add_argument("--repair", action="store_true", help="repair fixable input problems instead of refusing")
     p.set_defaults(func=cmd_render, outputs=one("-o", "picture", FILE))
 
@@ -71,7 +83,7 @@ def _one_per_mesh(files: list[str], n: int, option: str) -> list[str]:
 
 def read_scalars(path, n_elements: int) -> np.ndarray:
     """Per-element values from .npy / .json: ``n_elements`` finite-or-NaN numbers, one line naming the file else."""
-    s = load_array(path)
+    s = load_array(path, allow_null=True)  # null: no value (NaN), as save_array writes it
     if s.ndim == 2 and 1 in s.shape:
         s = s.ravel()
     if s.ndim != 1 or len(s) != n_elements:
@@ -92,12 +104,7 @@ def read_handle_faces(path, n_elements: int) -> list[np.ndarray]:
         key = "faces" if isinstance(h, dict) and "faces" in h else "elements"
         if not isinstance(h, dict) or key not in h:
             raise LieshapeError(f"{p}: handles[{i}]: expected an object with 'faces'")
-        try:
-            el = np.asarray(h[key], dtype=np.int64).ravel()
-        except (TypeError, ValueError):
-            raise LieshapeError(f"{p}: handles[{i}].{key}: expected a list of element indices") from None
-        if el.size and (el.min() < 0 or el.max() >= n_elements):
-            raise LieshapeError(f"{p}: handles[{i}].{key}: index out of range [0, {n_elements})")
+        el = index_list(h[key], f"{p}: handles[{i}].{key}", n_elements)
         out.append(el)
     return out
 
@@ -115,6 +122,20 @@ def area_distortion(rest_path, meshes, paths, repair: bool = False) -> np.ndarra
     return out
 
 
+def _check_frames_memory(args, n: int) -> None:
+    """Every frame of a GIF / MP4 is held until it is written (RGB, plus its palette image for a GIF): refuse a
+    --turntable or a sequence that would not fit in memory, with the estimate."""
+    from ..render.scene import PANEL
+
+    frames = args.turntable or (n if Path(args.output).suffix.lower() != ".png" else 1)
+    w, h = args.size if args.size else (PANEL[0] * (n + 1), PANEL[1] * n)  # the default size, generously
+    check_memory(
+        float(frames) * w * h * 8,
+        f"render of {frames} frames of {w}x{h} pixels",
+        "lower --turntable or --size",
+    )
+
+
 def cmd_render(args) -> int:
     from ..render import render_meshes
     from ..render.writers import output_format
@@ -127,6 +148,7 @@ def cmd_render(args) -> int:
     n = len(args.meshes)
     if args.titles is not None and args.titles and len(args.titles) != n:
         raise LieshapeError(f"--titles: give one title per mesh ({n}), got {len(args.titles)}")
+    _check_frames_memory(args, n)
     meshes = [read_mesh(path, repair=args.repair) for path in progress(args.meshes, desc="reading", unit="mesh")]
     up = resolve_up(args, *meshes[0])
 
