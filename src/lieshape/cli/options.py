@@ -6,6 +6,8 @@ numeric option uses (:func:`count`, :func:`real`): a bad value is argparse's one
 from __future__ import annotations
 
 import argparse
+import math
+from collections.abc import Callable
 
 from ..registry import Registry
 
@@ -68,9 +70,6 @@ def progress_mode(args) -> str | None:
         return args.progress
     return "never" if getattr(args, "quiet", False) else None
 
-
-import math
-from collections.abc import Callable
 
 MAX_COUNT = 2**53  #: the largest count any option takes (a size guard then says whether it fits in memory)
 REAL_LIMIT = 1e15  #: default range of a real option: |x| <= 1e15
