@@ -233,6 +233,61 @@ def test_an_interrupted_run_resumes_to_the_same_store(tmp_path):
     assert_equals_serial(store, manifest)
 
 
+def test_a_killed_scheduler_leaves_no_false_mark_and_a_rerun_completes(tmp_path):
+    """An external scheduler and worker (``dask scheduler`` / ``dask worker`` on loopback, the job pointed at it by
+    --scheduler); the scheduler killed by PID mid-run: the command stops in one line, every block marked complete
+    holds its data (digest and values), and a rerun on a fresh LocalCluster completes the store to the serial run."""
+    from lieshape.batch.store import digest
+
+    manifest = bar_job(tmp_path, n_poses=80, segments=(40, 6, 6), block=2, files=0)
+    store = tmp_path / "out.zarr"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    spec = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                                  "--port", "0", "--no-dashboard", "--scheduler-file", str(spec)], **quiet)  # fmt: skip
+    worker = None
+    try:
+        deadline = time.monotonic() + 30
+        while not spec.is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        address = json.loads(spec.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                   "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"], **quiet)  # fmt: skip
+        cmd = [sys.executable, "-m", "lieshape.cli.main", "batch", "transfer", "--manifest", str(manifest)]
+        job = subprocess.Popen([*cmd, "-o", str(store), "--scheduler", address], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)  # fmt: skip
+        while _marked(store) < 10 and time.monotonic() < deadline + 30 and job.poll() is None:
+            time.sleep(0.02)
+        scheduler.kill()
+        _, err = job.communicate(timeout=60)
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.kill()
+                p.wait(timeout=30)
+    assert job.returncode == 2, err
+    assert err.strip().splitlines()[-1].startswith("lieshape: error: lost the Dask scheduler") and "Traceback" not in err, err
+    want = serial(manifest)
+    root = zarr.open_group(str(store), mode="r")
+    marked = 0
+    for name in want:
+        V, complete = root[f"targets/{name}/vertices"][:], root[f"targets/{name}/complete"][:]
+        for b in np.flatnonzero(complete.any(axis=1)):
+            assert np.array_equal(digest(V[2 * b : 2 * b + 2], "float64"), complete[b])
+            assert np.abs(V[2 * b : 2 * b + 2] - want[name][2 * b : 2 * b + 2]).max() <= 1e-12
+            marked += 1
+    assert 10 <= marked < 80
+    assert root.attrs["runs"][-1]["outcome"].startswith("stopped: lost the Dask scheduler")
+    with dask_client(None, 2, 1) as client:
+        again = run_transfer(read_manifest(manifest), str(store), client, progress=False)
+    assert again.skipped == 2 * marked and again.frames == 160 - 2 * marked
+    assert_equals_serial(store, manifest)
+    runs = zarr.open_group(str(store), mode="r").attrs["runs"]
+    assert len(runs) == 2 and runs[-1]["outcome"] == "complete" and runs[-1]["skipped"] == 2 * marked
+
+
 # ------------------------------------------------------------------------------------------- real meshes
 
 SUMNER = data_dir() / "sumner"

@@ -8,7 +8,9 @@ Example (paths relative to the manifest's folder)::
                  {"name": "horse-x2", "reference": "horse_x2.obj"}]}
 
 ``poses`` items are mesh files, folders or globs (``io.sequences.sequence_paths``), or stacks (.npy of shape
-(k, n, 3), .npz holding one such array): one pose per file, one per stack row. Every pose is named (its path, a
+(k, n, 3), .npz holding one such array, a zarr array of that shape: a ``.zarr`` store, or an array inside one such
+as ``out.zarr/targets/camel/vertices``, so one job's output is another's input): one pose per file, one per stack
+row. Every pose is named (its path, a
 stack row as ``path[i]``); the store records the names, and failures are reported by them. A target without
 markers must share the source's connectivity (registered meshes).
 """
@@ -25,6 +27,7 @@ from ..errors import LieshapeError
 from ..registry import HANDLE_WEIGHTS, TRANSFER
 
 STACK_SUFFIXES = (".npy", ".npz")
+ZARR_ARRAY_FILES = ("zarr.json", ".zarray")  # a folder holding one of these is a zarr array (v3, v2)
 DTYPES = ("float64", "float32")
 
 
@@ -153,16 +156,30 @@ def _poses(spec: str, base: Path, where: str) -> list[Pose]:
     from ..io.sequences import sequence_paths
 
     full = spec if Path(spec).is_absolute() else str(base / spec)
-    if Path(full).suffix.lower() in STACK_SUFFIXES and Path(full).is_file():
-        return [Pose(full, i) for i in range(len(load_stack(full)))]
+    if is_stack(full):
+        try:
+            return [Pose(full, i) for i in range(len(load_stack(full)))]
+        except LieshapeError as exc:
+            raise LieshapeError(f"{where}: {exc}") from None
     try:
         return [Pose(str(p)) for p in sequence_paths(full)]
     except LieshapeError as exc:
         raise LieshapeError(f"{where}: {exc}") from None
 
 
-def load_stack(path: str) -> np.ndarray:
-    """A pose stack (k, n, 3), memory-mapped for .npy; LieshapeError when it is not one."""
+def is_stack(path: str) -> bool:
+    """Whether ``path`` names a pose stack: an .npy / .npz file, or a folder that is a zarr array or store."""
+    p = Path(path)
+    if p.is_file():
+        return p.suffix.lower() in STACK_SUFFIXES
+    return p.is_dir() and (p.suffix.lower() == ".zarr" or any((p / f).is_file() for f in ZARR_ARRAY_FILES))
+
+
+def load_stack(path: str):
+    """A pose stack (k, n, 3): memory-mapped for .npy, read whole for .npz, opened lazily for zarr (rows read when
+    sliced); LieshapeError when it is not one."""
+    if Path(path).is_dir():
+        return _zarr_stack(path)
     try:
         if path.lower().endswith(".npz"):
             with np.load(path) as z:
@@ -173,9 +190,29 @@ def load_stack(path: str) -> np.ndarray:
             S = np.load(path, mmap_mode="r")
     except (OSError, ValueError) as exc:
         raise LieshapeError(f"{path}: not a readable pose stack ({exc})") from None
-    if S.ndim != 3 or S.shape[2] != 3:
+    return _check_stack(path, S)
+
+
+def _check_stack(path: str, S):
+    if len(S.shape) != 3 or S.shape[2] != 3:
         raise LieshapeError(f"{path}: a pose stack has shape (k, n, 3), got {S.shape}")
     return S
+
+
+def _zarr_stack(path: str):
+    """The zarr array at ``path``, or the one array of the zarr group there."""
+    import zarr
+
+    try:
+        node = zarr.open(path, mode="r")
+    except Exception as exc:  # zarr's errors for a folder that is not a store
+        raise LieshapeError(f"{path}: not a readable zarr array ({str(exc).splitlines()[0]})") from None
+    if isinstance(node, zarr.Group):
+        arrays = list(node.array_keys())
+        if len(arrays) != 1:
+            raise LieshapeError(f"{path}: a zarr pose stack is an array or a group of one, found {len(arrays)} arrays")
+        node = node[arrays[0]]
+    return _check_stack(path, node)
 
 
 def _target(t, i: int, base: Path, name: str) -> Target:

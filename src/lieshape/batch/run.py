@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 import sys
 import time
+import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -34,13 +35,15 @@ from .store import blocks, digest, open_store, target_arrays, verified_blocks, w
 
 @dataclass
 class Summary:
-    """What a run did: frames written and skipped (already complete), failures, seconds in the transfer kernel
-    (summed over workers) and wall-clock seconds of the run."""
+    """What a run did: frames written and skipped (already complete), failures, seconds in the transfer kernel,
+    in rebuilding factorisations and in writing (each summed over workers) and wall-clock seconds of the run."""
 
     frames: int = 0
     skipped: int = 0
     failures: list[dict] = field(default_factory=list)
     kernel_seconds: float = 0.0
+    setup_seconds: float = 0.0  # factorisations rebuilt on the workers (the setup tasks themselves not counted)
+    write_seconds: float = 0.0  # chunks converted, written and hashed
     wall_seconds: float = 0.0
 
 
@@ -145,17 +148,15 @@ def load_handles(paths: list[str], rest, first: str):
     return out, list(paths), errors
 
 
-def read_pose(pose: Pose, n: int, F: np.ndarray, stacks: dict[str, np.ndarray] | None = None) -> np.ndarray:
+def read_pose(pose: Pose, n: int, F: np.ndarray, rows: dict[tuple[str, int], np.ndarray] | None = None) -> np.ndarray:
     """One source pose (n, 3); LieshapeError when it cannot be read or does not fit the source reference.
-    ``stacks`` keeps the pose stacks already opened (by path), so a block reads each stack once."""
+    ``rows`` holds the stack rows already read (by path and row), so a block reads each stack once."""
     from ..io.meshes import read_mesh
 
     FS = F
     if pose.index is not None:
-        stacks = {} if stacks is None else stacks
-        if pose.path not in stacks:
-            stacks[pose.path] = load_stack(pose.path)
-        V = np.array(stacks[pose.path][pose.index], dtype=np.float64)
+        found = (rows or {}).get((pose.path, pose.index))
+        V = np.array(load_stack(pose.path)[pose.index] if found is None else found, dtype=np.float64)
     else:
         V, FS = read_mesh(pose.path)
     if V.shape != (n, 3):
@@ -167,16 +168,38 @@ def read_pose(pose: Pose, n: int, F: np.ndarray, stacks: dict[str, np.ndarray] |
     return V
 
 
+def _stack_rows(poses: list[Pose]) -> tuple[dict[tuple[str, int], np.ndarray], dict[str, str]]:
+    """The stack rows of a block's poses, each stack opened once and read in one slice (its rows lo..hi: an .npz
+    is decompressed once, a zarr stack reads each of its chunks once); and the stacks that could not be read."""
+    wanted: dict[str, list[int]] = {}
+    for pose in poses:
+        if pose.index is not None:
+            wanted.setdefault(pose.path, []).append(pose.index)
+    rows: dict[tuple[str, int], np.ndarray] = {}
+    errors = {}
+    for path, index in wanted.items():
+        lo, hi = min(index), max(index) + 1
+        try:
+            S = np.asarray(load_stack(path)[lo:hi])
+        except Exception as exc:  # the stack's failure, reported for each of its poses
+            errors[path] = _message(exc)
+            continue
+        rows.update({(path, i): S[i - lo] for i in index})
+    return rows, errors
+
+
 def load_block(poses: list[Pose], source) -> tuple[list, list[str], list[tuple[str, str]]]:
     """The block's poses ((n, 3) arrays, None where one failed), their names, and the failures as (pose name,
     message); ``source`` is the source reference (P0, faces) the poses must fit."""
     n, F = len(source[0]), source[1]
+    rows, stack_errors = _stack_rows(poses)
     P: list = []
     errors = []
-    stacks: dict[str, np.ndarray] = {}  # an .npz stack is decompressed whole: once a block, not once a pose
     for pose in poses:
         try:
-            P.append(read_pose(pose, n, F, stacks))
+            if pose.path in stack_errors:
+                raise LieshapeError(stack_errors[pose.path])
+            P.append(read_pose(pose, n, F, rows))
         except Exception as exc:  # any unreadable file is the pose's failure, not the block's
             P.append(None)
             errors.append((pose.name, _message(exc)))
@@ -188,9 +211,25 @@ def apply(obj, x):
     return obj(x)
 
 
-def compute_block(obj, loaded, call, store: str, name: str, start: int, n_vertices: int, dtype: str):
+def factor_solvers(obj, depth: int = 4) -> None:
+    """Build the factorisations that ``obj`` (a setup object, just unpickled on this worker) holds, so that a chunk
+    task's kernel time excludes them: ``linalg.cholesky.SparseSolver`` rebuilds its factor on first use."""
+    from ..linalg.cholesky import SparseSolver
+
+    if isinstance(obj, SparseSolver):
+        obj.factor  # noqa: B018  (the property builds it)
+    elif depth > 0 and hasattr(obj, "__dict__"):
+        for value in vars(obj).values():
+            factor_solvers(value, depth - 1)
+
+
+def compute_block(obj, loaded, call, store: str, name: str, tag: str, start: int, n_vertices: int, dtype: str):
     """One output chunk: ``call(obj, x)`` for every input x of the block (NaN frames for failed inputs), written
-    into the store; returns (digest, failures, seconds in ``call``)."""
+    into the store; returns (digest, failures, seconds in ``call``, seconds rebuilding ``obj``'s factorisations
+    on this worker (once a worker), seconds writing and hashing)."""
+    t0 = time.perf_counter()
+    factor_solvers(obj)
+    setup = time.perf_counter() - t0
     inputs, names, read_errors = loaded
     X = np.full((len(inputs), n_vertices, 3), np.nan)
     errors = list(read_errors)
@@ -204,8 +243,11 @@ def compute_block(obj, loaded, call, store: str, name: str, start: int, n_vertic
         except Exception as exc:  # a numerical failure of one frame
             errors.append((names[i], _message(exc)))
         kernel += time.perf_counter() - t0
-    write_block(store, name, start, X)
-    return digest(X, dtype), errors, kernel
+    t0 = time.perf_counter()
+    stored = X.astype(dtype, copy=False)
+    write_block(store, name, tag, start, stored)
+    mark = digest(stored, dtype)
+    return mark, errors, kernel, setup, time.perf_counter() - t0
 
 
 def _message(exc: BaseException) -> str:
@@ -236,14 +278,24 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, thread
 
     address = scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if address:
+        # a lost scheduler is our one line, not the comms' traces (silenced as the LocalCluster's silence_logs)
+        names = ["distributed", "tornado.application", "asyncio"]
+        names += [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
+        levels = {n: logging.getLogger(n).level for n in names}
+        for n in names:
+            logging.getLogger(n).setLevel(logging.CRITICAL)
         try:
-            client = Client(address, timeout="20s")
-        except (OSError, TimeoutError) as exc:
-            raise LieshapeError(f"cannot reach the Dask scheduler at {address} ({_message(exc)})") from None
-        try:
-            yield client
+            try:
+                client = Client(address, timeout="20s")
+            except (OSError, TimeoutError) as exc:
+                raise LieshapeError(f"cannot reach the Dask scheduler at {address} ({_message(exc)})") from None
+            try:
+                yield client
+            finally:
+                client.close()
         finally:
-            client.close()
+            for n, level in levels.items():
+                logging.getLogger(n).setLevel(level)
         return
     n = workers or max(1, (os.cpu_count() or 1) // threads)
     with (
@@ -377,79 +429,131 @@ def run_deform(job: DeformJob, store: str, client, *, fail_fast: bool = False, p
     return summary
 
 
+VERIFY = 64  # marked blocks checked per verification task on a rerun
+
+
 def run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dtype: str, client, load: Callable,
               call: Callable, label: str, *, fail_fast: bool = False, progress: bool = True,
               failures=()) -> Summary:  # fmt: skip
-    """The tasks of a job: per unit its setup and one chunk task per block not yet verified complete; ``load(s, e)``
-    gives the inputs of frames s..e (a future shared by the units, or a value); ``call(obj, x)`` one frame. Each
-    block's digest is written after its chunk task returned, per batch of results; failures go into the root's
-    attributes at the end, also when interrupted."""
+    """The tasks of a job: per unit its setup and one chunk task per block not yet verified complete (the marked
+    blocks are checked by worker tasks); ``load(s, e)`` gives the inputs of frames s..e (a future shared by the
+    units, or a value); ``call(obj, x)`` one frame. Each block's digest is written after its chunk task returned,
+    per batch of results; the run's record (appended to ``runs``) and failures go into the root's attributes at
+    the end, also when interrupted. A lost scheduler is a LieshapeError (the store resumes on a rerun)."""
+    summary = Summary(failures=list(failures))
+    record: dict[str, Any] = {"started": _now(), "ended": None, "outcome": "interrupted"}
+    pending: list = []  # live views of the futures not yet done (never the futures: a used block is released)
+    try:
+        _run_units(root, store, units, n_frames, block, dtype, client, load, call, label, fail_fast, progress,
+                   summary, pending)  # fmt: skip
+        record["outcome"] = "failed items" if summary.failures else "complete"
+    except LieshapeError as exc:
+        record["outcome"] = f"stopped: {exc}"
+        raise
+    except Exception as exc:
+        if client.status == "running":
+            raise
+        lost = LieshapeError(f"lost the Dask scheduler ({_message(exc)}): rerun to resume")
+        record["outcome"] = f"stopped: {lost}"
+        raise lost from None
+    finally:
+        if client.status == "running":
+            client.cancel([f for view in pending for f in view if hasattr(f, "cancel")])
+        record |= {"ended": _now(), "frames": summary.frames, "skipped": summary.skipped}
+        record["failures"] = summary.failures
+        root.attrs["failures"] = summary.failures
+        root.attrs["runs"] = [*root.attrs.get("runs", []), record]
+    return summary
+
+
+def _run_units(root, store: str, units: list[Unit], n_frames: int, block: int, dtype: str, client, load: Callable,
+               call: Callable, label: str, fail_fast: bool, progress: bool, summary: Summary,
+               pending: list) -> None:  # fmt: skip
     from distributed import as_completed
 
-    summary = Summary(failures=list(failures))
     spans = blocks(n_frames, block)
     tag = root.attrs["lieshape_batch"]["fingerprint"][:12]
-    todo: dict[str, tuple[Unit, Any, list[int]]] = {}  # unit name -> (unit, its complete array, blocks to compute)
+    run = uuid.uuid4().hex[:8]  # this run's tasks that read or write the store: never those of an earlier run
+    keys = {unit.name: unit.name.replace("/", "-") for unit in units}
+    link = _dashboard(client) if progress else None
+    if link:
+        print(f"{label}: Dask dashboard at {link}", file=sys.stderr, flush=True)
+    arrays = {}
+    checks = []
     for unit in units:
-        V, done = target_arrays(root, unit.name, n_frames, unit.n_vertices, block, dtype, unit.attrs)
-        ok = verified_blocks(V, done, block)
+        _, done = target_arrays(root, unit.name, n_frames, unit.n_vertices, block, dtype, unit.attrs)
+        arrays[unit.name] = done
+        marks = done[:]
+        marked = np.flatnonzero(marks.any(axis=1))
+        for i in range(0, len(marked), VERIFY):
+            rows = marked[i : i + VERIFY]
+            args = (store, unit.name, tag, block, rows.tolist(), marks[rows])
+            key = f"verify-{keys[unit.name]}-{i}-{run}"
+            checks.append((unit.name, client.submit(verified_blocks, *args, key=key)))
+    verified: dict[str, set[int]] = {unit.name: set() for unit in units}
+    for name, ok in zip([n for n, _ in checks], client.gather([f for _, f in checks]) if checks else [], strict=True):
+        verified[name].update(ok)
+    todo: dict[str, tuple[Unit, list[int]]] = {}  # unit name -> (unit, blocks to compute)
+    for unit in units:
+        ok = verified[unit.name]
         summary.skipped += sum(e - s for b, (s, e) in enumerate(spans) if b in ok)
         missing = [b for b in range(len(spans)) if b not in ok]
         if missing:
-            todo[unit.name] = (unit, done, missing)
-    total = sum(spans[b][1] - spans[b][0] for _, _, missing in todo.values() for b in missing)
+            todo[unit.name] = (unit, missing)
+    total = sum(spans[b][1] - spans[b][0] for _, missing in todo.values() for b in missing)
     bar = Progress(total, label) if progress else None
-    if progress and _dashboard(client):
-        print(f"{label}: dashboard {_dashboard(client)}", file=sys.stderr)
-    keys = {name: name.replace("/", "-") for name in todo}
     setups = {}
-    for name, (unit, _, _) in todo.items():
+    for name, (unit, _) in todo.items():
         setups[name] = client.submit(unit.setup, *unit.args, key=f"setup-{keys[name]}-{tag}")
     users: dict[int, int] = {}
-    for _, _, missing in todo.values():
+    for _, missing in todo.values():
         for b in missing:
             users[b] = users.get(b, 0) + 1
     loads = {b: load(*spans[b]) for b in sorted(users)}
     chunks = {}
     for b in sorted(users):  # block-major: a block's inputs are released once every unit has it
-        for name, (unit, _, missing) in todo.items():
+        for name, (unit, missing) in todo.items():
             if b in missing:
-                args = (setups[name], loads[b], call, store, name, spans[b][0])
-                key = f"chunk-{keys[name]}-{b}-{tag}"
+                args = (setups[name], loads[b], call, store, name, tag, spans[b][0])
+                key = f"chunk-{keys[name]}-{b}-{run}"
                 future = client.submit(compute_block, *args, unit.n_vertices, dtype, key=key)
                 chunks[future] = (name, b)
+    pending += [setups.values(), loads.values(), chunks.keys()]
     failed_units: set[str] = set()
-    try:
-        for batch in as_completed(list(chunks), with_results=True, raise_errors=False).batches():
-            marks: dict[str, tuple[list[int], list[np.ndarray]]] = {}
-            for future, result in batch:
-                name, b = chunks.pop(future)
-                s, e = spans[b]
-                if future.status == "error":
-                    if name not in failed_units:
-                        failed_units.add(name)
-                        summary.failures.append({"item": name, "error": _message(result[1])})
-                else:
-                    mark, errors, kernel = result
-                    summary.kernel_seconds += kernel
-                    summary.frames += e - s
-                    if not errors:
-                        rows, digests = marks.setdefault(name, ([], []))
-                        rows.append(b)
-                        digests.append(mark)
-                    summary.failures += [{"item": item, "in": name, "error": msg} for item, msg in errors]
-                users[b] -= 1
-                if users[b] == 0:
-                    del loads[b]
-                if bar is not None:
-                    bar.update(e - s)
-            for name, (rows, digests) in marks.items():  # after the data: these blocks are complete
-                todo[name][1].oindex[np.array(rows), :] = np.stack(digests)
-            if fail_fast and summary.failures:
-                first = summary.failures[0]
-                raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")
-    finally:
-        pending = [f for f in [*chunks, *loads.values(), *setups.values()] if hasattr(f, "cancel")]
-        client.cancel(pending)
-        root.attrs["failures"] = summary.failures
-    return summary
+    for batch in as_completed(list(chunks), with_results=True, raise_errors=False).batches():
+        marks_of: dict[str, tuple[list[int], list[np.ndarray]]] = {}
+        for future, result in batch:
+            name, b = chunks.pop(future)
+            s, e = spans[b]
+            if future.status == "error":
+                if name not in failed_units:
+                    failed_units.add(name)
+                    summary.failures.append({"item": name, "error": _message(result[1])})
+            elif future.status == "finished":
+                mark, errors, kernel, setup, write = result
+                summary.kernel_seconds += kernel
+                summary.setup_seconds += setup
+                summary.write_seconds += write
+                summary.frames += e - s
+                if not errors:
+                    rows, digests = marks_of.setdefault(name, ([], []))
+                    rows.append(b)
+                    digests.append(mark)
+                summary.failures += [{"item": item, "in": name, "error": msg} for item, msg in errors]
+            else:  # cancelled: the client cancels every future when it loses the scheduler
+                raise LieshapeError(f"lost the Dask scheduler ({client.scheduler.address}): rerun to resume")
+            users[b] -= 1
+            if users[b] == 0:
+                del loads[b]
+            if bar is not None:
+                bar.update(e - s)
+        for name, (rows, digests) in marks_of.items():  # after the data: these blocks are complete
+            arrays[name].oindex[np.array(rows), :] = np.stack(digests)
+        if fail_fast and summary.failures:
+            first = summary.failures[0]
+            raise LieshapeError(f"{first['item']}: {first['error']} (--fail-fast: stopped)")
+
+
+def _now() -> str:
+    """UTC now, ISO 8601 to the second."""
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())

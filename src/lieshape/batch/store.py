@@ -6,8 +6,9 @@ one block of source poses; its attributes name the target, its reference and mar
 pose of every frame (frame i is pose i). Next to it, ``complete`` (blocks x 32 bytes, one chunk a block) holds the
 SHA-256 of each block's data once that block is written: a worker writes the data, the client writes the digest
 afterwards, so an interrupted run never leaves a block marked complete whose data is not all there, and a torn or
-altered chunk fails the check on a rerun (it is recomputed). The root's attributes hold the job (a rerun must be
-the same job) and the failures.
+altered chunk fails the check on a rerun (workers check the marked blocks; a failed one is recomputed). The root's
+attributes hold the job (a rerun must be the same job), the failures of the last run, and ``runs``: one record per
+run (start, end, frames written and skipped, its failures, how it ended), appended, never overwritten.
 """
 
 from __future__ import annotations
@@ -77,25 +78,23 @@ def target_arrays(root, name: str, n_frames: int, n_vertices: int, block: int, d
     return V, done
 
 
-def verified_blocks(vertices, complete, block: int) -> set[int]:
-    """The blocks whose digest is written and matches their data."""
-    marks = complete[:]
-    out = set()
-    for b in np.flatnonzero(marks.any(axis=1)):
-        s = int(b) * block
-        if np.array_equal(digest(vertices[s : s + block], str(vertices.dtype)), marks[b]):
-            out.add(int(b))
-    return out
+def verified_blocks(store: str, name: str, tag: str, block: int, rows: list[int], marks: np.ndarray) -> list[int]:
+    """The blocks among ``rows`` whose data matches their digest ``marks`` (one row each): a worker's task on a
+    rerun, so that the store is read where the job runs, in parallel, and not through the client."""
+    V = _vertices(str(store), name, tag)
+    return [b for b, mark in zip(rows, marks, strict=True)
+            if np.array_equal(digest(V[b * block : (b + 1) * block], str(V.dtype)), mark)]  # fmt: skip
 
 
 @functools.lru_cache(maxsize=64)
-def _vertices(store: str, name: str):
+def _vertices(store: str, name: str, tag: str):
+    """The array, opened once per process, store, group and job (``tag``: the job's fingerprint, so a store made
+    anew at the same path by another job is opened anew by a long-lived worker)."""
     import zarr
 
     return zarr.open_array(store, path=f"{name}/vertices", mode="r+")
 
 
-def write_block(store: str, name: str, start: int, X: np.ndarray) -> None:
-    """Write frames start..start+len(X) of the group ``name`` (a worker's part: whole chunks, no other writer);
-    the array is opened once per process and group."""
-    _vertices(str(store), name)[start : start + len(X)] = X
+def write_block(store: str, name: str, tag: str, start: int, X: np.ndarray) -> None:
+    """Write frames start..start+len(X) of the group ``name`` (a worker's part: whole chunks, no other writer)."""
+    _vertices(str(store), name, tag)[start : start + len(X)] = X
