@@ -94,3 +94,42 @@ def test_interpolate_manifest_pairs_sequences_and_t(files):
                          ({"sequences": [{"name": "s", "meshes": "pose1.obj"}]}, "two meshes or more")]:  # fmt: skip
         with pytest.raises(LieshapeError, match=message):
             parse_interpolate_manifest({**data, **bad}, base=files)
+
+
+def test_zarr_stacks_are_poses_named_by_row(files):
+    """A zarr array, a zarr group of one array, and an array inside a store (one job's output as another's input):
+    one pose a row, named path[i], read as written."""
+    import zarr
+
+    from lieshape.batch.manifest import load_stack
+
+    V, _ = shapes.bar(segments=(4, 1, 1))
+    S = np.stack([V, 2 * V, 3 * V])
+    zarr.create_array(str(files / "a.zarr"), shape=S.shape, chunks=(2, len(V), 3), dtype="float64")[:] = S
+    g = zarr.open_group(str(files / "g.zarr"), mode="w")
+    g.create_array("poses", shape=S.shape, dtype="float32")[:] = S
+    inner = zarr.open_group(str(files / "out.zarr"), mode="w").require_group("targets").require_group("t")
+    inner.create_array("vertices", shape=S[:2].shape, dtype="float64")[:] = S[:2]
+    specs = ["a.zarr", "g.zarr", "out.zarr/targets/t/vertices"]
+    j = parse_manifest(job(source={"reference": "ref.obj", "poses": specs}), base=files)
+    names = [p.name.replace(str(files) + "/", "") for p in j.poses]
+    assert names == [f"{s}[{i}]" for s, k in zip(specs, (3, 3, 2), strict=True) for i in range(k)]
+    assert np.array_equal(np.asarray(load_stack(j.poses[4].path)[1]), S[1].astype("float32"))
+    zarr.open_group(str(files / "two.zarr"), mode="w").create_array("x", shape=(1, 2, 3), dtype="f8")
+    zarr.open_group(str(files / "two.zarr"), mode="r+").create_array("y", shape=(1, 2, 3), dtype="f8")
+    zarr.create_array(str(files / "flat.zarr"), shape=(4, 3), dtype="float64")
+    for spec, message in [("two.zarr", "found 2 arrays"), ("flat.zarr", r"shape \(k, n, 3\), got \(4, 3\)")]:
+        with pytest.raises(LieshapeError, match=message):
+            parse_manifest(job(source={"reference": "ref.obj", "poses": spec}), base=files)
+
+
+def test_outputs_are_checked_and_not_part_of_the_job(files):
+    usd = {"outputs": {"usd": "usd/{name}.usdc", "up": "y", "fps": 30}}
+    j = parse_manifest(job(**usd), base=files)
+    assert j.outputs == {"usd": str(files / "usd/{name}.usdc"), "up": "+y", "fps": 30.0}
+    assert j.describe() == parse_manifest(job(), base=files).describe()  # a store resumes with other outputs
+    for outputs, message in [({"usd": "a.usd"}, "must hold {name}"), ({"usd": "{name}.abc"}, "end in .usd"),
+                             ({"up": "+y"}, "go with 'usd'"), ({"usd": "{name}.usd", "fps": 0}, "'fps' must be"),
+                             ({"usd": "{name}.usd", "up": "w"}, "'up'"), ({"glb": "x"}, "unknown field 'glb'")]:  # fmt: skip
+        with pytest.raises(LieshapeError, match=message):
+            parse_manifest(job(outputs=outputs), base=files)

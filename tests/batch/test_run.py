@@ -18,7 +18,7 @@ import pytest
 import zarr
 
 from lieshape import shapes
-from lieshape.batch.manifest import read_manifest
+from lieshape.batch.manifest import load_stack, read_manifest
 from lieshape.batch.run import dask_client, run_deform, run_interpolate, run_transfer
 from lieshape.cli.main import main
 from lieshape.io.data import data_dir
@@ -70,7 +70,7 @@ def serial(manifest: Path) -> dict[str, np.ndarray]:
     """Every target's frames by the library, one call per pose."""
     job = read_manifest(manifest)
     VP0, FP = read_mesh(job.source_reference, repair=job.repair)
-    poses = [np.load(p.path)[p.index] if p.index is not None else read_mesh(p.path)[0] for p in job.poses]
+    poses = [np.asarray(load_stack(p.path)[p.index]) if p.index is not None else read_mesh(p.path)[0] for p in job.poses]
     out = {}
     for t in job.targets:
         VQ0, FQ = read_mesh(t.reference, repair=job.repair)
@@ -126,6 +126,14 @@ def test_bad_items_are_named_and_the_rest_completes(client, tmp_path):
         keep = [i for i in range(10) if i not in (1, 2)]
         assert np.abs(got[name][keep] - want[name][keep]).max() <= 1e-12
     assert not root["targets/big/complete"][0].any() and root["targets/big/complete"][1].any()  # failed block open
+    V, F = shapes.bar(segments=(8, 2, 2))
+    write_mesh(tmp_path / "pose2.obj", V, F)  # mended: the rerun computes the open block, pose1 fails again
+    again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    assert sorted({Path(f["item"]).name for f in again.failures}) == ["pose1.obj"] and again.frames == 2 * 4
+    root = zarr.open_group(str(tmp_path / "out.zarr"), mode="r")
+    runs = root.attrs["runs"]  # each run's record kept: the first run's failures are not overwritten
+    assert [len(r["failures"]) for r in runs] == [4, 2] and [r["outcome"] for r in runs] == ["failed items"] * 2
+    assert runs[1]["skipped"] == 2 * 6 and root.attrs["failures"] == runs[1]["failures"]
 
 
 def serial_without(manifest: Path, bad: set[int]) -> dict[str, np.ndarray]:
@@ -148,6 +156,37 @@ def test_command_line_reports_failures_and_fail_fast(tmp_path, capsys):
     assert main([*args, "-o", str(tmp_path / "b.zarr"), "--fail-fast"]) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert last.startswith("lieshape: error: ") and "pose1.obj" in last and "--fail-fast" in last
+
+
+def test_zarr_pose_stacks_and_a_store_as_the_next_jobs_input(client, tmp_path):
+    """Poses from a zarr array (chunks that do not match the job's blocks), then one target's frames of that store
+    as the source poses of a second job: both equal the serial calls."""
+    manifest = bar_job(tmp_path, n_poses=9, files=0)
+    S = np.load(tmp_path / "poses.npy")
+    zarr.create_array(str(tmp_path / "poses.zarr"), shape=S.shape, chunks=(3, S.shape[1], 3), dtype="f8")[:] = S
+    data = json.loads(manifest.read_text())
+    data["source"]["poses"] = "poses.zarr"
+    manifest.write_text(json.dumps(data))
+    run_transfer(read_manifest(manifest), str(tmp_path / "a.zarr"), client, progress=False)
+    assert_equals_serial(tmp_path / "a.zarr", manifest)
+    data = {"source": {"reference": "big.obj", "poses": "a.zarr/targets/big/vertices"}, "block": 4}
+    data["targets"] = [{"name": "odd", "reference": "odd.obj"}]
+    (tmp_path / "next.json").write_text(json.dumps(data))
+    summary = run_transfer(read_manifest(tmp_path / "next.json"), str(tmp_path / "b.zarr"), client, progress=False)
+    assert summary.frames == 9 and not summary.failures
+    assert_equals_serial(tmp_path / "b.zarr", tmp_path / "next.json")
+
+
+def test_the_dashboard_link_is_printed_and_served_on_loopback(client, tmp_path, capsys):
+    import urllib.request
+
+    manifest = bar_job(tmp_path, n_poses=4)
+    run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client)
+    line = next(x for x in capsys.readouterr().err.splitlines() if "dashboard" in x)
+    link = line.split(" at ", 1)[1]
+    assert link.startswith("http://127.0.0.1:") and link.endswith("/status")
+    with urllib.request.urlopen(link, timeout=30) as page:
+        assert page.status == 200 and b"bokeh" in page.read().lower()
 
 
 def test_a_store_of_another_job_is_refused(client, tmp_path):

@@ -18,7 +18,7 @@ markers must share the source's connectivity (registered meshes).
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -56,12 +56,16 @@ class Target:
 @dataclass(kw_only=True)
 class Job:
     """What every job has: frames per chunk, the stored dtype, the references' repair (as ``--repair`` does:
-    duplicate faces, unused vertices) and the manifest's name."""
+    duplicate faces, unused vertices), the manifest's name and its ``outputs``: ``{"usd": "usd/{name}.usdc",
+    "up": "+y", "fps": 24}`` writes every array of the store, once complete, as a USD point cache (``{name}``: the
+    target, path or mesh; relative to the manifest's folder; ``up`` guessed from the mesh when not given). The
+    outputs are not part of the job: a store is resumed with other outputs."""
 
     block: int = 16
     dtype: str = "float64"
     repair: bool = False
     manifest: str = ""
+    outputs: dict = field(default_factory=dict)  # "usd" (a path with {name}), "up", "fps": written after the run
 
 
 @dataclass
@@ -121,7 +125,7 @@ def _field(data: dict, key: str, kind, where: str, default=None):
 
 def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> TransferJob:
     """The job of a manifest's parsed content (a dict); relative paths are taken from ``base``."""
-    _check_fields(data, name, {"method", "block", "dtype", "align", "repair", "source", "targets"})
+    _check_fields(data, name, {"method", "block", "dtype", "align", "repair", "source", "targets", "outputs"})
     method = TRANSFER.check(_field(data, "method", str, name, "lie"))
     block, dtype, repair = _common(data, name)
     align = _field(data, "align", bool, name, False)
@@ -142,7 +146,8 @@ def parse_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> T
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
         raise LieshapeError(f"{name}: two targets are named {dup!r}")
-    return TransferJob(method, reference, poses, targets, align, block=block, dtype=dtype, repair=repair, manifest=name)
+    return TransferJob(method, reference, poses, targets, align, block=block, dtype=dtype, repair=repair, manifest=name,
+                       outputs=_outputs(data, base, name))  # fmt: skip
 
 
 def _path(text: str, base: Path, where: str) -> str:
@@ -158,7 +163,7 @@ def _poses(spec: str, base: Path, where: str) -> list[Pose]:
     full = spec if Path(spec).is_absolute() else str(base / spec)
     if is_stack(full):
         try:
-            return [Pose(full, i) for i in range(len(load_stack(full)))]
+            return [Pose(full, i) for i in range(load_stack(full).shape[0])]
         except LieshapeError as exc:
             raise LieshapeError(f"{where}: {exc}") from None
     try:
@@ -274,7 +279,9 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
     from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
 
     _check_fields(
-        data, name, {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences"}
+        data,
+        name,
+        {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences", "outputs"},
     )
     method = MESH_INTERPOLATION.check(_field(data, "method", str, name, "lie-winding"))
     reconstruct = RECONSTRUCTION.check(_field(data, "reconstruct", str, name, "poisson"))
@@ -313,7 +320,8 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
     dup = next((n for n in names if names.count(n) > 1), None)
     if dup is not None:
         raise LieshapeError(f"{name}: two paths are named {dup!r}")
-    return InterpolateJob(method, reconstruct, ts, pairs, block=block, dtype=dtype, repair=repair, manifest=name)
+    return InterpolateJob(method, reconstruct, ts, pairs, block=block, dtype=dtype, repair=repair, manifest=name,
+                          outputs=_outputs(data, base, name))  # fmt: skip
 
 
 def _check_fields(data, name: str, known: set[str]) -> None:
@@ -333,6 +341,34 @@ def _common(data: dict, name: str) -> tuple[int, str, bool]:
     if dtype not in DTYPES:
         raise LieshapeError(f"{name}: 'dtype' must be one of {', '.join(DTYPES)}, got {dtype!r}")
     return block, dtype, _field(data, "repair", bool, name, False)
+
+
+def _outputs(data: dict, base: Path, name: str) -> dict:
+    """The manifest's ``outputs``, checked: ``usd`` a USD file name (``{name}`` in it), ``up``, ``fps``."""
+    from ..io.up_axis import parse_up
+    from ..io.usd import USD_SUFFIXES
+
+    where = f"{name}: outputs"
+    out = data.get("outputs", {})
+    if not isinstance(out, dict):
+        raise LieshapeError(f"{where}: must be a mapping")
+    unknown = set(out) - {"usd", "up", "fps"}
+    if unknown:
+        raise LieshapeError(f"{where}: unknown field {sorted(unknown)[0]!r}")
+    if "usd" not in out:
+        if out:
+            raise LieshapeError(f"{where}: 'up' and 'fps' go with 'usd'")
+        return {}
+    usd = _field(out, "usd", str, where)
+    if "{name}" not in usd or Path(usd).suffix.lower() not in USD_SUFFIXES:
+        raise LieshapeError(f"{where}: 'usd' must hold {{name}} and end in {', '.join(USD_SUFFIXES)}, got {usd!r}")
+    result: dict = {"usd": usd if Path(usd).is_absolute() else str(base / usd)}
+    if "up" in out:
+        result["up"] = parse_up(_field(out, "up", str, where), f"{where}: 'up'")
+    fps = out.get("fps", 24)
+    if not isinstance(fps, int | float) or isinstance(fps, bool) or not fps > 0:
+        raise LieshapeError(f"{where}: 'fps' must be a positive number, got {fps!r}")
+    return result | {"fps": float(fps)}
 
 
 def _list(data: dict, key: str, name: str) -> list[dict]:
@@ -378,7 +414,7 @@ def parse_deform_manifest(data, *, base: Path = Path("."), name: str = "manifest
     from ..io.sequences import natural_key
     from ..registry import DEFORMATION
 
-    _check_fields(data, name, {"method", "weights", "mesh", "handles", "block", "dtype", "repair"})
+    _check_fields(data, name, {"method", "weights", "mesh", "handles", "block", "dtype", "repair", "outputs"})
     method = DEFORMATION.check(_field(data, "method", str, name, "lie"))
     weights = HANDLE_WEIGHTS.check(_field(data, "weights", str, name, "biharmonic"))
     block, dtype, repair = _common(data, name)
@@ -394,4 +430,5 @@ def parse_deform_manifest(data, *, base: Path = Path("."), name: str = "manifest
         if not found or not Path(found[0]).exists():
             raise LieshapeError(f"{name}: handles {spec}: no such file")
         files += found
-    return DeformJob(method, weights, mesh, files, block=block, dtype=dtype, repair=repair, manifest=name)
+    return DeformJob(method, weights, mesh, files, block=block, dtype=dtype, repair=repair, manifest=name,
+                     outputs=_outputs(data, base, name))  # fmt: skip

@@ -38,6 +38,40 @@ def register(sub) -> None:
         "Every handles file of the manifest (the same handles, each with its own motions) applied to the rest mesh; "
         "the store holds poses/MESH/vertices (files x vertices x 3), chunked by block of frames.",
     )
+    _export(jobs)
+
+
+def _export(jobs) -> None:
+    from .options import add_up_option
+
+    e = jobs.add_parser(
+        "export",
+        help="one target's (path's, mesh's) frames of a store as a USD point cache",
+        description="Write every frame of one array of a batch store (a transfer's target, an interpolation's "
+        "path, a deformation's mesh) as one USD stage: a point cache (time-sampled points of one UsdGeom.Mesh, "
+        "the faces of its mesh), upAxis and metersPerUnit set. Every block is checked complete first.",
+    )
+    e.add_argument("store", metavar="STORE.zarr", help="a store written by lieshape batch")
+    e.add_argument("--target", required=True, metavar="NAME", help="the array: a target, path or mesh name")
+    e.add_argument("--usd", required=True, metavar="FILE.usd", help="the stage to write (.usd, .usda, .usdc)")
+    e.add_argument("--usd-blendshapes", action="store_true",
+                   help="UsdSkel blend shapes (one per frame after the first, named by its source pose) instead")  # fmt: skip
+    e.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24): frame k at k / fps s")
+    add_up_option(e)
+    e.set_defaults(func=cmd_export)
+
+
+def cmd_export(args) -> int:
+    from ..batch.export import export_usd
+    from ..io.usd import check_usd_path
+    from .options import resolve_up, say_up_notes
+
+    check_usd_path(args.usd)
+    path = export_usd(args.store, args.target, args.usd, up=lambda V, F: resolve_up(args, V, F), fps=args.fps,
+                      blendshapes=args.usd_blendshapes)  # fmt: skip
+    say_up_notes(args)
+    print(f"wrote {path}")
+    return 0
 
 
 def _job(jobs, name: str, help: str, description: str) -> None:
@@ -64,6 +98,7 @@ def _positive(text: str) -> int:
 
 
 def cmd_batch(args) -> int:
+    from ..batch.export import write_outputs
     from ..batch.manifest import read_manifest
     from ..batch.run import Summary, dask_client, run_deform, run_interpolate, run_transfer
     from ..errors import LieshapeError
@@ -73,6 +108,10 @@ def cmd_batch(args) -> int:
     run = runs.get(args.job, run_transfer)
     with dask_client(args.scheduler, args.workers, args.threads_per_worker) as client:
         summary = run(job, args.output, client, fail_fast=args.fail_fast)
+    written, failed = write_outputs(job.outputs, args.output)
+    summary.failures += failed
+    for path in written:
+        print(f"wrote {path}")
     for f in summary.failures:
         where = f" (in {f['in']})" if "in" in f else ""
         print(f"lieshape: failed: {f['item']}{where}: {f['error']}", file=sys.stderr)

@@ -54,6 +54,8 @@ def usd_time_codes(times: ArrayLike) -> tuple[np.ndarray, float]:
 
     >>> usd_time_codes([0, 0.5, 1.0])
     (array([0., 1., 2.]), 2.0)
+    >>> usd_time_codes(np.arange(3) / 24)[1]
+    24.0
     >>> usd_time_codes([0, 0.25, 1.0])
     (array([ 0.,  6., 24.]), 24.0)
     """
@@ -62,7 +64,7 @@ def usd_time_codes(times: ArrayLike) -> tuple[np.ndarray, float]:
     if len(t) > 1:
         dt = np.diff(t)
         if np.allclose(dt, dt[0], rtol=1e-6, atol=0.0):
-            fps = 1.0 / float(dt.mean())
+            fps = round(1.0 / float(dt.mean()), 9)  # k / 24 s: 24 codes a second, not 23.999999999999996
     codes = t * fps
     near = np.abs(codes - np.round(codes)) < 1e-6 * np.maximum(1.0, np.abs(codes))
     codes[near] = np.round(codes[near])
