@@ -128,8 +128,9 @@ def test_outputs_are_checked_and_not_part_of_the_job(files):
     j = parse_manifest(job(**usd), base=files)
     assert j.outputs == {"usd": str(files / "usd/{name}.usdc"), "up": "+y", "fps": 30.0}
     assert j.describe() == parse_manifest(job(), base=files).describe()  # a store resumes with other outputs
-    for outputs, message in [({"usd": "a.usd"}, "must hold {name}"), ({"usd": "{name}.abc"}, "end in .usd"),
-                             ({"up": "+y"}, "go with 'usd'"), ({"usd": "{name}.usd", "fps": 0}, "'fps' must be"),
-                             ({"usd": "{name}.usd", "up": "w"}, "'up'"), ({"glb": "x"}, "unknown field 'glb'")]:  # fmt: skip
+    bad = [({"usd": "a.usd"}, "must hold {name}"), ({"usd": "{name}.abc"}, "end in .usd"),
+           ({"up": "+y"}, "go with 'usd'"), ({"usd": "{name}.usd", "fps": 0}, "'fps' must be"),
+           ({"usd": "{name}.usd", "up": "w"}, "'up'"), ({"glb": "x"}, "unknown field 'glb'")]  # fmt: skip
+    for outputs, message in bad:
         with pytest.raises(LieshapeError, match=message):
             parse_manifest(job(outputs=outputs), base=files)

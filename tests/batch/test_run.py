@@ -70,7 +70,8 @@ def serial(manifest: Path) -> dict[str, np.ndarray]:
     """Every target's frames by the library, one call per pose."""
     job = read_manifest(manifest)
     VP0, FP = read_mesh(job.source_reference, repair=job.repair)
-    poses = [np.asarray(load_stack(p.path)[p.index]) if p.index is not None else read_mesh(p.path)[0] for p in job.poses]
+    poses = [np.asarray(load_stack(p.path)[p.index]) if p.index is not None else read_mesh(p.path)[0]
+             for p in job.poses]  # fmt: skip
     out = {}
     for t in job.targets:
         VQ0, FQ = read_mesh(t.reference, repair=job.repair)
@@ -307,7 +308,8 @@ def test_a_killed_scheduler_leaves_no_false_mark_and_a_rerun_completes(tmp_path)
                 p.kill()
                 p.wait(timeout=30)
     assert job.returncode == 2, err
-    assert err.strip().splitlines()[-1].startswith("lieshape: error: lost the Dask scheduler") and "Traceback" not in err, err
+    assert err.strip().splitlines()[-1].startswith("lieshape: error: lost the Dask scheduler"), err
+    assert "Traceback" not in err, err
     want = serial(manifest)
     root = zarr.open_group(str(store), mode="r")
     marked = 0

@@ -297,6 +297,22 @@ def test_marker_transfer_between_resolutions():
     assert errors["sumner"] < 0.012, errors
 
 
+def test_the_matching_is_cached_with_the_weights(tmp_path, monkeypatch):
+    """With cache_dir the second correspondence reads the matching (and the weights) back, equal exactly; a
+    damaged match file is recomputed."""
+    import lieshape.transfer.correspondence as corr
+
+    Vc, Fc, Vf, Ff, mk = _cylinders()
+    first = marker_correspondence(Vc, Fc, Vf, Ff, mk, cache_dir=tmp_path)
+    (cached,) = tmp_path.glob("match-*.npz")
+    monkeypatch.setattr(corr, "match_weights", lambda *a, **k: pytest.fail("matched again"))
+    again = marker_correspondence(Vc, Fc, Vf, Ff, mk, cache_dir=tmp_path)
+    assert (again.matrix != first.matrix).nnz == 0 and again.matrix.shape == first.matrix.shape
+    monkeypatch.undo()
+    cached.write_bytes(b"torn")
+    assert (marker_correspondence(Vc, Fc, Vf, Ff, mk, cache_dir=tmp_path).matrix != first.matrix).nnz == 0
+
+
 def test_marker_transfer_with_alignment_follows_a_turned_target():
     Vc, Fc, Vf, Ff, mk = _cylinders()
     turned = similarity(Vf)

@@ -32,6 +32,8 @@ from ..errors import LieshapeError
 from .manifest import DeformJob, InterpolateJob, Pair, Pose, Target, TransferJob, load_stack
 from .store import blocks, digest, open_store, target_arrays, verified_blocks, write_block
 
+TIMES = ("kernel", "setup", "write")  # what a chunk task times (``compute_block``)
+
 
 @dataclass
 class Summary:
@@ -45,6 +47,7 @@ class Summary:
     setup_seconds: float = 0.0  # factorisations rebuilt on the workers (the setup tasks themselves not counted)
     write_seconds: float = 0.0  # chunks converted, written and hashed
     wall_seconds: float = 0.0
+    workers: dict[str, dict[str, float]] = field(default_factory=dict)  # per worker: frames and each of TIMES
 
 
 # ------------------------------------------------------------------------------------------- worker tasks
@@ -225,8 +228,9 @@ def factor_solvers(obj, depth: int = 4) -> None:
 
 def compute_block(obj, loaded, call, store: str, name: str, tag: str, start: int, n_vertices: int, dtype: str):
     """One output chunk: ``call(obj, x)`` for every input x of the block (NaN frames for failed inputs), written
-    into the store; returns (digest, failures, seconds in ``call``, seconds rebuilding ``obj``'s factorisations
-    on this worker (once a worker), seconds writing and hashing)."""
+    into the store; returns (digest, failures, timings: seconds in ``call`` ("kernel"), rebuilding ``obj``'s
+    factorisations on this worker ("setup", once a worker), converting, writing and hashing ("write"), and the
+    worker's address)."""
     t0 = time.perf_counter()
     factor_solvers(obj)
     setup = time.perf_counter() - t0
@@ -247,7 +251,17 @@ def compute_block(obj, loaded, call, store: str, name: str, tag: str, start: int
     stored = X.astype(dtype, copy=False)
     write_block(store, name, tag, start, stored)
     mark = digest(stored, dtype)
-    return mark, errors, kernel, setup, time.perf_counter() - t0
+    return mark, errors, {"kernel": kernel, "setup": setup, "write": time.perf_counter() - t0, "worker": _worker()}
+
+
+def _worker() -> str:
+    """This worker's address (empty outside a Dask worker)."""
+    try:
+        from distributed import get_worker
+
+        return str(get_worker().address)
+    except ValueError:  # not in a worker
+        return ""
 
 
 def _message(exc: BaseException) -> str:
@@ -280,10 +294,10 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, thread
     if address:
         # a lost scheduler is our one line, not the comms' traces (silenced as the LocalCluster's silence_logs)
         names = ["distributed", "tornado.application", "asyncio"]
-        names += [n for n in logging.root.manager.loggerDict if n.startswith("distributed.")]
-        levels = {n: logging.getLogger(n).level for n in names}
-        for n in names:
-            logging.getLogger(n).setLevel(logging.CRITICAL)
+        names += [name for name in logging.root.manager.loggerDict if name.startswith("distributed.")]
+        levels = {name: logging.getLogger(name).level for name in names}
+        for name in names:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
         try:
             try:
                 client = Client(address, timeout="20s")
@@ -294,8 +308,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, thread
             finally:
                 client.close()
         finally:
-            for n, level in levels.items():
-                logging.getLogger(n).setLevel(level)
+            for name, level in levels.items():
+                logging.getLogger(name).setLevel(level)
         return
     n = workers or max(1, (os.cpu_count() or 1) // threads)
     with (
@@ -486,13 +500,13 @@ def _run_units(root, store: str, units: list[Unit], n_frames: int, block: int, d
         marks = done[:]
         marked = np.flatnonzero(marks.any(axis=1))
         for i in range(0, len(marked), VERIFY):
-            rows = marked[i : i + VERIFY]
-            args = (store, unit.name, tag, block, rows.tolist(), marks[rows])
+            group = marked[i : i + VERIFY]
             key = f"verify-{keys[unit.name]}-{i}-{run}"
-            checks.append((unit.name, client.submit(verified_blocks, *args, key=key)))
+            future = client.submit(verified_blocks, store, unit.name, tag, block, group.tolist(), marks[group], key=key)
+            checks.append((unit.name, future))
     verified: dict[str, set[int]] = {unit.name: set() for unit in units}
-    for name, ok in zip([n for n, _ in checks], client.gather([f for _, f in checks]) if checks else [], strict=True):
-        verified[name].update(ok)
+    for name, good in zip([n for n, _ in checks], client.gather([f for _, f in checks]) if checks else [], strict=True):
+        verified[name].update(good)
     todo: dict[str, tuple[Unit, list[int]]] = {}  # unit name -> (unit, blocks to compute)
     for unit in units:
         ok = verified[unit.name]
@@ -530,11 +544,15 @@ def _run_units(root, store: str, units: list[Unit], n_frames: int, block: int, d
                     failed_units.add(name)
                     summary.failures.append({"item": name, "error": _message(result[1])})
             elif future.status == "finished":
-                mark, errors, kernel, setup, write = result
-                summary.kernel_seconds += kernel
-                summary.setup_seconds += setup
-                summary.write_seconds += write
+                mark, errors, times = result
+                summary.kernel_seconds += times["kernel"]
+                summary.setup_seconds += times["setup"]
+                summary.write_seconds += times["write"]
                 summary.frames += e - s
+                mine = summary.workers.setdefault(times["worker"], dict.fromkeys(("frames", *TIMES), 0.0))
+                mine["frames"] += e - s
+                for k in TIMES:
+                    mine[k] += times[k]
                 if not errors:
                     rows, digests = marks_of.setdefault(name, ([], []))
                     rows.append(b)

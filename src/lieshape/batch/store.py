@@ -1,14 +1,16 @@
 """The zarr store of a batch job, and which of its chunks are complete.
 
 Layout: ``targets/<name>/vertices`` (``paths/<name>/vertices`` for an interpolation): frames x vertices x 3, the
-job's dtype, zarr's default compression, chunked by ``block`` frames, so one chunk holds one target's vertices for
-one block of source poses; its attributes name the target, its reference and markers, the method and the source
-pose of every frame (frame i is pose i). Next to it, ``complete`` (blocks x 32 bytes, one chunk a block) holds the
-SHA-256 of each block's data once that block is written: a worker writes the data, the client writes the digest
-afterwards, so an interrupted run never leaves a block marked complete whose data is not all there, and a torn or
-altered chunk fails the check on a rerun (workers check the marked blocks; a failed one is recomputed). The root's
-attributes hold the job (a rerun must be the same job), the failures of the last run, and ``runs``: one record per
-run (start, end, frames written and skipped, its failures, how it ended), appended, never overwritten.
+job's dtype, chunked by ``block`` frames, so one chunk holds one target's vertices for one block of source poses;
+compressed by Blosc (LZ4 after a byte shuffle: on vertex coordinates about twice as fast as zarr's default zstd and
+a little smaller, only the shuffled sign and exponent bytes compressing). Its attributes name the target, its
+reference and markers, the method and the source pose of every frame (frame i is pose i). Next to it, ``complete``
+(blocks x 32 bytes, one chunk a block) holds the SHA-256 of each block's data once that block is written: a worker
+writes the data, the client writes the digest afterwards, so an interrupted run never leaves a block marked
+complete whose data is not all there, and a torn or altered chunk fails the check on a rerun (workers check the
+marked blocks; a failed one is recomputed). The root's attributes hold the job (a rerun must be the same job), the
+failures of the last run, and ``runs``: one record per run (start, end, frames written and skipped, its failures,
+how it ended), appended, never overwritten.
 """
 
 from __future__ import annotations
@@ -28,8 +30,8 @@ DIGEST = 32  # bytes of SHA-256
 
 def digest(X: np.ndarray, dtype: str) -> np.ndarray:
     """SHA-256 of the block's data as stored, (32,) uint8."""
-    data = np.ascontiguousarray(X, dtype=dtype)
-    return np.frombuffer(hashlib.sha256(data.tobytes()).digest(), dtype=np.uint8)
+    data = np.ascontiguousarray(X, dtype=dtype)  # hashed through its buffer: no copy of the block
+    return np.frombuffer(hashlib.sha256(data.data).digest(), dtype=np.uint8)
 
 
 def fingerprint(job: dict) -> str:
@@ -64,6 +66,8 @@ def blocks(n_frames: int, block: int) -> list[tuple[int, int]]:
 def target_arrays(root, name: str, n_frames: int, n_vertices: int, block: int, dtype: str, attrs: dict):
     """(vertices, complete) of a target (a path, for an interpolation), created when missing; ``name`` is the
     group's path in the store, ``targets/<target>`` or ``paths/<path>``."""
+    from zarr.codecs import BloscCodec
+
     group = root
     for part in name.split("/"):  # each level its own group: zarr 3 has no implicit groups
         group = group.require_group(part)
@@ -71,7 +75,12 @@ def target_arrays(root, name: str, n_frames: int, n_vertices: int, block: int, d
         return group["vertices"], group["complete"]
     n_blocks = len(blocks(n_frames, block))
     V = group.create_array(
-        "vertices", shape=(n_frames, n_vertices, 3), chunks=(block, n_vertices, 3), dtype=dtype, fill_value=np.nan
+        "vertices",
+        shape=(n_frames, n_vertices, 3),
+        chunks=(block, n_vertices, 3),
+        dtype=dtype,
+        fill_value=np.nan,
+        compressors=[BloscCodec(cname="lz4", clevel=5, shuffle="shuffle")],
     )
     V.attrs.update(attrs)
     done = group.create_array("complete", shape=(n_blocks, DIGEST), chunks=(1, DIGEST), dtype="uint8", fill_value=0)

@@ -54,8 +54,11 @@ def _export(jobs) -> None:
     e.add_argument("store", metavar="STORE.zarr", help="a store written by lieshape batch")
     e.add_argument("--target", required=True, metavar="NAME", help="the array: a target, path or mesh name")
     e.add_argument("--usd", required=True, metavar="FILE.usd", help="the stage to write (.usd, .usda, .usdc)")
-    e.add_argument("--usd-blendshapes", action="store_true",
-                   help="UsdSkel blend shapes (one per frame after the first, named by its source pose) instead")  # fmt: skip
+    e.add_argument(
+        "--usd-blendshapes",
+        action="store_true",
+        help="UsdSkel blend shapes (one per frame after the first, named by its source pose) instead",
+    )
     e.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24): frame k at k / fps s")
     add_up_option(e)
     e.set_defaults(func=cmd_export)

@@ -155,7 +155,9 @@ def marker_correspondence(
     ``weights``: ``"biharmonic"`` (default: unconstrained, one factorisation for all markers; the weights overshoot
     [0, 1]) or ``"bbw"`` (bounded biharmonic, the thesis; the coupled QP grows with the number of markers).
     Both match equally well on a coarse -> fine cylinder (11 markers, bent by 90 degrees: 0.86 % of the
-    bounding-box diagonal at most); the bounded solve costs far more, so it is not the default.
+    bounding-box diagonal at most); the bounded solve costs far more, so it is not the default. ``cache_dir``
+    keeps both meshes' weights and the matching (``match-<sha256>.npz``, keyed by both weight matrices and
+    ``neighbours``), so that a batch job's setup on a rerun, or on every worker, reads them instead.
     """
     from ..deform import weights as dual_weights
 
@@ -163,6 +165,42 @@ def marker_correspondence(
     solve = dual_weights.bbw_dual if HANDLE_WEIGHTS.check(weights) == "bbw" else dual_weights.biharmonic_dual
     WP = solve(VP, FP, [np.array([f]) for f in fs], cache_dir=cache_dir)
     WQ = solve(VQ, FQ, [np.array([f]) for f in ft], cache_dir=cache_dir)
-    M = match_weights(WP, WQ, neighbours)
+    M = _cached_match(WP, WQ, neighbours, cache_dir)
     ps, pt = markers.points(VP, FP, VQ, FQ)
     return Correspondence(M, fs, ft, ps, pt)
+
+
+def _cached_match(WP: np.ndarray, WQ: np.ndarray, neighbours: int, cache_dir) -> sp.csr_matrix:
+    """``match_weights(WP, WQ, neighbours)``, stored under ``cache_dir`` (None: no cache) keyed by its inputs;
+    written atomically, an unreadable or stale file recomputed."""
+    import hashlib
+    from pathlib import Path
+
+    from ..io.arrays import atomic_write
+
+    if cache_dir is None:
+        return match_weights(WP, WQ, neighbours)
+    h = hashlib.sha256(f"lieshape-match-v1:{int(neighbours)}\n".encode())
+    for W in (WP, WQ):
+        W = np.ascontiguousarray(W, dtype=np.float64)
+        h.update(f"{W.shape}\n".encode())
+        h.update(W.tobytes())
+    key = h.hexdigest()
+    path = Path(cache_dir) / f"match-{key}.npz"
+    if path.is_file():
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if str(z["key"]) == key:
+                    M = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=(len(WQ), len(WP)))
+                    M.check_format(full_check=True)
+                    return M
+        except (OSError, ValueError, KeyError):
+            pass  # unreadable or stale: recompute and overwrite
+    M = match_weights(WP, WQ, neighbours)
+
+    def write(tmp):
+        with open(tmp, "wb") as fh:
+            np.savez(fh, data=M.data, indices=M.indices, indptr=M.indptr, key=np.array(key))
+
+    atomic_write(path, write)
+    return M
