@@ -106,8 +106,14 @@ def test_store_equals_serial_calls(client, tmp_path, make):
     V = root[f"targets/{next(iter(root['targets'].group_keys()))}/vertices"]
     assert V.chunks[0] == 4 and V.attrs["source_poses"] == [p.name for p in read_manifest(manifest).poses]
     assert V.compressors  # compressed
-    again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    from distributed import get_task_stream
+
+    with get_task_stream(client) as stream:
+        again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
     assert again.frames == 0 and again.skipped == summary.frames  # every block verified, nothing recomputed
+    workers = set(client.scheduler_info()["workers"])
+    checks = [t for t in stream.data if t["key"].startswith("verify-")]
+    assert checks and {t["worker"] for t in checks} <= workers  # the marked blocks are checked by worker tasks
 
 
 def test_bad_items_are_named_and_the_rest_completes(client, tmp_path):
