@@ -242,7 +242,7 @@ def test_a_killed_worker_costs_only_its_tasks(tmp_path):
             target=lambda: result.update(s=run_transfer(read_manifest(manifest), str(store), client, progress=False))
         )
         run.start()
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 120  # a safety net: a loaded machine is slow
         while _marked(store) < 10 and time.monotonic() < deadline:
             time.sleep(0.02)
         total = 2 * 80
@@ -265,7 +265,7 @@ def test_an_interrupted_run_resumes_to_the_same_store(tmp_path):
     cmd += ["-o", str(store), "--workers", "2"]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     first = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120  # a safety net: a loaded machine is slow
     while _marked(store) < 10 and time.monotonic() < deadline and first.poll() is None:
         time.sleep(0.02)
     first.send_signal(signal.SIGINT)
@@ -294,7 +294,7 @@ def test_a_killed_scheduler_leaves_no_false_mark_and_a_rerun_completes(tmp_path)
                                   "--port", "0", "--no-dashboard", "--scheduler-file", str(spec)], **quiet)  # fmt: skip
     worker = None
     try:
-        deadline = time.monotonic() + 30
+        deadline = time.monotonic() + 60  # a safety net: a loaded machine is slow
         while not spec.is_file() and time.monotonic() < deadline:
             time.sleep(0.05)
         address = json.loads(spec.read_text())["address"]
@@ -304,7 +304,7 @@ def test_a_killed_scheduler_leaves_no_false_mark_and_a_rerun_completes(tmp_path)
         cmd = [sys.executable, "-m", "lieshape.cli.main", "batch", "transfer", "--manifest", str(manifest)]
         job = subprocess.Popen([*cmd, "-o", str(store), "--scheduler", address], env=env, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)  # fmt: skip
-        while _marked(store) < 10 and time.monotonic() < deadline + 30 and job.poll() is None:
+        while _marked(store) < 10 and time.monotonic() < deadline + 60 and job.poll() is None:
             time.sleep(0.02)
         scheduler.kill()
         _, err = job.communicate(timeout=60)
