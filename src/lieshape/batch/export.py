@@ -58,9 +58,9 @@ def complete_frames(store: str | Path, name: str) -> tuple[np.ndarray, np.ndarra
     V, marks = group["vertices"], group["complete"][:]
     job = root.attrs["lieshape_batch"]["job"]
     block = int(job["block"])
-    X = V[:].astype(np.float64)
+    X = V[:].astype(np.float64)  # exact for float32 too: the digest of X in the stored dtype is the stored one's
     bad = [(s, e) for b, (s, e) in enumerate(blocks(len(X), block))
-           if not np.array_equal(digest(V[s:e], str(V.dtype)), marks[b])]  # fmt: skip
+           if not np.array_equal(digest(X[s:e], str(V.dtype)), marks[b])]  # fmt: skip
     if bad:
         frames = ", ".join(f"{s}-{e - 1}" for s, e in bad[:5]) + (", ..." if len(bad) > 5 else "")
         raise LieshapeError(f"{store}: {found[0]}: frames {frames} are not complete (failed items or an interrupted "
