@@ -18,7 +18,7 @@ import pytest
 import zarr
 
 from lieshape import shapes
-from lieshape.batch.manifest import read_manifest
+from lieshape.batch.manifest import load_stack, read_manifest
 from lieshape.batch.run import dask_client, run_deform, run_interpolate, run_transfer
 from lieshape.cli.main import main
 from lieshape.errors import LieshapeError
@@ -71,7 +71,8 @@ def serial(manifest: Path) -> dict[str, np.ndarray]:
     """Every target's frames by the library, one call per pose."""
     job = read_manifest(manifest)
     VP0, FP = read_mesh(job.source_reference, repair=job.repair)
-    poses = [np.load(p.path)[p.index] if p.index is not None else read_mesh(p.path)[0] for p in job.poses]
+    poses = [np.asarray(load_stack(p.path)[p.index]) if p.index is not None else read_mesh(p.path)[0]
+             for p in job.poses]  # fmt: skip
     out = {}
     for t in job.targets:
         VQ0, FQ = read_mesh(t.reference, repair=job.repair)
@@ -106,8 +107,14 @@ def test_store_equals_serial_calls(client, tmp_path, make):
     V = root[f"targets/{next(iter(root['targets'].group_keys()))}/vertices"]
     assert V.chunks[0] == 4 and V.attrs["source_poses"] == [p.name for p in read_manifest(manifest).poses]
     assert V.compressors  # compressed
-    again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    from distributed import get_task_stream
+
+    with get_task_stream(client) as stream:
+        again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
     assert again.frames == 0 and again.skipped == summary.frames  # every block verified, nothing recomputed
+    workers = set(client.scheduler_info()["workers"])
+    checks = [t for t in stream.data if t["key"].startswith("verify-")]
+    assert checks and {t["worker"] for t in checks} <= workers  # the marked blocks are checked by worker tasks
 
 
 def test_bad_items_are_named_and_the_rest_completes(client, tmp_path):
@@ -127,6 +134,14 @@ def test_bad_items_are_named_and_the_rest_completes(client, tmp_path):
         keep = [i for i in range(10) if i not in (1, 2)]
         assert np.abs(got[name][keep] - want[name][keep]).max() <= 1e-12
     assert not root["targets/big/complete"][0].any() and root["targets/big/complete"][1].any()  # failed block open
+    V, F = shapes.bar(segments=(8, 2, 2))
+    write_mesh(tmp_path / "pose2.obj", V, F)  # mended: the rerun computes the open block, pose1 fails again
+    again = run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client, progress=False)
+    assert sorted({Path(f["item"]).name for f in again.failures}) == ["pose1.obj"] and again.frames == 2 * 4
+    root = zarr.open_group(str(tmp_path / "out.zarr"), mode="r")
+    runs = root.attrs["runs"]  # each run's record kept: the first run's failures are not overwritten
+    assert [len(r["failures"]) for r in runs] == [4, 2] and [r["outcome"] for r in runs] == ["failed items"] * 2
+    assert runs[1]["skipped"] == 2 * 6 and root.attrs["failures"] == runs[1]["failures"]
 
 
 def serial_without(manifest: Path, bad: set[int]) -> dict[str, np.ndarray]:
@@ -149,6 +164,37 @@ def test_command_line_reports_failures_and_fail_fast(tmp_path, capsys):
     assert main([*args, "-o", str(tmp_path / "b.zarr"), "--fail-fast"]) == 2
     last = capsys.readouterr().err.strip().splitlines()[-1]
     assert last.startswith("lieshape: error: ") and "pose1.obj" in last and "--fail-fast" in last
+
+
+def test_zarr_pose_stacks_and_a_store_as_the_next_jobs_input(client, tmp_path):
+    """Poses from a zarr array (chunks that do not match the job's blocks), then one target's frames of that store
+    as the source poses of a second job: both equal the serial calls."""
+    manifest = bar_job(tmp_path, n_poses=9, files=0)
+    S = np.load(tmp_path / "poses.npy")
+    zarr.create_array(str(tmp_path / "poses.zarr"), shape=S.shape, chunks=(3, S.shape[1], 3), dtype="f8")[:] = S
+    data = json.loads(manifest.read_text())
+    data["source"]["poses"] = "poses.zarr"
+    manifest.write_text(json.dumps(data))
+    run_transfer(read_manifest(manifest), str(tmp_path / "a.zarr"), client, progress=False)
+    assert_equals_serial(tmp_path / "a.zarr", manifest)
+    data = {"source": {"reference": "big.obj", "poses": "a.zarr/targets/big/vertices"}, "block": 4}
+    data["targets"] = [{"name": "odd", "reference": "odd.obj"}]
+    (tmp_path / "next.json").write_text(json.dumps(data))
+    summary = run_transfer(read_manifest(tmp_path / "next.json"), str(tmp_path / "b.zarr"), client, progress=False)
+    assert summary.frames == 9 and not summary.failures
+    assert_equals_serial(tmp_path / "b.zarr", tmp_path / "next.json")
+
+
+def test_the_dashboard_link_is_printed_and_served_on_loopback(client, tmp_path, capsys):
+    import urllib.request
+
+    manifest = bar_job(tmp_path, n_poses=4)
+    run_transfer(read_manifest(manifest), str(tmp_path / "out.zarr"), client)
+    line = next(x for x in capsys.readouterr().err.splitlines() if "dashboard" in x)
+    link = line.split(" at ", 1)[1]
+    assert link.startswith("http://127.0.0.1:") and link.endswith("/status")
+    with urllib.request.urlopen(link, timeout=30) as page:
+        assert page.status == 200 and b"bokeh" in page.read().lower()
 
 
 def test_a_store_of_another_job_is_refused(client, tmp_path):
@@ -197,7 +243,7 @@ def test_a_killed_worker_costs_only_its_tasks(tmp_path):
             target=lambda: result.update(s=run_transfer(read_manifest(manifest), str(store), client, progress=False))
         )
         run.start()
-        deadline = time.monotonic() + 60
+        deadline = time.monotonic() + 120  # a safety net: a loaded machine is slow
         while _marked(store) < 10 and time.monotonic() < deadline:
             time.sleep(0.02)
         total = 2 * 80
@@ -220,7 +266,7 @@ def test_an_interrupted_run_resumes_to_the_same_store(tmp_path):
     cmd += ["-o", str(store), "--workers", "2"]
     env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
     first = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 120  # a safety net: a loaded machine is slow
     while _marked(store) < 10 and time.monotonic() < deadline and first.poll() is None:
         time.sleep(0.02)
     first.send_signal(signal.SIGINT)
@@ -232,6 +278,62 @@ def test_an_interrupted_run_resumes_to_the_same_store(tmp_path):
     assert second.returncode == 0, second.stderr
     assert f"({2 * done} already complete)" in second.stdout
     assert_equals_serial(store, manifest)
+
+
+def test_a_killed_scheduler_leaves_no_false_mark_and_a_rerun_completes(tmp_path):
+    """An external scheduler and worker (``dask scheduler`` / ``dask worker`` on loopback, the job pointed at it by
+    --scheduler); the scheduler killed by PID mid-run: the command stops in one line, every block marked complete
+    holds its data (digest and values), and a rerun on a fresh LocalCluster completes the store to the serial run."""
+    from lieshape.batch.store import digest
+
+    manifest = bar_job(tmp_path, n_poses=80, segments=(40, 6, 6), block=2, files=0)
+    store = tmp_path / "out.zarr"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    spec = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+                                  "--port", "0", "--no-dashboard", "--scheduler-file", str(spec)], **quiet)  # fmt: skip
+    worker = None
+    try:
+        deadline = time.monotonic() + 60  # a safety net: a loaded machine is slow
+        while not spec.is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        address = json.loads(spec.read_text())["address"]
+        assert address.startswith("tcp://127.0.0.1:")
+        worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+                                   "--no-nanny", "--no-dashboard", "--host", "127.0.0.1"], **quiet)  # fmt: skip
+        cmd = [sys.executable, "-m", "lieshape.cli.main", "batch", "transfer", "--manifest", str(manifest)]
+        job = subprocess.Popen([*cmd, "-o", str(store), "--scheduler", address], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)  # fmt: skip
+        while _marked(store) < 10 and time.monotonic() < deadline + 60 and job.poll() is None:
+            time.sleep(0.02)
+        scheduler.kill()
+        _, err = job.communicate(timeout=60)
+    finally:
+        for p in (worker, scheduler):
+            if p is not None:
+                p.kill()
+                p.wait(timeout=30)
+    assert job.returncode == 2, err
+    assert err.strip().splitlines()[-1].startswith("lieshape: error: lost the Dask scheduler"), err
+    assert "Traceback" not in err, err
+    want = serial(manifest)
+    root = zarr.open_group(str(store), mode="r")
+    marked = 0
+    for name in want:
+        V, complete = root[f"targets/{name}/vertices"][:], root[f"targets/{name}/complete"][:]
+        for b in np.flatnonzero(complete.any(axis=1)):
+            assert np.array_equal(digest(V[2 * b : 2 * b + 2], "float64"), complete[b])
+            assert np.abs(V[2 * b : 2 * b + 2] - want[name][2 * b : 2 * b + 2]).max() <= 1e-12
+            marked += 1
+    assert 10 <= marked < 80
+    assert root.attrs["runs"][-1]["outcome"].startswith("stopped: lost the Dask scheduler")
+    with dask_client(None, 2, 1) as client:
+        again = run_transfer(read_manifest(manifest), str(store), client, progress=False)
+    assert again.skipped == 2 * marked and again.frames == 160 - 2 * marked
+    assert_equals_serial(store, manifest)
+    runs = zarr.open_group(str(store), mode="r").attrs["runs"]
+    assert len(runs) == 2 and runs[-1]["outcome"] == "complete" and runs[-1]["skipped"] == 2 * marked
 
 
 # ------------------------------------------------------------------------------------------- real meshes
