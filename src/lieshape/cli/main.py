@@ -1,7 +1,8 @@
 """``lieshape`` — the command line. Errors are one line on stderr and nothing half-written; exit codes:
 
 - 0: done;
-- 2: bad input (``lieshape: error: ...``, any :class:`~lieshape.errors.LieshapeError`, and bad arguments);
+- 2: bad input (``lieshape: error: ...``, any :class:`~lieshape.errors.LieshapeError`, and bad arguments), or an
+  optional extra the command needs is not installed (the line says which: ``pip install 'lieshape[render]'``);
 - 3: numerical failure on valid input (``lieshape: error: numerical failure: ...``,
   :class:`~lieshape.errors.NumericalError`: a factorisation or solver failed; the message says what to try);
 - 130: interrupted.
@@ -18,6 +19,17 @@ from . import affine, batch, bench, compare, deform, gui, meshes, render, transf
 
 EXIT_BAD_INPUT = 2
 EXIT_NUMERICAL = 3
+
+# the packages of the optional extras (pyproject's [render] and [gui]): the core imports none of them
+EXTRAS = {
+    "pyvista": "render",
+    "vtk": "render",
+    "vtkmodules": "render",
+    "matplotlib": "render",
+    "mpl_toolkits": "render",
+    "imageio_ffmpeg": "render",
+    "viser": "gui",
+}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -72,6 +84,16 @@ def _main(argv) -> int:
         return EXIT_NUMERICAL
     except LieshapeError as exc:
         print(f"lieshape: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ModuleNotFoundError as exc:
+        extra = EXTRAS.get((exc.name or "").partition(".")[0])
+        if extra is None:
+            raise
+        print(
+            f"lieshape: error: {args.command} needs {exc.name}, which is not installed: "
+            f"pip install 'lieshape[{extra}]' (or 'lieshape[all]')",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("lieshape: interrupted", file=sys.stderr)
