@@ -395,7 +395,7 @@ def test_one_interface():
         assert isinstance(G, LieGroup)
         assert type(G).between is LieGroup.between and type(G).geodesic is LieGroup.geodesic
     complete = {name: getattr(type(Scale), name) for name in INTERFACE}
-    assert type("Complete", (LieGroup,), complete)().log(np.e) == 1.0
+    assert type("Complete", (LieGroup,), complete)().log(np.e) == pytest.approx(1.0, abs=1e-15)  # numpy 1.26: 1 - 1 ulp
     for left_out in sorted(INTERFACE):
         incomplete = type("Incomplete", (LieGroup,), {n: f for n, f in complete.items() if n != left_out})
         with pytest.raises(TypeError, match=left_out):
