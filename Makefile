@@ -4,14 +4,26 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 NODE_STAMP := node_modules/.installed
+# the Blender extension's tests: bpy 5.0.1 from PyPI (the last build for CPython 3.11; it pins numpy < 2) in its own
+# environment; about 0.4 GB to download (bpy's wheel: 374 MB), 1 GB installed
+PYTHON_BLENDER ?= python3.11
+BLENDER_VENV := .venv-blender
+BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test test-blender blender-extension bench lint clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
+
+$(BLENDER_STAMP): pyproject.toml
+	@command -v $(PYTHON_BLENDER) >/dev/null || { echo "make: bpy 5.0.1 needs CPython 3.11: install python3.11 or set PYTHON_BLENDER=/path/to/python3.11"; exit 2; }
+	test -x $(BLENDER_VENV)/bin/python || $(PYTHON_BLENDER) -m venv $(BLENDER_VENV)
+	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(BLENDER_VENV)/bin/python -m pip install --quiet -e '.[blender]'
+	touch $(BLENDER_STAMP)
 
 # the Khronos glTF validator (tests/gltf_validate.mjs), pinned in package-lock.json
 $(NODE_STAMP): package.json package-lock.json
@@ -27,6 +39,19 @@ demo: $(STAMP) $(NODE_STAMP)
 test: $(STAMP) $(NODE_STAMP)
 	@bash tools/system-packages.sh test
 	$(BIN)/python -m pytest -n auto --dist loadgroup  # one worker a core; tests marked xdist_group share one
+	$(MAKE) test-blender
+
+# the extension's operators and Blender's glTF / USD import of our files, headless (blender/pytest.ini)
+test-blender: $(BLENDER_STAMP)
+	cd blender && ../$(BLENDER_VENV)/bin/python -m pytest
+
+# dist/blender/lieshape-VERSION-linux-x64.zip: lieshape and its runtime wheels bundled (blender/build_extension.py;
+# PLATFORMS="linux-x64 windows-x64 macos-arm64" for more), then installed into a fresh Blender user folder and run
+PLATFORMS ?= linux-x64
+space := $(subst ,, )
+blender-extension: $(BLENDER_STAMP)
+	$(BLENDER_VENV)/bin/python blender/build_extension.py dist/blender --platforms $(PLATFORMS)
+	BLENDER_USER_RESOURCES=$$(mktemp -d) $(BLENDER_VENV)/bin/python blender/check_extension.py dist/blender/lieshape-*-$(subst $(space),_,$(strip $(PLATFORMS))).zip
 
 bench: $(STAMP)
 	$(BIN)/lieshape bench affine
@@ -37,4 +62,4 @@ lint: $(STAMP)
 	$(BIN)/mypy
 
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache .hypothesis
+	rm -rf $(VENV) $(BLENDER_VENV) demo-output dist/blender .pytest_cache .hypothesis
