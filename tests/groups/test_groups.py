@@ -402,6 +402,16 @@ def test_one_interface():
             incomplete()
 
 
+def _same(a, b) -> bool:
+    """Bit for bit (numpy 2). numpy 1.26 (bpy's pin, .venv-blender) picks its SIMD loops for exp and log by memory
+    alignment, so one call can differ from another by an ulp, and a log of a product by more: there, to 1e-12 of
+    the largest entry."""
+    if np.lib.NumpyVersion(np.__version__) >= "2.0.0":
+        return np.array_equal(a, b)
+    a, b = np.broadcast_arrays(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    return bool(np.allclose(a, b, rtol=0.0, atol=1e-12 * max(1.0, float(np.abs(b).max(initial=0.0)))))
+
+
 def _factorwise(G, rng):
     x = random_tangents(G, rng, (300,), max_angle=3 * PI, off_max=1e3)
     y = random_tangents(G, rng, (300,))
@@ -419,16 +429,16 @@ def test_product_is_factorwise(G):
     g, h = G.exp(x), G.exp(y)
     F = G.factors
     gs, hs = [f.exp(v) for f, v in zip(F, xs, strict=True)], [f.exp(v) for f, v in zip(F, ys, strict=True)]
-    assert all(np.array_equal(a, b) for a, b in zip(g, gs, strict=True))
-    assert np.array_equal(G.log(g), np.concatenate([f.log(a) for f, a in zip(F, gs, strict=True)], -1))
+    assert all(_same(a, b) for a, b in zip(g, gs, strict=True))
+    assert _same(G.log(g), np.concatenate([f.log(a) for f, a in zip(F, gs, strict=True)], -1))
     for got, want in [
         (G.compose(g, h), [f.compose(a, b) for f, a, b in zip(F, gs, hs, strict=True)]),
         (G.inverse(g), [f.inverse(a) for f, a in zip(F, gs, strict=True)]),
         (G.identity((300,)), [f.identity((300,)) for f in F]),
         (G.from_matrix(G.matrix(g)), gs),
     ]:
-        assert all(np.array_equal(a, b) for a, b in zip(got, want, strict=True))
-    assert np.array_equal(
+        assert all(_same(a, b) for a, b in zip(got, want, strict=True))
+    assert _same(
         G.between(g, h), np.concatenate([f.between(a, b) for f, a, b in zip(F, gs, hs, strict=True)], -1)
     )
     # matrix, hat and adjoint: the factors' blocks on the diagonal, zeros elsewhere
@@ -443,8 +453,8 @@ def test_product_is_factorwise(G):
         for b, k in zip(blocks, sizes, strict=True):
             want[..., o : o + k, o : o + k] = np.broadcast_to(b, lead + (k, k))
             o += k
-        assert np.array_equal(whole, want)
-    assert np.array_equal(G.vee(G.hat(x)), np.concatenate([f.vee(f.hat(v)) for f, v in zip(F, xs, strict=True)], -1))
+        assert _same(whole, want)
+    assert _same(G.vee(G.hat(x)), np.concatenate([f.vee(f.hat(v)) for f, v in zip(F, xs, strict=True)], -1))
 
 
 @groups
