@@ -28,6 +28,7 @@ def main(out: str) -> None:
     V, F = shapes.bar(segments=(80, 6, 6))
     mesh = bpy.data.meshes.new("bar")
     mesh.from_pydata(V.tolist(), [], F.tolist())
+    mesh.shade_smooth()
     obj = bpy.data.objects.new("bar", mesh)
     scene.collection.objects.link(obj)
     core.set_shape_key(obj, "twisted", shapes.twist(V, 3 * np.pi))
@@ -52,9 +53,12 @@ def main(out: str) -> None:
     shading.light, shading.color_type = "STUDIO", "OBJECT"
     shading.show_cavity, shading.cavity_type = True, "WORLD"
     shading.show_shadows = False
-    scene.render.resolution_x, scene.render.resolution_y = 1400, 1000
-    scene.render.film_transparent = False
+    scene.render.resolution_x, scene.render.resolution_y = 1050, 750
+    scene.world = bpy.data.worlds.new("white")
+    scene.world.color = (1.0, 1.0, 1.0)
+    scene.view_settings.view_transform = "Standard"  # white stays white (AgX greys it)
     scene.render.image_settings.file_format = "PNG"
+    scene.render.image_settings.color_mode, scene.render.image_settings.compression = "RGB", 100
     scene.render.filepath = str(Path(out).resolve())
     bpy.ops.render.render(write_still=True)
     print(f"wrote {out}")
