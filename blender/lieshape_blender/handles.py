@@ -28,21 +28,26 @@ def bind(obj, prefix: str = "handle", weights: str = "bbw") -> core.HandleRig:
     if not groups:
         raise LieshapeError(f"{obj.name}: no vertex groups named {prefix}*: make one per handle")
     old = {h.group: h.empty for h in obj.lieshape_handles if h.empty is not None}
-    empties = []
-    for name in groups:
-        empty = old.get(name) or bpy.data.objects.get(core.empty_name(obj.name, name))
-        if empty is None:
+    empties = [old.get(name) or bpy.data.objects.get(core.empty_name(obj.name, name)) for name in groups]
+    bpy.context.view_layer.update()
+    matrices = []  # the rest: an Empty's present place, or for a new one the group's centre
+    for name, empty in zip(groups, empties, strict=True):
+        if empty is not None:
+            matrices.append(_matrix(empty.matrix_world))
+        else:
+            centre = obj.matrix_world @ Vector(core.group_centre(obj, name).tolist())
+            matrices.append(_matrix(Matrix.Translation(centre)))
+    rig = core.build_rig(obj, groups, matrices, weights=weights)  # raises before anything is made
+    for k, name in enumerate(groups):
+        if empties[k] is None:
             empty = bpy.data.objects.new(core.empty_name(obj.name, name), None)
             empty.empty_display_type = "SPHERE"
-            empty.empty_display_size = 0.25 * max(obj.dimensions) / max(len(groups), 1)
+            empty.empty_display_size = 0.25 * max(obj.dimensions) / len(groups)
             for collection in obj.users_collection:
                 collection.objects.link(empty)
-            centre = obj.matrix_world @ Vector(core.group_centre(obj, name).tolist())
-            empty.matrix_world = Matrix.Translation(centre)
-        empties.append(empty)
+            empty.matrix_world = Matrix(matrices[k].tolist())
+            empties[k] = empty
     bpy.context.view_layer.update()
-    matrices = [_matrix(e.matrix_world) for e in empties]
-    rig = core.build_rig(obj, groups, matrices, weights=weights)
     obj.lieshape_handles.clear()
     for name, empty, m in zip(groups, empties, matrices, strict=True):
         h = obj.lieshape_handles.add()

@@ -83,3 +83,12 @@ def test_a_handle_group_without_a_whole_face_is_refused(posed_bar):
     with pytest.raises(RuntimeError, match="holds no whole face"):
         bpy.ops.lieshape.handles_bind()
     assert not obj.lieshape_handles
+    assert [o.name for o in bpy.context.scene.objects] == ["bar"]  # no Empty made
+
+
+def test_handles_sharing_vertices_are_refused(posed_bar):
+    obj, V, F, faces = posed_bar
+    obj.vertex_groups["handle.top"].add(np.flatnonzero(V[:, 2] < 1e-9).tolist(), 1.0, "ADD")  # overlaps bottom
+    with pytest.raises(RuntimeError, match="handles overlap"):
+        bpy.ops.lieshape.handles_bind()
+    assert [o.name for o in bpy.context.scene.objects] == ["bar"]
