@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 NODE_STAMP := node_modules/.installed
 # the Blender extension's tests: bpy 5.0.1 from PyPI (the last build for CPython 3.11; it pins numpy < 2) in its own
-# environment; about 0.4 GB to download (bpy's wheel: 374 MB), 1 GB installed
+# environment; about 0.6 GB to download (bpy's wheel: 374 MB), 1.8 GB installed
 PYTHON_BLENDER ?= python3.11
 BLENDER_VENV := .venv-blender
 BLENDER_STAMP := $(BLENDER_VENV)/.installed
@@ -57,8 +57,8 @@ bench: $(STAMP)
 	$(BIN)/lieshape bench affine
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests
-	$(BIN)/ruff format --check src tests
+	$(BIN)/ruff check src tests blender
+	$(BIN)/ruff format --check src tests blender
 	$(BIN)/mypy
 
 clean:

@@ -79,7 +79,10 @@ def build(out: Path, platforms: list[str]) -> Path:
     zip_path = out / f"lieshape-{tomllib.loads(manifest)['version']}-{'_'.join(platforms)}.zip"
     run(sys.executable, str(cli), "build", "--source-dir", str(stage), "--output-filepath", str(zip_path))
     size = sum(w.stat().st_size for w in wheels.glob("*.whl"))
-    print(f"{zip_path}: {len(names)} wheels, {size / 2**20:.0f} MiB of wheels, zip {zip_path.stat().st_size / 2**20:.0f} MiB")
+    print(
+        f"{zip_path}: {len(names)} wheels, {size / 2**20:.0f} MiB of wheels, "
+        f"zip {zip_path.stat().st_size / 2**20:.0f} MiB"
+    )
     return zip_path
 
 

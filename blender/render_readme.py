@@ -15,8 +15,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import lieshape_blender  # noqa: E402
-from lieshape import shapes  # noqa: E402
 from lieshape_blender import core  # noqa: E402
+
+from lieshape import shapes  # noqa: E402
 
 TIMES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.25)
 

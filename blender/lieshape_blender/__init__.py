@@ -8,8 +8,6 @@ is in ``core`` (plain functions of Blender objects and numpy arrays); this modul
 
 from __future__ import annotations
 
-import bpy
-
 from . import handles, operators, settings
 
 _MODULES = (settings, operators, handles)

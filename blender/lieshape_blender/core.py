@@ -17,7 +17,6 @@ import numpy as np
 
 from lieshape.errors import LieshapeError
 
-
 # -- arrays <-> Blender ------------------------------------------------------------------------------------------
 
 
@@ -240,7 +239,7 @@ def transfer_poses(
     ``group_marker_pairs``) or ``"file"`` (``marker_file``, a ``.cons`` / ``.json`` of ``transfer.read_markers``).
     ``method``: a name of ``registry.TRANSFER``; ``pose_transfer``: move the rest shapes' difference onto each pose
     instead (thesis sec. 4.3; registered meshes only). Returns {key name: the target's vertices (n, 3) float64}
-(the keys hold them rounded to float32)."""
+    (the keys hold them rounded to float32)."""
     from lieshape.transfer import make_transfer, marker_correspondence, read_markers
 
     FP, FQ = mesh_triangles(source.data), mesh_triangles(target.data)

@@ -8,8 +8,9 @@ from __future__ import annotations
 import bpy
 import numpy as np
 from bpy.app.handlers import persistent
-from lieshape.errors import LieshapeError
 from mathutils import Matrix, Vector
+
+from lieshape.errors import LieshapeError
 
 from . import core
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import bpy
+
 from lieshape.errors import LieshapeError
 
 from . import core

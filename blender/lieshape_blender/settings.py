@@ -14,6 +14,7 @@ from bpy.props import (
     PointerProperty,
     StringProperty,
 )
+
 from lieshape.registry import HANDLE_WEIGHTS, MESH_INTERPOLATION, TRANSFER
 
 

@@ -19,4 +19,3 @@ def extension():
 def empty_scene():
     bpy.ops.wm.read_factory_settings(use_empty=True)
     yield bpy.context.scene
-

@@ -6,10 +6,11 @@ import bpy
 import numpy as np
 import pytest
 from _scene import add_mesh, f32
-from lieshape import shapes
-from lieshape.deform import Deformer, Motion
 from lieshape_blender import core, handles
 from mathutils import Euler, Vector
+
+from lieshape import shapes
+from lieshape.deform import Deformer, Motion
 
 
 @pytest.fixture

@@ -7,6 +7,7 @@ import bpy
 import numpy as np
 import pytest
 from _scene import diagonal
+
 from lieshape import shapes
 from lieshape.io.gltf import write_glb
 from lieshape.io.up_axis import rotate

@@ -6,6 +6,7 @@ import bpy
 import numpy as np
 import pytest
 from _scene import add_mesh, diagonal, f32
+
 from lieshape import shapes
 from lieshape.io.usd import read_usd
 

@@ -8,6 +8,7 @@ import bpy
 import numpy as np
 import pytest
 from _scene import add_mesh, f32
+
 from lieshape import shapes
 from lieshape.transfer import Markers, make_transfer, marker_correspondence
 
