@@ -1,18 +1,25 @@
 """Install a built extension .zip into a fresh Blender user folder (bpy) and run its in-between operator with the
-bundled lieshape: the checkout's editable lieshape is hidden, so ``import lieshape`` must find the zip's wheel.
+bundled lieshape: the checkout's editable lieshape is hidden, so ``import lieshape`` must find the zip's wheel; and
+Blender's own USD bindings (``pxr`` inside bpy, first on the path as in the Blender application) write the USD cache,
+since the zip leaves usd-core out.
 
     BLENDER_USER_RESOURCES=$(mktemp -d) python blender/check_extension.py dist/blender/lieshape-0.1.0-linux-x64.zip
 """
 
 from __future__ import annotations
 
+import glob
 import os
 import sys
 
 # hide the checkout's lieshape (the editable install's finder and path): the zip's wheel must supply it
 sys.meta_path[:] = [f for f in sys.meta_path if "editable" not in type(f).__module__]
-sys.path[:] = [p for p in sys.path if not p.endswith(os.path.join("blender", "src"))]
+SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "src")
+sys.path[:] = [p for p in sys.path if os.path.abspath(p or ".") != SRC]
 sys.modules.pop("lieshape", None)
+sys.path.insert(
+    0, glob.glob(os.path.join(sys.prefix, "lib/python3.11/site-packages/bpy/*/python/lib/python3.11/site-packages"))[0]
+)
 
 import bpy  # noqa: E402
 import numpy as np  # noqa: E402
@@ -43,4 +50,16 @@ assert bpy.ops.lieshape.inbetween() == {"FINISHED"}
 mid = np.array([d.co for d in obj.data.shape_keys.key_blocks["lie 0.500"].data])
 err = np.abs(mid - shapes.twist(V, np.pi / 2)).max() / np.linalg.norm(np.ptp(V, axis=0))
 assert err < 0.005, err
-print(f"installed and ran: lieshape from {where}; in-between at t = 0.5 within {err:.1e} of the diagonal")
+s.output, s.usd_path = "USD", os.path.join(os.environ["BLENDER_USER_RESOURCES"], "bar.usdc")
+assert bpy.ops.lieshape.inbetween() == {"FINISHED"}
+import pxr  # noqa: E402
+
+from lieshape.io.usd import read_usd  # noqa: E402
+
+assert "bpy" in pxr.__file__, pxr.__file__  # Blender's USD, not usd-core
+back = read_usd(s.usd_path)
+assert len(back.frames) == 3 and np.abs(back.frames[1] - mid).max() < 1e-5
+print(
+    f"installed and ran: lieshape from {where}; in-between at t = 0.5 within {err:.1e} of the diagonal; "
+    f"USD cache written with Blender's pxr"
+)
