@@ -8,9 +8,9 @@ import subprocess
 import sys
 
 import pytest
-from test_layout import MODULES
 
 from lieshape.cli.main import EXTRAS, main
+from test_layout import MODULES
 
 # the layers below the command line that make up the library (render, gui, compare: the extras' own packages)
 CORE = sorted(

@@ -438,9 +438,7 @@ def test_product_is_factorwise(G):
         (G.from_matrix(G.matrix(g)), gs),
     ]:
         assert all(_same(a, b) for a, b in zip(got, want, strict=True))
-    assert _same(
-        G.between(g, h), np.concatenate([f.between(a, b) for f, a, b in zip(F, gs, hs, strict=True)], -1)
-    )
+    assert _same(G.between(g, h), np.concatenate([f.between(a, b) for f, a, b in zip(F, gs, hs, strict=True)], -1))
     # matrix, hat and adjoint: the factors' blocks on the diagonal, zeros elsewhere
     for whole, blocks, sizes in [
         (G.matrix(g), [f.matrix(a) for f, a in zip(F, gs, strict=True)], [f.matrix_size for f in F]),

@@ -145,7 +145,7 @@ def test_mp4_without_imageio_ffmpeg_is_a_clear_error(bars, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
     assert main(["render", str(d / "a.obj"), "-o", str(d / "x.mp4")]) == 2
     err = capsys.readouterr().err
-    assert "imageio-ffmpeg" in err and err.count("\n") == 1
+    assert "imageio-ffmpeg" in err and "pip install 'lieshape[render]'" in err and err.count("\n") == 1
     assert not (d / "x.mp4").exists()
 
 

@@ -27,7 +27,7 @@ def _ffmpeg(path):
         import imageio_ffmpeg
     except ImportError:
         raise LieshapeError(
-            f"{path}: writing MP4 needs the imageio-ffmpeg package (pip install imageio-ffmpeg); "
+            f"{path}: writing MP4 needs the imageio-ffmpeg package (pip install 'lieshape[render]'); "
             "write a .gif or .png instead"
         ) from None
     return imageio_ffmpeg
