@@ -36,6 +36,7 @@ EXIT_TERMINATED = 143  # 128 + SIGTERM
 class Terminated(KeyboardInterrupt):
     """Raised by the SIGTERM handler: unwinds like Ctrl+C, so every clean-up (staging, temporary files) runs."""
 
+
 # the packages of the optional extras (pyproject's [render] and [gui]): the core imports none of them
 EXTRAS = {
     "pyvista": "render",
