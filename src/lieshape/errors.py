@@ -45,3 +45,8 @@ class NonFiniteError(LieshapeError):
 class NumericalError(LieshapeError):
     """A numerical failure on valid input: a factorisation or a solver failed (not positive definite, did not
     converge). The message says which computation failed and, where there is one, what to try instead."""
+
+
+class UnrepresentableError(NumericalError):
+    """Valid input whose exact result is not representable in float64 (a path extrapolated so far, or a tangent so
+    large, that element sizes or positions overflow): the message says what overflowed and for which parameter."""

@@ -25,7 +25,7 @@ from numba import njit
 
 from ..groups.kernel_cache import guard
 from ..groups.kernels import rigid_compose, se3_exp, se3_log
-from ..groups.shear_kernels import shear_between, shear_log, triangular_exp
+from ..groups.shear_kernels import scaled_shear_exp_tet, shear_between, shear_log
 from .lie import _as_times, finite_or_nan
 
 __all__ = ["lie_from_identity_fast", "lie_path_fast"]
@@ -139,8 +139,7 @@ def _exp_tangent(tau, w0, w1, w2, v0, v1, v2, x1, x2, x3, x4, x5, sigma):
     e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2 = se3_exp(
         tau * w0, tau * w1, tau * w2, tau * v0, tau * v1, tau * v2
     )
-    ts = tau * sigma
-    l00, l01, l02, l11, l12, l22 = triangular_exp(ts, tau * x2 + ts, tau * x5 + ts, tau * x1, tau * x3, tau * x4)
+    l00, l01, l02, l11, l12, l22 = scaled_shear_exp_tet(tau * x1, tau * x2, tau * x3, tau * x4, tau * x5, tau * sigma)
     return e00, e01, e02, e10, e11, e12, e20, e21, e22, f0, f1, f2, l00, l01, l02, l11, l12, l22
 
 

@@ -354,14 +354,47 @@ def decode_tet(k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c
 
 
 @njit(cache=True, inline="always")
-def edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12):
-    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m, V_m = upper_inverse(K sc) @ C, K the composed
-    shear (``shear_compose_tri``); only R's first two rows are read."""
-    v00, v01, v10, v11 = decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)
+def rotate_edges_tri(v00, v01, v10, v11, r00, r01, r02, r10, r11, r12):
+    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m for V_m (2 x 2, row-major); only R's first two
+    rows are read."""
     return (
         r00 * v00 + r10 * v10, r01 * v00 + r11 * v10, r02 * v00 + r12 * v10,
         r00 * v01 + r10 * v11, r01 * v01 + r11 * v11, r02 * v01 + r12 * v11,
     )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def rotate_edges_tet(v00, v01, v02, v10, v11, v12, v20, v21, v22, r00, r01, r02, r10, r11, r12, r20, r21, r22):
+    """A tet's three edges (e1, e2, e3 as 9 scalars) R^T V_m for V_m (3 x 3, row-major)."""
+    return (
+        r00 * v00 + r10 * v10 + r20 * v20, r01 * v00 + r11 * v10 + r21 * v20, r02 * v00 + r12 * v10 + r22 * v20,
+        r00 * v01 + r10 * v11 + r20 * v21, r01 * v01 + r11 * v11 + r21 * v21, r02 * v01 + r12 * v11 + r22 * v21,
+        r00 * v02 + r10 * v12 + r20 * v22, r01 * v02 + r11 * v12 + r21 * v22, r02 * v02 + r12 * v12 + r22 * v22,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def upper_times_tri(w00, w01, w11, v00, v01, v10, v11):
+    """W @ V (row-major 2 x 2) for an upper-triangular W."""
+    return w00 * v00 + w01 * v10, w00 * v01 + w01 * v11, w11 * v10, w11 * v11
+
+
+@njit(cache=True, inline="always")
+def upper_times_tet(w00, w01, w02, w11, w12, w22, v00, v01, v02, v10, v11, v12, v20, v21, v22):
+    """W @ V (row-major 3 x 3) for an upper-triangular W."""
+    return (
+        w00 * v00 + w01 * v10 + w02 * v20, w00 * v01 + w01 * v11 + w02 * v21, w00 * v02 + w01 * v12 + w02 * v22,
+        w11 * v10 + w12 * v20, w11 * v11 + w12 * v21, w11 * v12 + w12 * v22,
+        w22 * v20, w22 * v21, w22 * v22,
+    )  # fmt: skip
+
+
+@njit(cache=True, inline="always")
+def edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12):
+    """A triangle's two edges (e1, e2 as 6 scalars) R^T[:, :2] V_m, V_m = upper_inverse(K sc) @ C, K the composed
+    shear (``shear_compose_tri``); only R's first two rows are read."""
+    v00, v01, v10, v11 = decode_tri(k00, k01, k11, sc, c00, c01, c10, c11)
+    return rotate_edges_tri(v00, v01, v10, v11, r00, r01, r02, r10, r11, r12)
 
 
 @njit(cache=True, inline="always")
@@ -374,11 +407,7 @@ def edges_tet(
     v00, v01, v02, v10, v11, v12, v20, v21, v22 = decode_tet(
         k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22
     )
-    return (
-        r00 * v00 + r10 * v10 + r20 * v20, r01 * v00 + r11 * v10 + r21 * v20, r02 * v00 + r12 * v10 + r22 * v20,
-        r00 * v01 + r10 * v11 + r20 * v21, r01 * v01 + r11 * v11 + r21 * v21, r02 * v01 + r12 * v11 + r22 * v21,
-        r00 * v02 + r10 * v12 + r20 * v22, r01 * v02 + r11 * v12 + r21 * v22, r02 * v02 + r12 * v12 + r22 * v22,
-    )  # fmt: skip
+    return rotate_edges_tet(v00, v01, v02, v10, v11, v12, v20, v21, v22, r00, r01, r02, r10, r11, r12, r20, r21, r22)
 
 
 @njit(cache=True, inline="always")

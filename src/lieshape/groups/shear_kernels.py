@@ -185,6 +185,22 @@ def shear_tri_exp(x1, x2):
 
 
 @njit(cache=True, inline="always")
+def scaled_shear_exp_tri(x1, x2, sigma):
+    """exp(X + sigma I) for the triangle shear tangent X = [[0, x1], [0, x2]] and log-scale sigma, as one
+    exponential (``ShearGroup.scaled_exp``): (L00, L01, L11). s A with A = exp(X), s = e^sigma, without A
+    overflowing while s underflows."""
+    l1 = x2 + sigma
+    return math.exp(sigma), x1 * exp_dd1(sigma, l1), math.exp(l1)
+
+
+@njit(cache=True, inline="always")
+def scaled_shear_exp_tet(x1, x2, x3, x4, x5, sigma):
+    """exp(X + sigma I) for the tet shear tangent X = [[0, x1, x3], [0, x2, x4], [0, 0, x5]] and log-scale sigma,
+    as one exponential: (L00, L01, L02, L11, L12, L22)."""
+    return triangular_exp(sigma, x2 + sigma, x5 + sigma, x1, x3, x4)
+
+
+@njit(cache=True, inline="always")
 def shear_between(a1, a2, a3, a4, a5, b1, b2, b3, b4, b5):
     """ShearTet.inverse(A) @ B for unit-(0, 0) shears given as (A_01, A_11, A_02, A_12, A_22)."""
     i01 = -a1 / a2

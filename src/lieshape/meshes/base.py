@@ -16,11 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..elements import decode, element_maps
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NonFiniteError, UnrepresentableError
 from .encoding import MeshTangent
 from .reconstruct import LeastSquaresReconstructor
 
-__all__ = ["PLACEMENT_ANGLE", "check_pair", "placement_weights", "reconstruct_at"]
+__all__ = ["PLACEMENT_ANGLE", "check_pair", "check_time", "finite_result", "placement_weights", "reconstruct_at"]
 
 PLACEMENT_ANGLE = 0.5  # radians: elements turning much more than this hardly place the mesh
 
@@ -32,6 +32,23 @@ def check_pair(V0, V1, F) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if V0.shape != V1.shape:
         raise LieshapeError(f"the two meshes differ in vertex count: {V0.shape[0]} vs {V1.shape[0]}")
     return V0, V1, np.asarray(F, dtype=np.int64)
+
+
+def check_time(t) -> float:
+    """t as a float; NonFiniteError when it is NaN or infinite (a path is defined for every real t only)."""
+    t = float(t)
+    if not np.isfinite(t):
+        raise NonFiniteError(f"t must be a finite number, got {t}")
+    return t
+
+
+def finite_result(X: np.ndarray, t: float, what: str = "vertices", hint: str = "use a smaller |t|") -> np.ndarray:
+    """X itself when every entry is finite; UnrepresentableError otherwise. The kernels compute the scaled shears
+    as one exponential each, so a non-finite entry means that the exact result overflows float64 (not a NaN of
+    the method): say so rather than return it."""
+    if not np.isfinite(X).all():
+        raise UnrepresentableError(f"the path at t = {t:g} is not representable in float64: its {what} overflow ({hint})")
+    return X
 
 
 def placement_weights(turning: np.ndarray, reliability=1.0) -> np.ndarray:

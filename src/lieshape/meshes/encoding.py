@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..elements import Canonical, decode, encode, group_of
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NonFiniteError, UnrepresentableError
 from ..groups import Element, ProductGroup
 
 
@@ -67,5 +67,10 @@ def blend_tangents(tangents: list[MeshTangent], weights) -> MeshTangent:
     w = np.asarray(weights, dtype=float)
     if len(tangents) == 0 or w.shape != (len(tangents),):
         raise LieshapeError(f"need one weight per target: {len(tangents)} targets, weights {w.tolist()}")
-    D = sum(wi * tg.D for wi, tg in zip(w, tangents, strict=True))
+    if not np.isfinite(w).all():
+        raise NonFiniteError(f"morph weights must be finite numbers, got {w[~np.isfinite(w)][0]}")
+    with np.errstate(over="ignore", invalid="ignore"):
+        D = sum(wi * tg.D for wi, tg in zip(w, tangents, strict=True))
+    if not np.isfinite(D).all():
+        raise UnrepresentableError(f"the weighted tangent overflows float64 (weights {w.tolist()}): use smaller weights")
     return MeshTangent(tangents[0].group, tangents[0].base, D)

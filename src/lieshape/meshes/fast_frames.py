@@ -29,9 +29,19 @@ from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
 from ..groups import Element
 from ..groups.kernel_cache import guard
-from ..groups.kernels import edges_tet, edges_tri, first_corner, rigid_compose, se3_exp
-from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
-from .base import reconstruct_at
+from ..groups.kernels import (
+    decode_tet,
+    decode_tri,
+    first_corner,
+    rigid_compose,
+    rotate_edges_tet,
+    rotate_edges_tri,
+    se3_exp,
+    upper_times_tet,
+    upper_times_tri,
+)
+from ..groups.shear_kernels import scaled_shear_exp_tet, scaled_shear_exp_tri
+from .base import check_time, finite_result, reconstruct_at
 from .encoding import MeshTangent
 from .reconstruct import PoissonReconstructor
 
@@ -54,7 +64,8 @@ def corners_at(base: Element, D: np.ndarray, t: float, canonical_C=None, out: np
 
     ``base`` is an Element with E (m, 4, 4), A (m, 2, 2) for triangles or (m, 3, 3) for tets, s (m,); ``D`` the
     tangent (m, 9) or (m, 12); ``canonical_C`` a Canonical, its edge matrix C, or None for the default. ``out``
-    (m, k, 3), C-contiguous float64, is filled and returned when given.
+    (m, k, 3), C-contiguous float64, is filled and returned when given. t NaN or infinite: NonFiniteError; corners
+    that overflow float64 (the exact ones do: the scaled shear is one exponential): UnrepresentableError.
     """
     E, A, s = base
     p = A.shape[-1]
@@ -75,8 +86,9 @@ def corners_at(base: Element, D: np.ndarray, t: float, canonical_C=None, out: np
     D = np.ascontiguousarray(D)
     if out is None:
         out = np.empty((m, k, 3))
-    (_tri_kernel if k == 3 else _tet_kernel)(E, A, s, D, float(t), C, out)
-    return out
+    t = check_time(t)
+    (_tri_kernel if k == 3 else _tet_kernel)(E, A, s, D, t, C, out)
+    return finite_result(out, t, "element corners", "a smaller |t| or tangent")
 
 
 def tangent_corners(tangent: MeshTangent, t: float, canonical=None) -> np.ndarray:
@@ -124,9 +136,12 @@ class FastFrames:
     def __call__(self, t: float) -> np.ndarray:
         """Vertices (n, 3) at t."""
         if not self.fast:
-            return reconstruct_at(self.tangent, self.reconstructor, t, self.canonical, self.weights)
+            t = check_time(t)
+            with np.errstate(all="ignore"):  # overflow becomes the error below
+                X = reconstruct_at(self.tangent, self.reconstructor, t, self.canonical, self.weights)
+            return finite_result(X, t)
         corners = corners_at(self._base, self._D, t, self.canonical, out=self._corners)
-        return self.solve(corners)
+        return finite_result(self.solve(corners), t)
 
     def solve(self, corners: np.ndarray) -> np.ndarray:
         """Corners (m, k, 3) -> vertices (n, 3): ``reconstructor(corners, translation_weights=weights)``."""
@@ -202,14 +217,15 @@ def _rigid_at(E, D, i, t):
 
 @njit(cache=True)
 def _tri_kernel(E, A, s, D, t, C, out):
-    """Triangles: corners u0 = -R^T d, u0 + R^T[:, :2] V_m of E_i exp(t D_i) (ShearTri tangent D_i[6:8])."""
+    """Triangles: corners u0 = -R^T d, u0 + R^T[:, :2] V_m of E_i exp(t D_i) (ShearTri tangent D_i[6:8]), with
+    V_m = exp(-t (X + sigma I)) (A s)_i^-1 C: the scaled shear's inverse as one exponential."""
     c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
     for i in range(E.shape[0]):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
-        y01, y11 = shear_tri_exp(t * D[i, 6], t * D[i, 7])
-        sc = s[i] * math.exp(t * D[i, 8])
-        k00, k01, k11 = shear_compose_tri(A[i, 0, 0], A[i, 0, 1], A[i, 1, 0], A[i, 1, 1], y01, y11)
-        f0, f1, f2, g0, g1, g2 = edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12)
+        w00, w01, w11 = scaled_shear_exp_tri(-t * D[i, 6], -t * D[i, 7], -t * D[i, 8])
+        b00, b01, b10, b11 = decode_tri(A[i, 0, 0], A[i, 0, 1], A[i, 1, 1], s[i], c00, c01, c10, c11)
+        v00, v01, v10, v11 = upper_times_tri(w00, w01, w11, b00, b01, b10, b11)
+        f0, f1, f2, g0, g1, g2 = rotate_edges_tri(v00, v01, v10, v11, r00, r01, r02, r10, r11, r12)
         p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
         out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
         out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f0, p1 + f1, p2 + f2
@@ -218,22 +234,26 @@ def _tri_kernel(E, A, s, D, t, C, out):
 
 @njit(cache=True)
 def _tet_kernel(E, A, s, D, t, C, out):
-    """Tetrahedra: corners u0 = -R^T d, u0 + R^T V_m of E_i exp(t D_i) (ShearTet tangent D_i[6:11])."""
+    """Tetrahedra: corners u0 = -R^T d, u0 + R^T V_m of E_i exp(t D_i) (ShearTet tangent D_i[6:11]), with
+    V_m = exp(-t (X + sigma I)) (A s)_i^-1 C."""
     c00, c01, c02 = C[0, 0], C[0, 1], C[0, 2]
     c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
     c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
     for i in range(E.shape[0]):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
-        y01, y11, y02, y12, y22 = shear_exp(t * D[i, 6], t * D[i, 7], t * D[i, 8], t * D[i, 9], t * D[i, 10])
-        sc = s[i] * math.exp(t * D[i, 11])
-        k00, k01, k02, k11, k12, k22 = shear_compose_tet(
-            A[i, 0, 0], A[i, 0, 1], A[i, 0, 2], A[i, 1, 0], A[i, 1, 1], A[i, 1, 2], A[i, 2, 0], A[i, 2, 1], A[i, 2, 2],
-            y01, y11, y02, y12, y22,
+        w00, w01, w02, w11, w12, w22 = scaled_shear_exp_tet(
+            -t * D[i, 6], -t * D[i, 7], -t * D[i, 8], -t * D[i, 9], -t * D[i, 10], -t * D[i, 11]
+        )
+        b00, b01, b02, b10, b11, b12, b20, b21, b22 = decode_tet(
+            A[i, 0, 0], A[i, 0, 1], A[i, 0, 2], A[i, 1, 1], A[i, 1, 2], A[i, 2, 2], s[i],
+            c00, c01, c02, c10, c11, c12, c20, c21, c22,
         )  # fmt: skip
-        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
-            k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
-            r00, r01, r02, r10, r11, r12, r20, r21, r22,
-        )  # fmt: skip
+        v00, v01, v02, v10, v11, v12, v20, v21, v22 = upper_times_tet(
+            w00, w01, w02, w11, w12, w22, b00, b01, b02, b10, b11, b12, b20, b21, b22
+        )
+        f0, f1, f2, g0, g1, g2, h0, h1, h2 = rotate_edges_tet(
+            v00, v01, v02, v10, v11, v12, v20, v21, v22, r00, r01, r02, r10, r11, r12, r20, r21, r22
+        )
         p0, p1, p2 = first_corner(r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2)
         out[i, 0, 0], out[i, 0, 1], out[i, 0, 2] = p0, p1, p2
         out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f0, p1 + f1, p2 + f2

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..registry import MESH_INTERPOLATION
-from .base import check_pair, placement_weights
+from .base import check_pair, check_time, finite_result, placement_weights
 from .dual_graph import dual_graph
 from .encoding import MeshTangent, blend_tangents, mesh_log
 from .fast_frames import FastFrames
@@ -68,11 +68,17 @@ class MeshInterpolation:
         self.frames = FastFrames.of(self)  # fused per-frame path (numba), same numbers as reconstruct_at
 
     def __call__(self, t: float) -> np.ndarray:
+        """Vertices (n, 3) at t. t NaN or infinite: NonFiniteError; vertices that overflow float64:
+        UnrepresentableError (``base.finite_result``)."""
+        t = check_time(t)
         if self.method == "linear":
-            return (1.0 - t) * self.V0 + t * self.V1
+            with np.errstate(over="ignore", invalid="ignore"):
+                return finite_result((1.0 - t) * self.V0 + t * self.V1, t)
         X = self.frames(t)
         if self.method == "lie-bodies":  # no element translations: only the centroid places the mesh
-            X = X - X.mean(axis=0) + (1.0 - t) * self.V0.mean(axis=0) + t * self.V1.mean(axis=0)
+            with np.errstate(over="ignore", invalid="ignore"):
+                X = X - X.mean(axis=0) + (1.0 - t) * self.V0.mean(axis=0) + t * self.V1.mean(axis=0)
+            X = finite_result(X, t)
         return X
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NumericalError
 from ..linalg.cholesky import SparseSolver
 
 
@@ -172,7 +172,13 @@ class LeastSquaresReconstructor:
         np.add.at(acc_W, idx, np.repeat(W, k, axis=0))
         np.add.at(acc_b, idx, np.einsum("mij,mkj->mki", W, P - mean[self.F]).reshape(-1, 3))
         x = np.zeros((self.n, 3)) if previous is None else np.array(previous, dtype=float)
-        x[used] = mean[used] + np.linalg.solve(acc_W[used], acc_b[used][..., None])[..., 0]
+        try:
+            x[used] = mean[used] + np.linalg.solve(acc_W[used], acc_b[used][..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            raise NumericalError(
+                "least-squares reconstruction: a vertex's weighted system is singular (its elements are so "
+                "stretched that their metrics are rank-deficient in float64); try the poisson reconstruction"
+            ) from None
         if self.constrained.size:
             if values is None:
                 raise LieshapeError("this reconstructor has constrained vertices: pass their positions")

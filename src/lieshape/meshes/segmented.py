@@ -63,10 +63,10 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 
 from ..elements.edge_frames import edge_frames
-from ..errors import LieshapeError
+from ..errors import LieshapeError, UnrepresentableError
 from ..groups.se3 import SE3, nearest_rotation
 from ..registry import MESH_INTERPOLATION
-from .base import check_pair
+from .base import check_pair, check_time, finite_result
 from .dual_graph import dual_graph
 from .encoding import mesh_log
 from .interpolate import MeshInterpolation
@@ -85,8 +85,15 @@ def kabsch(A: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (True, True)
     """
     ca, cb = A.mean(axis=0), B.mean(axis=0)
-    H = (A - ca).T @ (B - cb)
-    U, _, Vt = np.linalg.svd(H)
+    P, Q = A - ca, B - cb
+    # R is invariant to scaling both point sets: a power of 2 brings them to ~1, so that H cannot overflow
+    big = max(float(np.abs(P).max(initial=0.0)), float(np.abs(Q).max(initial=0.0)))
+    if not np.isfinite(big):
+        raise UnrepresentableError("the stitched components' positions overflow float64 (use a smaller |t|)")
+    if big > 0.0:
+        shift = -np.frexp(big)[1]
+        P, Q = np.ldexp(P, shift), np.ldexp(Q, shift)
+    U, _, Vt = np.linalg.svd(P.T @ Q)
     s = np.sign(np.linalg.det(Vt.T @ U.T)) or 1.0
     R = Vt.T @ np.diag([1.0, 1.0, s]) @ U.T
     return R, cb - R @ ca
@@ -355,7 +362,8 @@ class SegmentedInterpolation:
         return _apply(g[:3, :3], g[:3, 3], c.interp(t))
 
     def __call__(self, t: float) -> np.ndarray:
-        t = float(t)
+        """Vertices (n, 3) at t; NonFiniteError / UnrepresentableError as ``MeshInterpolation``."""
+        t = check_time(t)
         out = np.zeros_like(self.V0)
         if self.unused.size:
             out[self.unused] = (1.0 - t) * self.V0[self.unused] + t * self.V1[self.unused]
@@ -380,4 +388,4 @@ class SegmentedInterpolation:
             acc[c.own] += aligned[j][c.own_local]
         own = self._share > 0
         out[own] = acc[own] / self._share[own, None]
-        return out
+        return finite_result(out, t)

@@ -56,7 +56,7 @@ from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortes
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
 from ._winding_kernel import winding_corners
-from .base import check_pair, placement_weights
+from .base import check_pair, check_time, finite_result, placement_weights
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
 from .reconstruct import PoissonReconstructor
@@ -438,7 +438,10 @@ class WindingInterpolation:
         return np.einsum("mij,mkj->mki", self.rotations(t), off) + centre[:, None]
 
     def __call__(self, t: float) -> np.ndarray:
-        """Vertices (n, 3) at t."""
-        if self._fused:
-            return self._solve(self._kernel(t, self._out), corner_sums=self._sums)
-        return self._solve(self.corners_reference(t))
+        """Vertices (n, 3) at t; NonFiniteError / UnrepresentableError as ``MeshInterpolation``."""
+        t = check_time(t)
+        with np.errstate(over="ignore", invalid="ignore"):
+            if self._fused:
+                corners = finite_result(self._kernel(t, self._out), t, "element corners")
+                return finite_result(self._solve(corners, corner_sums=self._sums), t)
+            return finite_result(self._solve(finite_result(self.corners_reference(t), t, "element corners")), t)
