@@ -18,6 +18,13 @@ def register(sub) -> None:
     p.add_argument("mesh", nargs="?", help="rest mesh (triangles or tetrahedra); default: a bundled bar")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; the next free one if taken)")
+    p.add_argument(
+        "--token",
+        nargs="?",
+        const="",
+        help="require this token in the URL (http://HOST:PORT/TOKEN/); --token alone: a random one. Always on, "
+        "random, when --host is not loopback",
+    )
     p.add_argument("--handles", help="start with this handle set (the JSON of lieshape deform --handles)")
     add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "handle weights (bbw: lieshape deform's default)")
     add_up_option(p, "the mesh's up axis, also the default rotation axis of handles (a switch in the page changes it)")
@@ -45,6 +52,14 @@ def cmd_gui(args) -> int:
 
     if not 0 <= args.port <= 65535:
         raise LieshapeError(f"--port must be in [0, 65535], got {args.port}")
+    from ..gui.guard import check_bind, new_token
+
+    check_bind(args.host, args.port)  # before reading the mesh: a bad address is one line at once
+    token = args.token
+    if token == "":
+        token = new_token()
+    if token is not None and not token.replace("-", "").replace("_", "").isalnum():
+        raise LieshapeError("--token may hold letters, digits, '-' and '_' only")
     if args.mesh:
         V, F = read_mesh(args.mesh, repair=args.repair)
         name = Path(args.mesh).name
@@ -55,7 +70,7 @@ def cmd_gui(args) -> int:
     from ..gui.app import GuiApp
 
     try:
-        app = GuiApp(V, F, name=name, host=args.host, port=args.port, weights=args.weights, up=up)
+        app = GuiApp(V, F, name=name, host=args.host, port=args.port, weights=args.weights, up=up, token=token)
     except OSError as exc:
         raise LieshapeError(f"cannot serve on {args.host}:{args.port} ({exc.strerror or exc})") from None
     try:

@@ -32,6 +32,7 @@ from ..registry import HANDLE_WEIGHTS
 from .deform_tab import DeformTab
 from .extras import find_transfer
 from .files_tab import FilesTab
+from .guard import guarded_server, needs_token, new_token
 from .interpolate_tab import InterpolateTab
 from .picking import surface_of
 from .session import DeformEngine, HandleSession
@@ -71,11 +72,14 @@ class GuiApp:
         transfer=_AUTO,
         up: str | None = None,
         verbose: bool = False,
+        token: str | None = None,
     ):
-        import viser
-
         HANDLE_WEIGHTS.check(weights)
-        self.server = viser.ViserServer(host=host, port=port, verbose=verbose)
+        if token is None and needs_token(host):
+            token = new_token()  # reachable from other machines: never without a token (guard.needs_token)
+        self.token = token
+        # the websocket refuses foreign origins (and requests without the token): guard.guarded_server
+        self.server, self.origin_guard = guarded_server(host, port, token, verbose)
         self.up = guess_up(V, F).up if up is None else parse_up(up)
         self.server.scene.set_up_direction(self.up)
         self.weights = weights
@@ -110,7 +114,9 @@ class GuiApp:
     def url(self) -> str:
         host = self.server.get_host()
         shown = "127.0.0.1" if host in ("0.0.0.0", "") else ("[::1]" if host == "::" else host)
-        return f"http://{shown}:{self.port}/"
+        if ":" in shown and not shown.startswith("["):
+            shown = f"[{shown}]"
+        return f"http://{shown}:{self.port}/" + (f"{self.token}/" if self.token else "")
 
     def wait_idle(self, timeout: float = 60.0) -> bool:
         """Block until no GUI callback is running and both workers are idle (for scripts and tests).
