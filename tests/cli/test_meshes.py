@@ -105,3 +105,37 @@ def test_up_option_spellings_and_deprecated_ones(twisted_bar, capsys):
     err = capsys.readouterr().err
     assert err.startswith("lieshape: error: --up: expected an up axis") and err.count("\n") == 1
     assert not (d / "o5").exists()
+
+
+@pytest.mark.parametrize("method", ["lie", "lie-unwrap", "lie-bodies", "lie-segmented", "lie-winding"])
+def test_extreme_t_finite_frames_or_one_line_exit_3(twisted_bar, method, capsys):
+    """issue 15: t = 1000 gave every vertex NaN (lie) or a LinAlgError (lie-segmented), t = 1e6 a numba
+    ZeroDivisionError. Now: finite frames where the path is representable, else one line and exit 3, nothing
+    written; t NaN: exit 2."""
+    d, V, F = twisted_bar
+    out = d / f"out-{method}"
+    args = ["interpolate", str(d / "a.obj"), str(d / "b.obj"), "--method", method, "-o", str(out)]
+    assert main(args + ["--t", "1000"]) == 0
+    X = read_mesh(out / "frame_0000.obj")[0]
+    assert np.isfinite(X).all() and np.ptp(X, axis=0).max() > 0.1
+    capsys.readouterr()
+    for t, code in (("1e308", 3), ("nan", 2), ("inf", 2)):
+        rc = main(args[:-1] + [str(d / f"bad-{method}"), "--t", t])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert rc == code, t
+        assert len(err) == 1 and err[0].startswith("lieshape: error:"), err
+        assert not (d / f"bad-{method}").exists()
+
+
+def test_morph_extreme_weights_one_line(tmp_path, capsys):
+    V, F = shapes.bar(segments=(8, 2, 2))
+    write_mesh(tmp_path / "base.obj", V, F)
+    write_mesh(tmp_path / "a.obj", shapes.twist(V * [1.0, 1.3, 0.7], 1.2), F)
+    args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "a.obj"), "-o", str(tmp_path / "out")]
+    for w, code in (("nan", 2), ("inf", 2), ("1e308", 3)):
+        assert main(args + ["--weights", w]) == code, w
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("lieshape: error:"), err
+        assert not (tmp_path / "out").exists()
+    assert main(args + ["--weights", "1", "--t", "1000"]) == 0
+    assert np.isfinite(read_mesh(tmp_path / "out" / "frame_0000.obj")[0]).all()

@@ -279,3 +279,97 @@ def test_fast_frames_reference_paths():
     np.testing.assert_array_equal(ff.FastFrames.of(ls)(0.5), ls(0.5))
     with pytest.raises(LieshapeError):
         ff.FastFrames.of(MeshInterpolation(V, V1, F, method="linear"))
+
+
+# ---- extreme t: the scaled shear as one exponential (issue 15) -------------------------------------------------------
+
+LD = np.longdouble
+
+
+def _expm_ld(M: np.ndarray) -> np.ndarray:
+    """exp of (m, p, p) matrices in long double (x87: exponent range ~1e+-4932) by scaling and squaring a 30-term
+    Taylor series: independent of the kernels' divided differences, and finite where float64 overflows."""
+    M = M.astype(LD)
+    norm = float(np.abs(M).sum(axis=-1).max())
+    k = max(0, int(np.ceil(np.log2(max(norm, 1e-300)))) + 2)
+    S = M / LD(2.0) ** k
+    term = np.broadcast_to(np.eye(M.shape[-1], dtype=LD), M.shape).copy()
+    out = term.copy()
+    for j in range(1, 30):
+        term = term @ S / LD(j)
+        out = out + term
+    for _ in range(k):
+        out = out @ out
+    return out
+
+
+def _edges_reference(base: Element, D: np.ndarray, t: float, C: np.ndarray) -> np.ndarray:
+    """Element edges (m, k-1, 3) of exp_base(t D) for tangents without rotation or translation: R_b^T V_m with
+    V_m = exp(-t (X + sigma I)) (A s)_b^-1 C in long double."""
+    E, A, s = base
+    p = A.shape[-1]
+    Z = np.zeros((len(s), p, p))
+    iu = [(0, 1), (1, 1)] if p == 2 else [(0, 1), (1, 1), (0, 2), (1, 2), (2, 2)]
+    for j, (r, c) in enumerate(iu):
+        Z[:, r, c] = D[:, 6 + j]
+    Z += D[:, -1, None, None] * np.eye(p)
+    W = _expm_ld(-LD(t) * Z.astype(LD))
+    from lieshape.groups.triangular_functions import upper_inverse
+
+    B = upper_inverse(A * s[:, None, None]).astype(LD) @ C.astype(LD)
+    Vm = W @ B  # (m, p, p): column j is edge j in the element's frame
+    return np.einsum("mrx,mrj->mjx", E[:, :p, :3].astype(LD), Vm)  # edge j = R[:p]^T V_m[:, j]
+
+
+def _stretch_tangents(rng, m: int, k: int, scale: float) -> np.ndarray:
+    D = np.zeros((m, 9 if k == 3 else 12))
+    D[:, 6:] = scale * rng.normal(size=(m, D.shape[1] - 6))
+    return D
+
+
+@pytest.mark.parametrize("k", [3, 4])
+def test_extreme_t_finite_where_representable_else_error(k):
+    """Per element at t up to 1e4: finite corners within ~t |D| eps of a long-double reference wherever the exact
+    edges are below 1e300, UnrepresentableError where they overflow; never NaN."""
+    from lieshape.errors import UnrepresentableError
+
+    rng = np.random.default_rng(7)
+    base = _random_base(rng, 60, k)
+    D = _stretch_tangents(rng, 60, k, 0.3)
+    # shear diagonals cancelled by the scale: A^t overflows while s^t underflows (the old product gave NaN)
+    D[:10, 6:] = 0.0
+    D[:10, 7] = -np.log(4.0)
+    D[:10, -1] = np.log(4.0)
+    if k == 4:
+        D[:10, 10] = -np.log(4.0)
+    C = ff._canonical_C(None, k)
+    counts = {"finite": 0, "error": 0}
+    for t in (100.0, 300.0, -300.0, 1000.0, -1000.0, 1e4):
+        ref = _edges_reference(base, D, t, C)
+        for i in range(len(D)):
+            one = base.take(np.array([i]))
+            representable = float(np.abs(ref[i]).max()) < 1e300
+            if not representable:
+                with pytest.raises(UnrepresentableError):
+                    ff.corners_at(one, D[i : i + 1], t)
+                counts["error"] += 1
+                continue
+            got = ff.corners_at(one, D[i : i + 1], t)[0]
+            want = got[0] + ref[i].astype(float)  # the first corner is the base's (no rigid motion)
+            size = max(float(np.abs(ref[i]).max()), float(np.abs(got[0]).max()))
+            tol = 1e-14 * max(1.0, abs(t) * float(np.abs(D[i]).max())) * size
+            assert float(np.abs(got[1:] - want).max()) <= tol, (t, i)
+            counts["finite"] += 1
+    assert counts["finite"] > 100 and counts["error"] > 20  # both sides of the boundary were visited
+    # the cancelled elements stay finite at every t above: their shear and scale growth cancel exactly
+    assert np.isfinite(ff.corners_at(base.take(np.arange(10)), D[:10], 1e4)).all()
+
+
+def test_corners_at_refuses_nonfinite_t():
+    from lieshape.errors import NonFiniteError
+
+    rng = np.random.default_rng(0)
+    base = _random_base(rng, 3, 3)
+    for t in (np.nan, np.inf, -np.inf):
+        with pytest.raises(NonFiniteError):
+            ff.corners_at(base, np.zeros((3, 9)), t)

@@ -185,3 +185,83 @@ def test_reconstructions_honour_hard_vertex_constraints(name):
     np.testing.assert_array_equal(X[fixed], wanted)
     free = np.setdiff1d(np.arange(len(V)), fixed)
     assert np.isfinite(X[free]).all() and np.abs(X[free] - V[free]).max() > 1e-3
+
+
+# ---- extreme t and weights (issue 15): finite where representable, else one clear error, never NaN ------------------
+
+EXTREME_T = (1000.0, 1e4, 1e6, -1000.0, 1e308)
+
+
+@pytest.fixture(scope="module")
+def stretched_pair():
+    """A bar bent, twisted and stretched unevenly: shear diagonals and scales that grow apart with t."""
+    V, F = shapes.bar(segments=(8, 2, 2))
+    V1 = shapes.twist(V * np.array([1.0, 1.3, 0.7]), 1.2)
+    return V, V1, F
+
+
+@pytest.mark.parametrize("method", ["lie", "lie-unwrap", "lie-bodies", "lie-winding", "lie-segmented", "linear"])
+def test_every_method_finite_or_unrepresentable_at_extreme_t(stretched_pair, method):
+    from lieshape.errors import NonFiniteError, UnrepresentableError
+    from lieshape.meshes.methods import interpolation
+
+    V0, V1, F = stretched_pair
+    path = interpolation(V0, V1, F, method=method)
+    for t in (np.nan, np.inf, -np.inf):
+        with pytest.raises(NonFiniteError):
+            path(t)
+    for t in EXTREME_T:
+        try:
+            X = path(t)
+        except UnrepresentableError as exc:
+            assert "not representable" in str(exc)
+            continue
+        assert np.isfinite(X).all(), (method, t)
+    with pytest.raises(UnrepresentableError):  # t = 1e308 overflows every path but the rigid one
+        path(1e308)
+
+
+def test_lie_finite_at_t_1000_matches_fast_and_reference_paths(stretched_pair):
+    """t = 1000 on a pair whose exact path is representable there (the old A^t s^t product gave NaN / a numba
+    ZeroDivisionError): the fused frames and the numpy reference (shear and scale separately, in long double
+    range) agree."""
+    V0, V1, F = stretched_pair
+    V1 = V0 + 0.002 * np.sin(3.0 * V0)  # small shears: at t = 1000 sizes e^(+-a few)
+    interp = MeshInterpolation(V0, V1, F, method="lie")
+    X = interp(1000.0)
+    assert np.isfinite(X).all()
+    from lieshape.meshes.base import reconstruct_at
+
+    ref = reconstruct_at(interp.tangent, interp.reconstructor, 1000.0, interp.canonical, interp.weights)
+    size = float(np.linalg.norm(np.ptp(ref, axis=0)))
+    assert float(np.abs(X - ref).max()) <= 1e-9 * size
+
+
+def test_rigid_pair_finite_and_exact_at_t_1e6():
+    """A rigid motion is representable for any t: the screw path exp(t xi) applied to V0."""
+    from lieshape.groups import SE3
+
+    V0, F = shapes.bar(segments=(6, 2, 2))
+    xi = np.array([0.0, 0.0, 0.3, 0.1, -0.2, 0.05])
+    g = SE3.exp(xi)
+    V1 = V0 @ g[:3, :3].T + g[:3, 3]
+    interp = MeshInterpolation(V0, V1, F, method="lie")
+    for t in (1e3, 1e6):
+        gt = SE3.exp(t * xi)
+        want = V0 @ gt[:3, :3].T + gt[:3, 3]
+        got = interp(t)
+        assert float(np.abs(got - want).max()) <= 1e-12 * t * 10, t
+
+
+def test_morph_weights_checked():
+    from lieshape.errors import NonFiniteError, UnrepresentableError
+
+    V0, F = shapes.bar(segments=(6, 2, 2))
+    V1 = shapes.twist(V0, 0.8)
+    for w in (np.nan, np.inf):
+        with pytest.raises(NonFiniteError):
+            MeshMorph(V0, [V1], F, [w])
+    with pytest.raises(UnrepresentableError):
+        MeshMorph(V0, [V1, V1], F, [1e308, 1e308])(1.0)
+    # a twist is nearly rigid per element: weight 1000 turns it far, with sizes that stay representable
+    assert np.isfinite(MeshMorph(V0, [V1], F, [1000.0])(1.0)).all()
