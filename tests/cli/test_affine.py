@@ -224,3 +224,31 @@ def test_outputs_get_the_usual_permissions(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~mask
+
+
+@pytest.mark.parametrize("command", ["interpolate", "tets"])
+def test_lie_at_unrepresentable_t_is_one_line_exit_3_no_output(tmp_path, capsys, command):
+    """issue 15: `affine tets --t 1e308` and `affine interpolate --t 1e308` wrote NaN with exit 0 (the warning
+    blamed negative eigenvalues). Now the lie method's unrepresentable paths are an error; t = 1000 stays fine."""
+    rng = np.random.default_rng(3)
+    out = tmp_path / "o.npy"
+    if command == "interpolate":
+        T = np.tile(np.eye(4), (3, 1, 1))
+        T[:, :3, :3] = np.diag([2.0, 1.0, 0.5])
+        np.save(tmp_path / "T.npy", T)
+        args = ["affine", "interpolate", str(tmp_path / "T.npy")]
+    else:
+        P = rng.normal(size=(4, 4, 3))
+        e = P[:, 1:] - P[:, :1]
+        neg = np.einsum("ni,ni->n", np.cross(e[:, 0], e[:, 1]), e[:, 2]) < 0
+        P[neg] = P[neg][:, [0, 2, 1, 3]]
+        np.save(tmp_path / "P.npy", P)
+        np.save(tmp_path / "Q.npy", 1.5 * P)
+        args = ["affine", "tets", str(tmp_path / "P.npy"), str(tmp_path / "Q.npy")]
+    for t in ("1e308", "1e4"):
+        assert main(args + [f"--t={t}", "-o", str(out)]) == 3, t
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith("lieshape: error:") and "not representable" in err[0]
+        assert not out.exists()
+    assert main(args + ["--t", "100", "-o", str(out)]) == 0
+    assert np.isfinite(np.load(out)).all()

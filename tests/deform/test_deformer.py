@@ -286,3 +286,29 @@ def test_handles_doctests():
 
     result = doctest.testmod(handles, raise_on_error=False)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_extreme_handle_motions_finite_or_one_clear_error():
+    """issue 15: an angle of 1e300 degrees, a translation of 1e308 or a shear/scale tangent of norm 800 gave NaN
+    vertices with exit 0. Now: finite where the kernels can represent the result, a LieshapeError otherwise."""
+    from lieshape.errors import UnrepresentableError
+
+    V, F, bottom, top, W = bar_with_end_handles()
+    d = Deformer(V, F, [bottom, top], weights=W)
+    fixed = Motion(fixed=True)
+    with pytest.raises(LieshapeError, match="rotation angle"):
+        d.update([fixed, twist_motion(1e300)])
+    big_turn = d.update([fixed, twist_motion(1e12)])  # ~2.8e9 turns: a rotation still, and finite
+    assert np.isfinite(big_turn).all()
+    with pytest.raises(UnrepresentableError):
+        d.update([fixed, Motion(translation=np.array([1e308, 0.0, 0.0]))])
+    assert np.isfinite(d.update([fixed, Motion(translation=np.array([1e150, 0.0, 0.0]))])).all()
+    shear = np.zeros(9)
+    shear[6] = 800.0  # an off-diagonal shear of 800: entries 800, representable
+    assert np.isfinite(d.update([fixed, Motion(tangent=shear)])).all()
+    scale = np.zeros(9)
+    scale[8] = -800.0  # the handle's elements scaled by e^800: not representable
+    with pytest.raises(UnrepresentableError):
+        d.update([fixed, Motion(tangent=scale)])
+    with pytest.raises(LieshapeError):
+        d.update([fixed, twist_motion(90)], t=float("nan"))

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..affine.interpolate import interpolate_elements, interpolate_maps
 from ..affine.spline import affine_spline
-from ..errors import LieshapeError
+from ..errors import LieshapeError, UnrepresentableError
 from ..io.arrays import load_array, save_array
 from ..registry import AFFINE_INTERPOLATION
 from .options import add_method_option
@@ -67,14 +67,24 @@ def _finite(path: str, arr: np.ndarray) -> np.ndarray:
     return arr
 
 
-def _warn_failures(method: str, ok: np.ndarray) -> None:
+def _warn_failures(method: str, ok: np.ndarray, t, out: np.ndarray) -> None:
+    """Maps whose path is NaN somewhere: an error for ``lie`` (finite wherever representable, so NaN means that the
+    exact result overflows float64), a warning for the baselines (NaN is their documented answer for negative real
+    eigenvalues; overflow at a large |t| reads the same)."""
+    ok = ok & np.isfinite(out).all(axis=tuple(i for i in range(out.ndim) if i != 1))  # a baseline's overflow too
     bad = int((~ok).sum())
-    if bad:
-        print(
-            f"lieshape: warning: method {method} cannot interpolate {bad} of {len(ok)} maps "
-            "(negative real eigenvalues); their entries are NaN",
-            file=sys.stderr,
+    if not bad:
+        return
+    if method == "lie":
+        raise UnrepresentableError(
+            f"{bad} of {len(ok)} paths are not representable in float64 at t = {max(np.abs(t)):g} "
+            "(entries overflow): use a smaller |t|"
         )
+    print(
+        f"lieshape: warning: method {method} cannot interpolate {bad} of {len(ok)} maps "
+        "(negative real eigenvalues, or entries beyond float64 at this t); their entries are NaN",
+        file=sys.stderr,
+    )
 
 
 def cmd_interpolate(args) -> int:
@@ -87,8 +97,9 @@ def cmd_interpolate(args) -> int:
 
         _in(args.maps, lambda: check_affine(maps))
         _in(args.to, lambda: check_affine(to))
-    paths, ok = _in(args.to or args.maps, lambda: interpolate_maps(maps, args.t, to=to, method=args.method))
-    _warn_failures(args.method, ok)
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow: the error or warning of _warn_failures
+        paths, ok = _in(args.to or args.maps, lambda: interpolate_maps(maps, args.t, to=to, method=args.method))
+    _warn_failures(args.method, ok, args.t, paths)
     save_array(args.output, paths)
     return 0
 
@@ -102,8 +113,9 @@ def cmd_tets(args) -> int:
         _in(path, lambda V=V: encode(V))
     if P.shape != Q.shape:
         raise LieshapeError(f"{args.target}: shape {Q.shape} differs from {args.source}'s {P.shape}")
-    out, ok = interpolate_elements(P, Q, args.t, method=args.method)
-    _warn_failures(args.method, ok)
+    with np.errstate(over="ignore", invalid="ignore"):
+        out, ok = interpolate_elements(P, Q, args.t, method=args.method)
+    _warn_failures(args.method, ok, args.t, out)
     save_array(args.output, out)
     return 0
 

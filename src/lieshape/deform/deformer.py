@@ -21,7 +21,7 @@ import numpy as np
 
 from ..elements import encode, group_of
 from ..elements.edge_frames import edge_frames
-from ..errors import LieshapeError
+from ..errors import LieshapeError, NonFiniteError, UnrepresentableError
 from ..groups.se3 import nearest_rotation, polar_decomposition
 from ..meshes.encoding import encode_mesh
 from ..meshes.fast_frames import corners_at
@@ -30,6 +30,24 @@ from ..meshes.unwrap import nearest_branch, translation_for_rotation
 from ..registry import HANDLE_WEIGHTS
 from . import _fast_update as _fast
 from .handles import Handle, Motion
+
+
+MAX_ANGLE = 2.0**40  # radians: float64 angles there are 2^-12 rad apart; beyond, the rounding soon spans turns
+
+
+def _check_motions(motions: list[Motion], t: float) -> None:
+    """t finite, and every handle's rotation angle at t within MAX_ANGLE: a larger angle is a float but hardly a
+    rotation (its neighbouring floats are far apart on the circle), and its blends overflow the kernels' norms."""
+    if not np.isfinite(t):
+        raise NonFiniteError(f"t must be a finite number, got {t}")
+    for k, m in enumerate(motions):
+        if m.rotation is not None:
+            big = float(np.abs(m.rotation).max(initial=0.0)) * abs(t)
+            if not big <= MAX_ANGLE:
+                raise LieshapeError(
+                    f"handle {k}: rotation angle {np.degrees(big):.3g} degrees is beyond the supported "
+                    f"{np.degrees(MAX_ANGLE):.3g} (float64 no longer resolves the turn)"
+                )
 
 
 class Deformer:
@@ -137,10 +155,18 @@ class Deformer:
         Without refinement or a space (and with every connected component holding a handle vertex)
         this is the fused path of ``_fast_update``; it equals ``update_reference`` to rounding.
         """
-        if self._fast is not None and not refine and space is None:
-            dk = self._fast_dk(motions, t)
-            return self._fast(dk, self._handle_values(motions, t, None, dk))
-        return self.update_reference(motions, t, refine, space, blend)
+        _check_motions(motions, t)
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow: the error below, not a warning and NaN
+            if self._fast is not None and not refine and space is None:
+                dk = self._fast_dk(motions, t)
+                X = self._fast(dk, self._handle_values(motions, t, None, dk))
+            else:
+                X = self.update_reference(motions, t, refine, space, blend)
+        if not np.isfinite(X).all():
+            raise UnrepresentableError(
+                "the deformed mesh overflows float64 (a handle's translation, shear or scale is too large)"
+            )
+        return X
 
     def update_reference(self, motions: list[Motion], t: float = 1.0, refine: int = 0, space=None, blend=1.0):
         """``update`` by the generic path: every element's tangent, ``corners_at``, ``PoissonReconstructor``."""
