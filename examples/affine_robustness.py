@@ -6,6 +6,11 @@ default, 100_000 over 10 families and 5 or more times, is over 10^6 map-time eva
 Families: random maps, rotations at and near pi, scales 1e+-8 (log-uniform per axis), shears up to 1e6,
 ill-conditioned (condition ~1e13) maps, maps scaled by 1e+-150 and random pairs of elements; times up to 1e4.
 
+Mesh elements (``--mesh-elements``, on by default): every family's maps applied to random tetrahedra give pairs of
+elements p, q; the fused mesh kernel (``meshes.fast_frames``, the per-frame path of every mesh method) evaluates
+exp_p(t log(p^-1 q)) at the same times, and its corners are judged against a long-double reference of the edges
+(exp(-t (X + sigma I)) by scaling and squaring, independent of the kernel's divided differences).
+
 For every map and time it counts outputs of ``interpolate_maps`` (numba path), ``lie_path`` /
 ``lie_from_identity`` (numpy) and ``interpolate_elements`` that are not finite although the exact result is
 representable in float64, judged by an independent reference in x87 extended precision (np.longdouble: exponent
@@ -105,6 +110,66 @@ def families(rng: np.random.Generator, n: int) -> dict[str, np.ndarray]:
     return out
 
 
+def _expm_ld(M: np.ndarray) -> np.ndarray:
+    """exp of (n, 3, 3) matrices in long double by scaling and squaring a 24-term Taylor series."""
+    norm = float(np.nanmax(np.abs(M).sum(axis=-1))) if M.size else 0.0
+    k = max(0, int(np.ceil(np.log2(max(norm, 1e-300)))) + 2)
+    S = M / LD(2.0) ** k
+    term = np.broadcast_to(np.eye(3, dtype=LD), M.shape).copy()
+    out = term.copy()
+    for j in range(1, 24):
+        term = term @ S / LD(j)
+        out = out + term
+    for _ in range(k):
+        out = out @ out
+    return out
+
+
+def mesh_elements(T: np.ndarray, rng: np.random.Generator) -> dict:
+    """The fused mesh kernel at every time on random well-shaped tets p with the family's tangents
+    x = log(decompose(T)) (rotations at pi, scales 1e+-8, shears 1e6, ...): corners not finite although the
+    long-double edges are representable, and the count of unrepresentable (element, time) pairs."""
+    from lieshape.elements import encode
+    from lieshape.groups.triangular_functions import upper_inverse
+    from lieshape.meshes import fast_frames as ff
+
+    n = len(T)
+    P = rng.normal(size=(n, 4, 3))
+    e = P[:, 1:] - P[:, :1]
+    vol = np.einsum("ni,ni->n", np.cross(e[:, 0], e[:, 1]), e[:, 2])
+    P[vol < 0] = P[vol < 0][:, [0, 2, 1, 3]]
+    P = P[np.abs(vol) > 0.05]  # well-shaped elements only: the tangents carry the adversarial part
+    T = T[: len(P)]
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        base = encode(P)
+        D = np.ascontiguousarray(TET.log(decompose_affine(T, validate=False)))
+    usable = np.isfinite(D).all(axis=1)
+    E, A, sc = (np.ascontiguousarray(a[usable]) for a in base)
+    D = D[usable]
+    C = ff._canonical_C(None, 4)
+    Z = np.zeros((len(D), 3, 3))
+    for j, (r, c) in enumerate([(0, 1), (1, 1), (0, 2), (1, 2), (2, 2)]):
+        Z[:, r, c] = D[:, 6 + j]
+    Z += D[:, 11, None, None] * np.eye(3)
+    B = (upper_inverse(A * sc[:, None, None]) @ C).astype(LD)
+    R = E[:, :3, :3].astype(LD)
+    out = {"pairs": int(usable.sum()), "bad": 0}
+    out["not_representable"] = 0
+    buf = np.empty((len(D), 4, 3))
+    for t in TIMES:
+        with np.errstate(all="ignore"):
+            W = _expm_ld(-LD(t) * Z.astype(LD))
+            edges = np.einsum("mrx,mrj->mjx", R, W @ B)
+            ref = np.isfinite(edges).all(axis=(1, 2)) & (np.abs(np.nan_to_num(edges)).max(axis=(1, 2)) < LD(1e300))
+            ref &= abs(t) * np.abs(D[:, 3:6]).max(axis=1) < 1e290  # the screw's translation (|d(t)| <= |t v| + |d|)
+            ff._tet_kernel(E, A, sc, D, float(t), C, buf)
+        fin = np.isfinite(buf).all(axis=(1, 2))
+        out["bad"] += int((ref & ~fin).sum())
+        out["not_representable"] += int((~ref).sum())
+    return out
+
+
 def _det_sign(L: np.ndarray) -> np.ndarray:
     """sign det L, rows scaled by powers of 2 first (np.linalg.det of a 1e150 map overflows)."""
     _, ex = np.frexp(np.abs(L).max(axis=-1, keepdims=True))
@@ -116,11 +181,12 @@ def representable(ref: np.ndarray) -> np.ndarray:
     return (np.abs(ref) < LD(1e307)).all(axis=(-2, -1))
 
 
-def run(n: int, seed: int) -> dict:
+def run(n: int, seed: int, with_mesh: bool = True) -> dict:
     from scipy.linalg import expm, logm
 
     rng = np.random.default_rng(seed)
     report: dict = {"maps": 0, "evaluations": 0, "nonfinite_where_representable": 0, "families": {}}
+    report["mesh_element_evaluations"] = report["mesh_nonfinite_where_representable"] = 0
     for name, T in families(rng, n).items():
         fam = {"maps": len(T), "bad_numba": 0, "bad_numpy": 0, "not_representable": 0}
         fam["det_le_0_at_1.5"] = fam["det_le_0_at_1.5_rounded_reference"] = 0
@@ -166,6 +232,10 @@ def run(n: int, seed: int) -> dict:
         fam["scipy_failures"] = int((~np.isfinite(err_scipy)).sum())
         fam["explog_ours_median_max"] = (float(np.median(err_ours)), float(err_ours.max()))
         fam["explog_scipy_median_max"] = (float(np.nanmedian(err_scipy)), float(np.nanmax(err_scipy)))
+        if with_mesh:
+            fam["mesh"] = mesh_elements(T, rng)
+            report["mesh_element_evaluations"] += fam["mesh"]["pairs"] * len(TIMES)
+            report["mesh_nonfinite_where_representable"] += fam["mesh"]["bad"]
         report["families"][name] = fam
         report["maps"] += len(T)
         report["nonfinite_where_representable"] += fam["bad_numba"] + fam["bad_numpy"]
@@ -192,9 +262,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--maps", type=int, default=100_000, help="maps per family")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-mesh-elements", action="store_true", help="skip the mesh kernel on element pairs")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    report = run(args.maps, args.seed)
+    report = run(args.maps, args.seed, not args.no_mesh_elements)
     for name, fam in report.pop("families").items():
         print(f"{name:20s} {fam}")
     print(report, f"{time.perf_counter() - t0:.0f} s")
