@@ -38,8 +38,9 @@ def _handshake(port: int, origin: str | None, path: str = "/", send: bytes | Non
             async with connect(url, additional_headers=headers, subprotocols=[f"viser-v{viser.__version__}"]) as ws:
                 first = await asyncio.wait_for(ws.recv(), 20)
                 if send is not None:
+                    await asyncio.sleep(0.5)  # the client handle is registered after the first messages
                     await ws.send(send)
-                    await asyncio.sleep(0.3)
+                    await asyncio.sleep(0.5)
                 return len(first)
         except InvalidStatus as exc:
             return -exc.response.status_code
@@ -115,3 +116,21 @@ def test_check_bind_refuses_addresses_not_on_this_machine(host):
 def test_check_bind_accepts_loopback_and_wildcard():
     guard.check_bind("127.0.0.1", 0)
     guard.check_bind("0.0.0.0", 0)
+
+
+def test_failing_viser_callback_is_one_line(app, capfd):
+    """viser reports a failing GUI callback through the names below (its thread pool's done-callback, its
+    scene and handle tasks'); after the app starts they log one line, no traceback."""
+    from concurrent.futures import Future
+
+    import viser._gui_api as gui_api
+    import viser._gui_handles as gui_handles
+    import viser._scene_api as scene_api
+
+    failed: Future = Future()
+    failed.set_exception(RuntimeError("kaboom"))
+    gui_api.print_threadpool_errors(failed)
+    gui_handles.print_task_error(failed)
+    scene_api.print_awaited_callback_error(RuntimeError("kaboom"))
+    err = capfd.readouterr().err.strip().splitlines()
+    assert err == ["lieshape gui: message handler failed: RuntimeError: kaboom"] * 3

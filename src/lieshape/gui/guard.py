@@ -162,6 +162,32 @@ def _loop_exception_handler(loop, context) -> None:
     log(f"message handler failed: {what}")
 
 
+def _one_line_future(future) -> None:
+    if not future.cancelled() and future.exception() is not None:
+        exc = future.exception()
+        log(f"message handler failed: {type(exc).__name__}: {str(exc)[:200]}")
+
+
+def _one_line_exception(exc: BaseException) -> None:
+    log(f"message handler failed: {type(exc).__name__}: {str(exc)[:200]}")
+
+
+def _quiet_viser_callbacks() -> None:
+    """viser reports a failing callback with a traceback (``viser._threadpool_exceptions``, imported by name into
+    its GUI and scene modules): one line instead."""
+    import importlib
+
+    for name, attr, fn in (
+        ("viser._gui_api", "print_threadpool_errors", _one_line_future),
+        ("viser._gui_handles", "print_task_error", _one_line_future),
+        ("viser._scene_api", "print_awaited_callback_error", _one_line_exception),
+        ("viser._scene_api", "print_task_error", _one_line_future),
+    ):
+        module = importlib.import_module(name)
+        if hasattr(module, attr):
+            setattr(module, attr, fn)
+
+
 def guarded_server(host: str, port: int, token: str | None = None, verbose: bool = False):
     """``viser.ViserServer(host, port)`` with the Origin / token check and one-line errors (module docstring);
     returns (server, guard)."""
@@ -169,6 +195,7 @@ def guarded_server(host: str, port: int, token: str | None = None, verbose: bool
     import websockets.asyncio.server as ws_server
 
     guard = OriginGuard(host, token)
+    _quiet_viser_callbacks()
     with _PATCH_LOCK:
         original = ws_server.serve
 
