@@ -31,7 +31,6 @@ from ..registry import HANDLE_WEIGHTS
 from . import _fast_update as _fast
 from .handles import Handle, Motion
 
-
 MAX_ANGLE = 2.0**40  # radians: float64 angles there are 2^-12 rad apart; beyond, the rounding soon spans turns
 
 

@@ -7,8 +7,9 @@ with its own ``process_request`` (the static page) and connection handler. :func
 - Origin: a websocket handshake whose ``Origin`` header is not the app's own page (``http://HOST:PORT`` for the
   bound host, or a loopback name when bound to loopback) is refused with 403, so that a web page open in the
   user's browser cannot drive the local app (read files through it, write into its folder). A missing Origin (a
-  non-browser client; browsers always send one) is allowed, past the token check when there is a token. Bound to a wildcard address (0.0.0.0,
-  ::), the page's own origin is the Host it was asked for, and the token is what guards it.
+  non-browser client; browsers always send one) is allowed, past the token check when there is a token. Bound
+  to a wildcard address (0.0.0.0, ::), the page's own origin is the Host it was asked for, and the token is what
+  guards it.
 - Token: with a token every request's path must start with ``/TOKEN`` (the page at ``http://HOST:PORT/TOKEN/``,
   its websocket at ``ws://HOST:PORT/TOKEN``), compared in constant time; the prefix is removed before viser
   serves the file. :func:`needs_token` says when it is required (any host that is not loopback).
@@ -113,7 +114,9 @@ class OriginGuard:
                 return "no valid token in the URL"
         if (headers.get("Upgrade") or "").lower() == "websocket":
             origin = headers.get("Origin")
-            if origin is None:  # not a browser (every browser sends it): a process on this machine, or holding the token
+            if (
+                origin is None
+            ):  # not a browser (every browser sends it): a process on this machine, or holding the token
                 return None
             parts = urlsplit(origin)
             normal = f"{parts.scheme}://{parts.netloc}".lower()

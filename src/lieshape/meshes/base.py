@@ -47,7 +47,9 @@ def finite_result(X: np.ndarray, t: float, what: str = "vertices", hint: str = "
     as one exponential each, so a non-finite entry means that the exact result overflows float64 (not a NaN of
     the method): say so rather than return it."""
     if not np.isfinite(X).all():
-        raise UnrepresentableError(f"the path at t = {t:g} is not representable in float64: its {what} overflow ({hint})")
+        raise UnrepresentableError(
+            f"the path at t = {t:g} is not representable in float64: its {what} overflow ({hint})"
+        )
     return X
 
 

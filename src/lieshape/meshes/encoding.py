@@ -72,5 +72,7 @@ def blend_tangents(tangents: list[MeshTangent], weights) -> MeshTangent:
     with np.errstate(over="ignore", invalid="ignore"):
         D = sum(wi * tg.D for wi, tg in zip(w, tangents, strict=True))
     if not np.isfinite(D).all():
-        raise UnrepresentableError(f"the weighted tangent overflows float64 (weights {w.tolist()}): use smaller weights")
+        raise UnrepresentableError(
+            f"the weighted tangent overflows float64 (weights {w.tolist()}): use smaller weights"
+        )
     return MeshTangent(tangents[0].group, tangents[0].base, D)

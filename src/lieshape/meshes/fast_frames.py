@@ -20,8 +20,6 @@ boolean gathers over all corners every frame); its output equals ``MeshInterpola
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 from numba import njit
 
