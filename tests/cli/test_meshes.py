@@ -161,6 +161,14 @@ def test_two_keyframes_with_times_rescale_the_pair(twisted_bar):
     np.testing.assert_allclose(read_mesh(d / "timed" / "frame_0000.obj")[0], plain, atol=1e-9)
 
 
+def _exit_code(argv) -> int:
+    """main's exit code, also where argparse refuses an option (it exits with 2 after its one line)."""
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+
+
 @pytest.mark.parametrize("method", ["lie", "lie-unwrap", "lie-bodies", "lie-segmented", "lie-winding"])
 def test_extreme_t_finite_frames_or_one_line_exit_3(twisted_bar, method, capsys):
     """issue 15: t = 1000 gave every vertex NaN (lie) or a LinAlgError (lie-segmented), t = 1e6 a numba
@@ -175,7 +183,7 @@ def test_extreme_t_finite_frames_or_one_line_exit_3(twisted_bar, method, capsys)
     assert np.isfinite(X).all() and np.ptp(X, axis=0).max() > 0.1
     capsys.readouterr()
     for t, code in (("1e308", 2), ("nan", 2), ("inf", 2)):
-        rc = main(args[:-1] + [str(d / f"bad-{method}"), "--t", t])
+        rc = _exit_code(args[:-1] + [str(d / f"bad-{method}"), "--t", t])
         err = capsys.readouterr().err.strip().splitlines()
         assert rc == code, t
         assert len(err) == 1 and err[0].startswith("lieshape: error:"), err
@@ -188,7 +196,7 @@ def test_morph_extreme_weights_one_line(tmp_path, capsys):
     write_mesh(tmp_path / "a.obj", shapes.twist(V * [1.0, 1.3, 0.7], 1.2), F)
     args = ["morph", str(tmp_path / "base.obj"), str(tmp_path / "a.obj"), "-o", str(tmp_path / "out")]
     for w, code in (("nan", 2), ("inf", 2), ("1e308", 2)):
-        assert main(args + ["--mix", w]) == code, w
+        assert _exit_code(args + ["--mix", w]) == code, w
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and err[0].startswith("lieshape: error:"), err
         assert not (tmp_path / "out").exists()

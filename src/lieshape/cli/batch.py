@@ -7,7 +7,7 @@ import sys
 from collections.abc import Callable
 
 from .options import count
-from .outputs import INTO, one
+from .outputs import INTO, export_outputs, one
 
 
 def register(sub) -> None:
@@ -45,7 +45,7 @@ def register(sub) -> None:
 
 
 def _export(jobs) -> None:
-    from .options import add_up_option
+    from .options import add_up_option, examples, real
 
     e = jobs.add_parser(
         "export",
@@ -53,6 +53,7 @@ def _export(jobs) -> None:
         description="Write every frame of one array of a batch store (a transfer's target, an interpolation's "
         "path, a deformation's mesh) as one USD stage: a point cache (time-sampled points of one UsdGeom.Mesh, "
         "the faces of its mesh), upAxis and metersPerUnit set. Every block is checked complete first.",
+        epilog=examples("lieshape batch export camels.zarr --target camel --usd camel.usdc --fps 30"),
     )
     e.add_argument("store", metavar="STORE.zarr", help="a store written by lieshape batch")
     e.add_argument("--target", required=True, metavar="NAME", help="the array: a target, path or mesh name")
@@ -62,9 +63,9 @@ def _export(jobs) -> None:
         action="store_true",
         help="UsdSkel blend shapes (one per frame after the first, named by its source pose) instead",
     )
-    e.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24): frame k at k / fps s")
+    e.add_argument("--fps", type=real(0.0, 1e6, open_low=True), default=24.0, help="frames per second (default 24): frame k at k / fps s")
     add_up_option(e)
-    e.set_defaults(func=cmd_export)
+    e.set_defaults(func=cmd_export, outputs=export_outputs)  # --usd checked before the store is read
 
 
 def cmd_export(args) -> int:
