@@ -63,7 +63,12 @@ def _export(jobs) -> None:
         action="store_true",
         help="UsdSkel blend shapes (one per frame after the first, named by its source pose) instead",
     )
-    e.add_argument("--fps", type=real(0.0, 1e6, open_low=True), default=24.0, help="frames per second (default 24): frame k at k / fps s")
+    e.add_argument(
+        "--fps",
+        type=real(0.0, 1e6, open_low=True),
+        default=24.0,
+        help="frames per second (default 24): frame k at k / fps s",
+    )
     add_up_option(e)
     e.set_defaults(func=cmd_export, outputs=export_outputs)  # --usd checked before the store is read
 
