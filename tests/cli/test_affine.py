@@ -245,10 +245,13 @@ def test_lie_at_unrepresentable_t_is_one_line_exit_3_no_output(tmp_path, capsys,
         np.save(tmp_path / "P.npy", P)
         np.save(tmp_path / "Q.npy", 1.5 * P)
         args = ["affine", "tets", str(tmp_path / "P.npy"), str(tmp_path / "Q.npy")]
-    for t in ("1e308", "1e4"):
-        assert main(args + [f"--t={t}", "-o", str(out)]) == 3, t
-        err = capsys.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and err[0].startswith("lieshape: error:") and "not representable" in err[0]
-        assert not out.exists()
+    assert main(args + ["--t=1e4", "-o", str(out)]) == 3  # in the option's range |t| <= 1e4, not representable
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("lieshape: error:") and "not representable" in err[0]
+    assert not out.exists()
+    with pytest.raises(SystemExit) as exc:  # beyond the option's range: argparse's one line, exit 2
+        main(args + ["--t=1e308", "-o", str(out)])
+    assert exc.value.code == 2 and "--t" in capsys.readouterr().err
+    assert not out.exists()
     assert main(args + ["--t", "100", "-o", str(out)]) == 0
     assert np.isfinite(np.load(out)).all()
