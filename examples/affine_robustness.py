@@ -34,8 +34,8 @@ from lieshape.affine.sampling import random_affine_maps
 from lieshape.elements import decompose_affine
 from lieshape.groups import TET
 from lieshape.groups.se3 import so3_exp
+from lieshape.linalg.long_double import LD, expm_long_double
 
-LD = np.longdouble
 TIMES = np.array([-1e4, -300.0, -1.5, 0.5, 1.5, 90.0, 100.0, 300.0, 1000.0, 1e4])
 
 
@@ -110,21 +110,6 @@ def families(rng: np.random.Generator, n: int) -> dict[str, np.ndarray]:
     return out
 
 
-def _expm_ld(M: np.ndarray) -> np.ndarray:
-    """exp of (n, 3, 3) matrices in long double by scaling and squaring a 24-term Taylor series."""
-    norm = float(np.nanmax(np.abs(M).sum(axis=-1))) if M.size else 0.0
-    k = max(0, int(np.ceil(np.log2(max(norm, 1e-300)))) + 2)
-    S = M / LD(2.0) ** k
-    term = np.broadcast_to(np.eye(3, dtype=LD), M.shape).copy()
-    out = term.copy()
-    for j in range(1, 24):
-        term = term @ S / LD(j)
-        out = out + term
-    for _ in range(k):
-        out = out @ out
-    return out
-
-
 def mesh_elements(T: np.ndarray, rng: np.random.Generator) -> dict:
     """The fused mesh kernel at every time on random well-shaped tets p with the family's tangents
     x = log(decompose(T)) (rotations at pi, scales 1e+-8, shears 1e6, ...): corners not finite although the
@@ -159,7 +144,7 @@ def mesh_elements(T: np.ndarray, rng: np.random.Generator) -> dict:
     buf = np.empty((len(D), 4, 3))
     for t in TIMES:
         with np.errstate(all="ignore"):
-            W = _expm_ld(-LD(t) * Z.astype(LD))
+            W = expm_long_double(-LD(t) * Z.astype(LD), terms=24)
             edges = np.einsum("mrx,mrj->mjx", R, W @ B)
             ref = np.isfinite(edges).all(axis=(1, 2)) & (np.abs(np.nan_to_num(edges)).max(axis=(1, 2)) < LD(1e300))
             ref &= abs(t) * np.abs(D[:, 3:6]).max(axis=1) < 1e290  # the screw's translation (|d(t)| <= |t v| + |d|)

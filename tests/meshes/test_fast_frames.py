@@ -18,6 +18,7 @@ from lieshape.elements import Canonical, decode, encode, group_of
 from lieshape.errors import LieshapeError
 from lieshape.groups import Element
 from lieshape.groups.se3 import so3_exp
+from lieshape.linalg.long_double import LD, expm_long_double
 from lieshape.meshes import MeshTangent, PoissonReconstructor, mesh_log
 from lieshape.meshes import fast_frames as ff
 from lieshape.meshes.base import reconstruct_at
@@ -283,25 +284,6 @@ def test_fast_frames_reference_paths():
 
 # ---- extreme t: the scaled shear as one exponential (issue 15) -------------------------------------------------------
 
-LD = np.longdouble
-
-
-def _expm_ld(M: np.ndarray) -> np.ndarray:
-    """exp of (m, p, p) matrices in long double (x87: exponent range ~1e+-4932) by scaling and squaring a 30-term
-    Taylor series: independent of the kernels' divided differences, and finite where float64 overflows."""
-    M = M.astype(LD)
-    norm = float(np.abs(M).sum(axis=-1).max())
-    k = max(0, int(np.ceil(np.log2(max(norm, 1e-300)))) + 2)
-    S = M / LD(2.0) ** k
-    term = np.broadcast_to(np.eye(M.shape[-1], dtype=LD), M.shape).copy()
-    out = term.copy()
-    for j in range(1, 30):
-        term = term @ S / LD(j)
-        out = out + term
-    for _ in range(k):
-        out = out @ out
-    return out
-
 
 def _edges_reference(base: Element, D: np.ndarray, t: float, C: np.ndarray) -> np.ndarray:
     """Element edges (m, k-1, 3) of exp_base(t D) for tangents without rotation or translation: R_b^T V_m with
@@ -313,7 +295,7 @@ def _edges_reference(base: Element, D: np.ndarray, t: float, C: np.ndarray) -> n
     for j, (r, c) in enumerate(iu):
         Z[:, r, c] = D[:, 6 + j]
     Z += D[:, -1, None, None] * np.eye(p)
-    W = _expm_ld(-LD(t) * Z.astype(LD))
+    W = expm_long_double(-LD(t) * Z.astype(LD))
     from lieshape.groups.triangular_functions import upper_inverse
 
     B = upper_inverse(A * s[:, None, None]).astype(LD) @ C.astype(LD)
