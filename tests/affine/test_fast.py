@@ -244,3 +244,39 @@ def test_helpers_quaternions_and_sines_match_the_reference():
         a, b, c = K.so3_coefficients(abs(x))
         ap, bp = K.so3_coefficients_polynomial(abs(x))
         assert abs(a - ap) <= 1e-15 and abs(b - bp) <= 1e-15
+
+
+def test_results_near_the_float64_maximum_are_finite():
+    """issue 15: T^1000 of this map has entries up to 5.8e306 (representable), but the terms of L d overflowed
+    in the composition [L 0; 0 1] E before their sum cancelled: NaN with ok False in both paths. L is now scaled by
+    a power of 2 around the products (exact); both paths give the same finite map."""
+    T = np.eye(4)
+    T[:3] = [
+        [1.1119321913796523, 0.00516772400184633, 0.3756669662128042, -0.1459204861844434],
+        [-0.7518152418070149, -1.9177263794159185, -1.5168450676905343, -0.10727656018391574],
+        [0.3344552157272492, -0.21207181516728982, -1.1607034362134585, 0.23873715236656814],
+    ]
+    fast = lie_from_identity_fast(T[None], [1000.0])[0, 0]
+    slow = lie_from_identity(T[None], [1000.0])[0, 0]
+    assert np.isfinite(fast).all() and np.isfinite(slow).all()
+    assert 1e306 < np.abs(fast).max() < 1e307
+    np.testing.assert_allclose(fast, slow, rtol=1e-10, atol=1e-10 * np.abs(slow).max())
+    assert np.allclose(lie_from_identity_fast(T[None], [1.0])[0, 0], T, atol=1e-14)  # the path is still T's
+
+
+def test_compose_linear_scales_near_the_range_exactly():
+    """[L 0; 0 1] E where L d's terms overflow (1e306 x 1e3) and cancel to 0: the scaled product gives 0, and
+    away from the range the scaling changes no bit."""
+    from lieshape.groups.product import affine_compose_linear
+
+    L = np.array([[1e306, 1e306, 0.0], [0.0, 1e306, 0.0], [0.0, 0.0, 1.0]])
+    E = np.eye(4)
+    E[:3, 3] = [1e3, -1e3, 0.0]
+    with np.errstate(over="ignore"):  # row 1's -1e309 overflows, as it must
+        out = affine_compose_linear(L, E)
+    assert abs(out[0, 3]) <= 1e-15 * 1e309  # 1e309 - 1e309: cancelled after the scaled products (to rounding)
+    assert np.isinf(out[1, 3])  # -1e309 itself: not representable, still overflows
+    rng = np.random.default_rng(1)
+    L2, E2 = rng.normal(size=(50, 3, 3)), np.tile(np.eye(4), (50, 1, 1))
+    E2[:, :3, 3] = rng.normal(size=(50, 3))
+    np.testing.assert_array_equal(affine_compose_linear(L2, E2)[:, :3], L2 @ E2[:, :3])

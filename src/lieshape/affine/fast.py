@@ -28,6 +28,8 @@ from ..groups.kernels import rigid_compose, se3_exp, se3_log
 from ..groups.shear_kernels import scaled_shear_exp_tet, shear_between, shear_log
 from .lie import _as_times, finite_or_nan
 
+_NEAR_RANGE = 2.0**960  # groups.product.affine_compose_linear's threshold: L scaled by a power of 2 beyond it
+
 __all__ = ["lie_from_identity_fast", "lie_path_fast"]
 
 
@@ -113,7 +115,15 @@ def _decompose(T, i):
 
 @njit(cache=True)
 def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l00, l01, l02, l11, l12, l22):
-    """out[j, i] = [L 0; 0 1] E for the upper-triangular L = s A and E = [R d] (affine_compose_linear)."""
+    """out[j, i] = [L 0; 0 1] E for the upper-triangular L = s A and E = [R d] (affine_compose_linear). Where L's
+    entries come near the float64 range, L is scaled by a power of 2 before the products and the result scaled back
+    (exact), so L d does not overflow in a term when the sum (the result) is representable."""
+    m = max(abs(l00), abs(l01), abs(l02), abs(l11), abs(l12), abs(l22))
+    k = 0
+    if m > _NEAR_RANGE:
+        k = math.frexp(m)[1]
+        l00, l01, l02 = math.ldexp(l00, -k), math.ldexp(l01, -k), math.ldexp(l02, -k)
+        l11, l12, l22 = math.ldexp(l11, -k), math.ldexp(l12, -k), math.ldexp(l22, -k)
     out[j, i, 0, 0] = l00 * r00 + l01 * r10 + l02 * r20
     out[j, i, 0, 1] = l00 * r01 + l01 * r11 + l02 * r21
     out[j, i, 0, 2] = l00 * r02 + l01 * r12 + l02 * r22
@@ -126,6 +136,10 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l
     out[j, i, 2, 1] = l22 * r21
     out[j, i, 2, 2] = l22 * r22
     out[j, i, 2, 3] = l22 * d2
+    if k != 0:
+        for r in range(3):
+            for c in range(4):
+                out[j, i, r, c] = math.ldexp(out[j, i, r, c], k)
     out[j, i, 3, 0] = 0.0
     out[j, i, 3, 1] = 0.0
     out[j, i, 3, 2] = 0.0
