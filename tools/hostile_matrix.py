@@ -491,10 +491,11 @@ def cases() -> list[Case]:
     # --- 6. signals: SIGINT / SIGTERM during a sequence: one line, no temp folder, no output left
     for signum in (signal.SIGINT, signal.SIGTERM):
         nm = signal.Signals(signum).name
-        add("signals", f"{nm} during interpolate --frames 5000", "interpolate {D}/bar.obj {D}/bar2.obj --frames 5000 -o {O}/out",
-            expect="error", signal_after=6.0, signum=signum)  # fmt: skip
-        add("signals", f"{nm} during deform --frames 3000", "deform {D}/bar.obj --handles {D}/h.json --frames 3000 -o {O}/out",
-            expect="error", signal_after=8.0, signum=signum)  # fmt: skip
+        # long enough to be still writing frames when the signal comes, also on a quiet machine (~1 ms a frame)
+        add("signals", f"{nm} during interpolate --frames 60000", "interpolate {D}/bar.obj {D}/bar2.obj --frames 60000 -o {O}/out",
+            expect="error", signal_after=4.0, signum=signum)  # fmt: skip
+        add("signals", f"{nm} during deform --frames 40000", "deform {D}/bar.obj --handles {D}/h.json --frames 40000 -o {O}/out",
+            expect="error", signal_after=4.0, signum=signum)  # fmt: skip
     return out
 
 
