@@ -6,7 +6,8 @@ STAMP := $(VENV)/.installed
 NODE_STAMP := node_modules/.installed
 # the Blender extension's tests: bpy 5.0.1 from PyPI (the last build for CPython 3.11; it pins numpy < 2) in its own
 # environment; about 0.6 GB to download (bpy's wheel: 374 MB), 1.8 GB installed
-PYTHON_BLENDER ?= python3.11
+# python3.11, else python3 (checked to be 3.11 before the venv is made)
+PYTHON_BLENDER ?= $(shell command -v python3.11 2>/dev/null || echo python3)
 BLENDER_VENV := .venv-blender
 BLENDER_STAMP := $(BLENDER_VENV)/.installed
 
@@ -19,7 +20,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 $(BLENDER_STAMP): pyproject.toml
-	@command -v $(PYTHON_BLENDER) >/dev/null || { echo "make: bpy 5.0.1 needs CPython 3.11: install python3.11 or set PYTHON_BLENDER=/path/to/python3.11"; exit 2; }
+	@$(PYTHON_BLENDER) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null || { echo "make: bpy 5.0.1 needs CPython 3.11: install python3.11 or set PYTHON_BLENDER=/path/to/python3.11"; exit 2; }
 	test -x $(BLENDER_VENV)/bin/python || $(PYTHON_BLENDER) -m venv $(BLENDER_VENV)
 	$(BLENDER_VENV)/bin/python -m pip install --quiet --upgrade pip
 	$(BLENDER_VENV)/bin/python -m pip install --quiet -e '.[blender]'
