@@ -136,7 +136,8 @@ def _write_usd(
     if not blendshapes:
         write_usd(path, vertices, F, times, up=up)
         return
-    names = [Path(e["source"]).stem if "source" in e else f"frame_{i:04d}" for i, e in enumerate(entries)]
+    default = frame_names(len(entries))  # the frame files' own names, one width for the whole sequence
+    names = [Path(e["source"]).stem if "source" in e else default[i] for i, e in enumerate(entries)]
     if rest is not None:
         step = float(times[1] - times[0]) if len(times) > 1 else 1.0 / 24
         vertices, times = [np.asarray(rest, dtype=float), *vertices], np.concatenate([[times[0]], times + step])
