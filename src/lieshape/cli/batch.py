@@ -75,10 +75,8 @@ def _export(jobs) -> None:
 
 def cmd_export(args) -> int:
     from ..batch.export import export_usd
-    from ..io.usd import check_usd_path
     from .options import resolve_up, say_up_notes
 
-    check_usd_path(args.usd)
     path = export_usd(args.store, args.target, args.usd, up=lambda V, F: resolve_up(args, V, F), fps=args.fps,
                       blendshapes=args.usd_blendshapes)  # fmt: skip
     say_up_notes(args)
