@@ -36,12 +36,12 @@ from ..elements import group_of
 from ..errors import LieshapeError
 from ..groups import Element
 from ..io.arrays import check_times
-from .base import check_pair, placement_weights, reconstruct_elements
+from .base import check_pair, check_time, placement_weights, reconstruct_elements
 from .dual_graph import dual_graph
 from .encoding import encode_mesh
 from .ordering import least_stretch_ordering
 from .reconstruct import make_reconstructor
-from .unwrap import TWO_PI, translation_for_rotation, unwrap_rotations
+from .unwrap import TWO_PI, principal_axis, translation_for_rotation, unwrap_rotations
 from .winding import WindingInterpolation
 
 __all__ = ["MeshSpline", "key_velocities"]
@@ -77,8 +77,7 @@ def locate(t: float, times: np.ndarray) -> tuple[int, float]:
 def _whole_turns(w: np.ndarray, previous: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
     """``w`` (m, 3) moved by whole turns per component (the same count for each element of one component, so the
     spatial unwrapping stays) to be nearest to ``previous`` (m, 3) in the least-squares sense."""
-    theta = np.linalg.norm(w, axis=1)
-    axis = np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+    theta, axis = principal_axis(w)
     gap = np.sum(axis * (previous - w), axis=1)
     count = np.maximum(np.bincount(labels, weights=(theta > 1e-12).astype(float), minlength=n), 1.0)
     turns = np.round(np.bincount(labels, weights=gap, minlength=n) / count / TWO_PI)
@@ -159,10 +158,9 @@ class MeshSpline:
 
     def evaluate(self, t: float) -> np.ndarray:
         """Vertices (n, 3) at time t."""
-        if not np.isfinite(t):
-            raise LieshapeError(f"time must be a finite number, got {t}")
+        t = check_time(t)
         if self._pair is not None:
-            return self._pair((float(t) - self.times[0]) / (self.times[1] - self.times[0]))
+            return self._pair((t - self.times[0]) / (self.times[1] - self.times[0]))
         return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
 
     __call__ = evaluate

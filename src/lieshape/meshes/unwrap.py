@@ -47,12 +47,10 @@ def fill_branches(w: np.ndarray, values: np.ndarray, known: np.ndarray, adjacenc
     w = np.ascontiguousarray(w, dtype=float)
     out = np.ascontiguousarray(np.where(known[:, None], values, w), dtype=float)
     level = hops_from(known, adjacency)
-    level = np.where(np.isfinite(level), level, np.inf)
     order = np.flatnonzero(np.isfinite(level) & (level > 0))
     order = order[np.argsort(level[order], kind="stable")]
     A = adjacency.tocsr()
-    theta = np.linalg.norm(w, axis=1)  # the principal angle and axis, as nearest_branch computes them
-    axis = np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+    theta, axis = principal_axis(w)
     _fill_in_order(order, level, A.indptr, A.indices, A.data.astype(float), theta, axis, out)
     return out
 
@@ -130,11 +128,16 @@ def bfs_levels(theta: np.ndarray, adjacency: sp.csr_matrix, anchor=None) -> np.n
     return hops_from(source, adjacency).astype(int)
 
 
+def principal_axis(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Angles theta (m,) and unit axes (m, 3) of rotation vectors w (m, 3); the axis is 0 where theta <= 1e-12."""
+    theta = np.linalg.norm(w, axis=1)
+    return theta, np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+
+
 def nearest_branch(w: np.ndarray, ref: np.ndarray) -> np.ndarray:
     """Rotation vectors w (m, 3), angles in [0, pi], moved to the branch a (theta + 2 pi k), k in Z, nearest to
     ``ref`` (m, 3). An element without its own axis (theta ~ 0) takes the reference's direction."""
-    theta = np.linalg.norm(w, axis=1)
-    a = np.where(theta[:, None] > 1e-12, w / np.maximum(theta, 1e-300)[:, None], 0.0)
+    theta, a = principal_axis(w)
     rn = np.linalg.norm(ref, axis=1, keepdims=True)
     a = np.where((theta[:, None] > 1e-12) | (rn <= 1e-12), a, ref / np.maximum(rn, 1e-300))
     k = np.round((np.sum(a * ref, axis=1) - theta) / TWO_PI)
