@@ -21,9 +21,10 @@ import numpy as np
 
 from ..elements import encode, group_of
 from ..elements.edge_frames import edge_frames
-from ..errors import LieshapeError, NonFiniteError, UnrepresentableError
+from ..errors import LieshapeError, UnrepresentableError
 from ..groups.se3 import nearest_rotation, polar_decomposition
 from ..io.progress import stage
+from ..meshes.base import check_time
 from ..meshes.encoding import encode_mesh
 from ..meshes.fast_frames import corners_at
 from ..meshes.reconstruct import PoissonReconstructor
@@ -38,8 +39,7 @@ MAX_ANGLE = 2.0**40  # radians: float64 angles there are 2^-12 rad apart; beyond
 def _check_motions(motions: list[Motion], t: float) -> None:
     """t finite, and every handle's rotation angle at t within MAX_ANGLE: a larger angle is a float but hardly a
     rotation (its neighbouring floats are far apart on the circle), and its blends overflow the kernels' norms."""
-    if not np.isfinite(t):
-        raise NonFiniteError(f"t must be a finite number, got {t}")
+    check_time(t)
     for k, m in enumerate(motions):
         if m.rotation is not None:
             big = float(np.abs(m.rotation).max(initial=0.0)) * abs(t)
