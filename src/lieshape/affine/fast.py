@@ -25,10 +25,9 @@ from numba import njit
 
 from ..groups.kernel_cache import guard
 from ..groups.kernels import rigid_compose, se3_exp, se3_log
+from ..groups.product import NEAR_RANGE
 from ..groups.shear_kernels import scaled_shear_exp_tet, shear_between, shear_log
 from .lie import _as_times, finite_or_nan
-
-_NEAR_RANGE = 2.0**960  # groups.product.affine_compose_linear's threshold: L scaled by a power of 2 beyond it
 
 __all__ = ["lie_from_identity_fast", "lie_path_fast"]
 
@@ -120,7 +119,7 @@ def _write(out, j, i, r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2, l
     (exact), so L d does not overflow in a term when the sum (the result) is representable."""
     m = max(abs(l00), abs(l01), abs(l02), abs(l11), abs(l12), abs(l22))
     k = 0
-    if m > _NEAR_RANGE:
+    if m > NEAR_RANGE:
         k = math.frexp(m)[1]
         l00, l01, l02 = math.ldexp(l00, -k), math.ldexp(l01, -k), math.ldexp(l02, -k)
         l11, l12, l22 = math.ldexp(l11, -k), math.ldexp(l12, -k), math.ldexp(l22, -k)

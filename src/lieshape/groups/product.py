@@ -113,14 +113,17 @@ class ProductGroup(LieGroup[Element]):
         return affine_compose_linear(L, E)
 
 
+NEAR_RANGE = 2.0**960  #: beyond it affine_compose_linear scales L by a power of 2 around the products
+
+
 def affine_compose_linear(L: np.ndarray, E: np.ndarray) -> np.ndarray:
     """[L 0; 0 1] @ E for linear parts L (..., 3, 3) and rigid motions E (..., 4, 4). A map whose L comes near the
     float64 range (entries beyond 2^960) is composed with L scaled by a power of 2 and the result scaled back
     (exact): the terms of L d would overflow where their sum, the result, is representable (issue 15)."""
     out = np.zeros(np.broadcast_shapes(L.shape[:-2], E.shape[:-2]) + (4, 4))
     with np.errstate(invalid="ignore"):
-        _, e = np.frexp(np.abs(L).max(axis=(-2, -1), keepdims=True))
-        e = np.where(np.abs(L).max(axis=(-2, -1), keepdims=True) > 2.0**960, e, 0)
+        size = np.abs(L).max(axis=(-2, -1), keepdims=True)
+        e = np.where(size > NEAR_RANGE, np.frexp(size)[1], 0)
     out[..., :3, :] = np.ldexp(np.ldexp(L, -e) @ E[..., :3, :], e)
     out[..., 3, 3] = 1.0
     return out
