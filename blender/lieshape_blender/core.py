@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from lieshape.errors import LieshapeError
+from lieshape.registry import DEFAULT_HANDLE_WEIGHTS
 
 # -- arrays <-> Blender ------------------------------------------------------------------------------------------
 
@@ -321,7 +322,7 @@ class HandleRig:
         return self.deformer.update(self.motions(obj_matrix, matrices))
 
 
-def build_rig(obj, groups: list[str], empty_matrices: list, weights: str = "bbw") -> HandleRig:
+def build_rig(obj, groups: list[str], empty_matrices: list, weights: str = DEFAULT_HANDLE_WEIGHTS) -> HandleRig:
     """The ``HandleRig`` of ``obj``: each vertex group of ``groups`` is a handle (the triangles all of whose
     vertices are in it), its Empty's world matrix now is its rest; the Deformer is set up once here."""
     from lieshape.deform import Deformer

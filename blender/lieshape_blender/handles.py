@@ -11,6 +11,7 @@ from bpy.app.handlers import persistent
 from mathutils import Matrix, Vector
 
 from lieshape.errors import LieshapeError
+from lieshape.registry import DEFAULT_HANDLE_WEIGHTS
 
 from . import core
 
@@ -22,7 +23,7 @@ def _matrix(m) -> np.ndarray:
     return np.array([list(row) for row in m], dtype=np.float64)
 
 
-def bind(obj, prefix: str = "handle", weights: str = "bbw") -> core.HandleRig:
+def bind(obj, prefix: str = "handle", weights: str = DEFAULT_HANDLE_WEIGHTS) -> core.HandleRig:
     """Bind ``obj``'s handle groups: an Empty for each group that has none (at the group's centre), the Empties'
     present world matrices as the rest, the Deformer built once. Returns the rig."""
     groups = core.handle_groups(obj, prefix)
@@ -64,7 +65,7 @@ def free(obj) -> None:
     RIGS.pop(obj.name, None)
 
 
-def rig_of(obj, weights: str = "bbw") -> core.HandleRig | None:
+def rig_of(obj, weights: str = DEFAULT_HANDLE_WEIGHTS) -> core.HandleRig | None:
     """The rig of a bound object; rebuilt from the stored rest matrices when missing (after a file load)."""
     if not obj.lieshape_handles or any(h.empty is None for h in obj.lieshape_handles):
         return None

@@ -15,7 +15,7 @@ from bpy.props import (
     StringProperty,
 )
 
-from lieshape.registry import HANDLE_WEIGHTS, MESH_INTERPOLATION, TRANSFER
+from lieshape.registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS, MESH_INTERPOLATION, TRANSFER
 
 
 def _items(registry, first: str) -> list[tuple[str, str, str]]:
@@ -72,7 +72,9 @@ class LieshapeSettings(bpy.types.PropertyGroup):
     )
     # (c) handles
     handle_prefix: StringProperty(name="Group prefix", default="handle")
-    weights: EnumProperty(name="Weights", items=_items(HANDLE_WEIGHTS, "bbw"), default="bbw")
+    weights: EnumProperty(
+        name="Weights", items=_items(HANDLE_WEIGHTS, DEFAULT_HANDLE_WEIGHTS), default=DEFAULT_HANDLE_WEIGHTS
+    )
 
 
 class LieshapeHandle(bpy.types.PropertyGroup):
