@@ -259,3 +259,63 @@ def test_angle_gradient_kernel_matches_the_scatter_add_reference(mesh):
     got = angle_gradient(values, C, A)
     assert np.array_equal(got, angle_gradient_reference(values, C, A))
     assert np.abs(got).max() > 0.1
+
+
+def _maps_and_directions(m):
+    """Per element a linear map J (rotations about random axes, up to pi, times stretches near the identity), a unit
+    direction b and a unit axis a; the first rows are the edge cases: J b = -b (the shortest arc's half turn, for b
+    along x and along y), b along a (no swing criterion), J the identity."""
+    from lieshape.groups.se3 import so3_exp
+
+    w = RNG.normal(size=(m, 3))
+    w *= (RNG.uniform(0, np.pi, m) / np.linalg.norm(w, axis=1))[:, None]
+    J = so3_exp(w) @ (np.eye(3) + 0.2 * RNG.normal(size=(m, 3, 3)))
+    b = RNG.normal(size=(m, 3))
+    a = RNG.normal(size=(m, 3))
+    b[:2] = [[1.0, 0, 0], [0, 1.0, 0]]
+    J[:2] = so3_exp(np.array([[0, 0, np.pi], [np.pi, 0, 0]]))  # half turns taking b onto -b
+    b[2], a[2] = [0, 0, 1.0], [0, 0, 1.0]
+    J[3] = np.eye(3)
+    return J, b / np.linalg.norm(b, axis=1, keepdims=True), a / np.linalg.norm(a, axis=1, keepdims=True)
+
+
+def test_least_swing_kernel_matches_the_numpy_reference():
+    """The compiled least-swing pass gives the numpy reference's rotations (q and -q are one rotation: compared as
+    matrices) on generic maps and at the shortest arc's half turn."""
+    from lieshape.meshes._winding_kernel import least_swing
+    from lieshape.meshes.winding import TIE_WEIGHT, least_swing_reference
+
+    J, b, a = _maps_and_directions(400)
+    want = least_swing_reference(b, J, a)
+    got = least_swing(b, J, a, TIE_WEIGHT, np.empty((len(b), 4)))
+    assert np.allclose(np.linalg.norm(got, axis=1), 1.0, atol=1e-14) and (got[:, 3] >= 0).all()
+    np.testing.assert_allclose(quaternion_matrix(got), quaternion_matrix(want), atol=1e-12)
+    c = np.einsum("mij,mj->mi", J, b)
+    c /= np.linalg.norm(c, axis=1, keepdims=True)
+    np.testing.assert_allclose(np.einsum("mij,mj->mi", quaternion_matrix(got), b), c, atol=1e-12)  # b onto c
+
+
+@pytest.mark.parametrize("tri", [True, False])
+def test_winding_frames_kernel_matches_the_group_operations(tri):
+    """Steps 3, 4, 6 of lie-winding in one compiled pass against numpy's so3_exp / so3_log / SE3.log: the swing
+    log(R_a(-phi) R(q)), the stretch Q^T J (normal column replaced for triangles), the centroid's screw."""
+    from lieshape.groups.se3 import so3_exp, so3_log
+    from lieshape.meshes._winding_kernel import winding_frames
+
+    m = 300
+    J, n, a = _maps_and_directions(m)
+    q = _random_quaternions(m)
+    q = np.where(q[:, 3:4] < 0, -q, q)
+    phi, shift = RNG.uniform(-np.pi, np.pi, m), RNG.uniform(-0.3, 0.3, m)
+    c0, c1 = RNG.normal(size=(m, 3)), RNG.normal(size=(m, 3))
+    normals = n if tri else np.empty((0, 3))
+    swing, U, xi = winding_frames(q, a, phi, shift, J, normals, c0, c1, np.empty((m, 3)), np.empty((m, 3, 3)),
+                                  np.empty((m, 6)))  # fmt: skip
+    Q = so3_exp(shift[:, None] * a) @ quaternion_matrix(q)
+    np.testing.assert_allclose(swing, so3_log(so3_exp(-(phi + shift)[:, None] * a) @ Q), atol=1e-12)
+    if tri:
+        J = J + np.einsum("mi,mj->mij", np.einsum("mij,mj->mi", Q - J, n), n)
+    np.testing.assert_allclose(U, np.swapaxes(Q, 1, 2) @ J, atol=1e-12)
+    g = np.zeros((m, 4, 4))
+    g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = Q, c1 - np.einsum("mij,mj->mi", Q, c0), 1.0
+    np.testing.assert_allclose(xi, SE3.log(g), atol=1e-12)

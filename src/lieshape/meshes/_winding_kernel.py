@@ -8,11 +8,22 @@ quaternions, the straight stretch (1 - t) I + t U, the chord correction, and the
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
 from ..groups.kernel_cache import guard
-from ..groups.kernels import quaternion_about, quaternion_exp, quaternion_matrix, quaternion_multiply, se3_exp, sin_cos1
+from ..groups.kernels import (
+    quaternion_about,
+    quaternion_exp,
+    quaternion_matrix,
+    quaternion_multiply,
+    quaternion_to_rotvec,
+    se3_exp,
+    se3_log,
+    sin_cos1,
+)
 
 
 @njit(cache=True)
@@ -119,6 +130,131 @@ def ring_moments(indptr, indices, points, values):
                 g[i, a] += dp[a] * dv
             d2[t] = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
     return G, g, d2
+
+
+@njit(cache=True)
+def least_swing(b, J, axis, tie_weight, out):
+    """Unit quaternions (m, 4) into ``out``: per element the rotation taking b onto the direction c of J b with the
+    least swing about ``axis``, blended towards Horn's trace form of J as b turns parallel to the axis -- the
+    numpy ``winding._least_swing_reference`` in one pass: the great circle q(x) = x0 q0 + x1 (c, 0) q0 (q0 the
+    shortest arc), the 2 x 2 form perp (q_w^2 + (q_v . a)^2) + (tie_weight + (1 - perp) / 3) q^T N(J) q with
+    perp = |b x a|^2, and its top eigenvector in closed form."""
+    m = b.shape[0]
+    q = np.empty((2, 4))
+    N = np.empty((4, 4))
+    Nq = np.empty(4)
+    h = np.empty((2, 2))
+    for i in range(m):
+        b0, b1, b2 = b[i, 0], b[i, 1], b[i, 2]
+        c0 = J[i, 0, 0] * b0 + J[i, 0, 1] * b1 + J[i, 0, 2] * b2
+        c1 = J[i, 1, 0] * b0 + J[i, 1, 1] * b1 + J[i, 1, 2] * b2
+        c2 = J[i, 2, 0] * b0 + J[i, 2, 1] * b1 + J[i, 2, 2] * b2
+        nc = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        if nc > 0.0:
+            c0, c1, c2 = c0 / nc, c1 / nc, c2 / nc
+        # q0: the shortest arc from b to c (a half turn about a perpendicular axis when c = -b)
+        d = b0 * c0 + b1 * c1 + b2 * c2
+        if 1.0 + d < 1e-12:
+            if abs(b0) < 0.9:
+                x0, x1, x2 = 0.0, b2, -b1  # b x (1, 0, 0)
+            else:
+                x0, x1, x2 = -b2, 0.0, b0  # b x (0, 1, 0)
+            q[0, 0], q[0, 1], q[0, 2], q[0, 3] = x0, x1, x2, 0.0
+        else:
+            q[0, 0], q[0, 1], q[0, 2], q[0, 3] = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0, 1.0 + d
+        nq = math.sqrt(q[0, 0] ** 2 + q[0, 1] ** 2 + q[0, 2] ** 2 + q[0, 3] ** 2)
+        for j in range(4):
+            q[0, j] /= nq
+        q[1, 0], q[1, 1], q[1, 2], q[1, 3] = quaternion_multiply(c0, c1, c2, 0.0, q[0, 0], q[0, 1], q[0, 2], q[0, 3])
+        # Horn's trace form of J in (x, y, z, w) order (groups.quaternions.trace_form)
+        xx, xy, xz = J[i, 0, 0], J[i, 0, 1], J[i, 0, 2]
+        yx, yy, yz = J[i, 1, 0], J[i, 1, 1], J[i, 1, 2]
+        zx, zy, zz = J[i, 2, 0], J[i, 2, 1], J[i, 2, 2]
+        N[0, 0], N[0, 1], N[0, 2], N[0, 3] = xx - yy - zz, xy + yx, zx + xz, zy - yz
+        N[1, 0], N[1, 1], N[1, 2], N[1, 3] = xy + yx, -xx + yy - zz, yz + zy, xz - zx
+        N[2, 0], N[2, 1], N[2, 2], N[2, 3] = zx + xz, yz + zy, -xx - yy + zz, yx - xy
+        N[3, 0], N[3, 1], N[3, 2], N[3, 3] = zy - yz, xz - zx, yx - xy, xx + yy + zz
+        for u in range(2):
+            for r in range(4):
+                Nq[r] = N[r, 0] * q[u, 0] + N[r, 1] * q[u, 1] + N[r, 2] * q[u, 2] + N[r, 3] * q[u, 3]
+            for v in range(2):
+                h[v, u] = q[v, 0] * Nq[0] + q[v, 1] * Nq[1] + q[v, 2] * Nq[2] + q[v, 3] * Nq[3]
+        a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
+        p0, p1, p2 = b1 * a2 - b2 * a1, b2 * a0 - b0 * a2, b0 * a1 - b1 * a0
+        perp = p0 * p0 + p1 * p1 + p2 * p2
+        tie = tie_weight + (1.0 - perp) / 3.0
+        w0, w1 = q[0, 3], q[1, 3]
+        v0 = q[0, 0] * a0 + q[0, 1] * a1 + q[0, 2] * a2
+        v1 = q[1, 0] * a0 + q[1, 1] * a1 + q[1, 2] * a2
+        k00 = perp * (w0 * w0 + v0 * v0) + tie * h[0, 0]
+        k11 = perp * (w1 * w1 + v1 * v1) + tie * h[1, 1]
+        k01 = perp * (w0 * w1 + v0 * v1) + tie * h[1, 0]
+        # the top eigenvector of [[k00, k01], [k01, k11]]: (lam - k11, k01) or (k01, lam - k00), the longer
+        half = 0.5 * (k00 - k11)
+        lam = 0.5 * (k00 + k11) + math.sqrt(half * half + k01 * k01)
+        if k00 >= k11:
+            e0, e1 = lam - k11, k01
+        else:
+            e0, e1 = k01, lam - k00
+        if e0 == 0.0 and e1 == 0.0:
+            e0 = 1.0
+        o0 = e0 * q[0, 0] + e1 * q[1, 0]
+        o1 = e0 * q[0, 1] + e1 * q[1, 1]
+        o2 = e0 * q[0, 2] + e1 * q[1, 2]
+        o3 = e0 * q[0, 3] + e1 * q[1, 3]
+        no = math.sqrt(o0 * o0 + o1 * o1 + o2 * o2 + o3 * o3)
+        if o3 < 0.0:
+            no = -no
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = o0 / no, o1 / no, o2 / no, o3 / no
+    return out
+
+
+@njit(cache=True)
+def winding_frames(q, axis, phi, shift, J, normals, c0, c1, swing, U, xi):
+    """Steps 3, 4 and 6 of ``WindingInterpolation`` per element from its least-swing quaternion q (m, 4), twist
+    angle phi about ``axis`` and the shift referring it to the centroid: Q = R_a(shift) R(q); into ``swing`` the
+    rotation vector of R_a(-phi - shift) Q = R_a(-phi) R(q); into ``U`` the stretch Q^T J, J with its normal column
+    replaced by Q n for triangles (``normals`` (m, 3) their rest unit normals, (0, 3) for tets); into ``xi`` the
+    SE(3) log of the centroid's motion (Q, c1 - Q c0)."""
+    m = q.shape[0]
+    tri = normals.shape[0] == m and m > 0
+    Jn = np.empty((3, 3))
+    for i in range(m):
+        a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
+        qx, qy, qz, qw = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
+        sx, sy, sz, sw = quaternion_about(-phi[i], a0, a1, a2)
+        px, py, pz, pw = quaternion_multiply(sx, sy, sz, sw, qx, qy, qz, qw)
+        if pw < 0.0:
+            px, py, pz, pw = -px, -py, -pz, -pw
+        swing[i, 0], swing[i, 1], swing[i, 2], _ = quaternion_to_rotvec(px, py, pz, pw)
+        sx, sy, sz, sw = quaternion_about(shift[i], a0, a1, a2)
+        rx, ry, rz, rw = quaternion_multiply(sx, sy, sz, sw, qx, qy, qz, qw)
+        r00, r01, r02, r10, r11, r12, r20, r21, r22 = quaternion_matrix(rx, ry, rz, rw)
+        for r in range(3):
+            for s in range(3):
+                Jn[r, s] = J[i, r, s]
+        if tri:
+            n0, n1, n2 = normals[i, 0], normals[i, 1], normals[i, 2]
+            g0 = r00 * n0 + r01 * n1 + r02 * n2 - (Jn[0, 0] * n0 + Jn[0, 1] * n1 + Jn[0, 2] * n2)
+            g1 = r10 * n0 + r11 * n1 + r12 * n2 - (Jn[1, 0] * n0 + Jn[1, 1] * n1 + Jn[1, 2] * n2)
+            g2 = r20 * n0 + r21 * n1 + r22 * n2 - (Jn[2, 0] * n0 + Jn[2, 1] * n1 + Jn[2, 2] * n2)
+            for s in range(3):
+                ns = normals[i, s]
+                Jn[0, s] += g0 * ns
+                Jn[1, s] += g1 * ns
+                Jn[2, s] += g2 * ns
+        for s in range(3):
+            U[i, 0, s] = r00 * Jn[0, s] + r10 * Jn[1, s] + r20 * Jn[2, s]
+            U[i, 1, s] = r01 * Jn[0, s] + r11 * Jn[1, s] + r21 * Jn[2, s]
+            U[i, 2, s] = r02 * Jn[0, s] + r12 * Jn[1, s] + r22 * Jn[2, s]
+        x0, x1, x2 = c0[i, 0], c0[i, 1], c0[i, 2]
+        d0 = c1[i, 0] - (r00 * x0 + r01 * x1 + r02 * x2)
+        d1 = c1[i, 1] - (r10 * x0 + r11 * x1 + r12 * x2)
+        d2 = c1[i, 2] - (r20 * x0 + r21 * x1 + r22 * x2)
+        xi[i, 0], xi[i, 1], xi[i, 2], xi[i, 3], xi[i, 4], xi[i, 5] = se3_log(
+            r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2
+        )
+    return swing, U, xi
 
 
 guard(__name__)

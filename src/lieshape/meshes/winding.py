@@ -52,10 +52,10 @@ from ..elements.edge_frames import edge_frames
 from ..elements.frames import degenerate_kind
 from ..errors import DegenerateElementError, LieshapeError
 from ..groups import SE3
-from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
+from ..groups.quaternions import quaternion_multiply, shortest_arc, trace_form
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
-from ._winding_kernel import ring_moments, winding_corners
+from ._winding_kernel import least_swing, ring_moments, winding_corners, winding_frames
 from .base import check_pair, check_time, finite_result, placement_weights
 from .dual_graph import dual_graph
 from .fast_frames import FastPoisson
@@ -144,16 +144,24 @@ def _first_direction(V0, X0, E0, J, edges, a):
 
 def _least_swing(V0, X0, E0, J, edges, a):
     """Rotations (unit quaternions (m, 4)) taking b onto the direction of J b with the least swing about a, blended
-    towards the closest to J (Horn's trace form) as b turns parallel to a, where the swing no longer decides."""
-    m = len(X0)
+    towards the closest to J (Horn's trace form) as b turns parallel to a, where the swing no longer decides; with
+    b and the point where the rotation is exact. One compiled pass (``_winding_kernel.least_swing``)."""
     b, mid = _first_direction(V0, X0, E0, J, edges, a)
+    q = least_swing(np.ascontiguousarray(b), np.ascontiguousarray(J), np.ascontiguousarray(a), TIE_WEIGHT,
+                    np.empty((len(b), 4)))  # fmt: skip
+    return q, b, mid
+
+
+def least_swing_reference(b: np.ndarray, J: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """The quaternions of :func:`_least_swing` for given directions b (m, 3) in numpy (shortest arc, great circle,
+    Horn's trace form, 2 x 2 eigh): the reference of its kernel ``_winding_kernel.least_swing``."""
     c = _unit(np.einsum("mij,mj->mi", J, b))
     q0 = shortest_arc(b, c)
-    basis = np.stack([q0, quaternion_multiply(np.concatenate([c, np.zeros((m, 1))], axis=1), q0)], axis=-1)
+    basis = np.stack([q0, quaternion_multiply(np.concatenate([c, np.zeros((len(b), 1))], axis=1), q0)], axis=-1)
     horn = np.einsum("mki,mkl,mlj->mij", basis, trace_form(J), basis)
     perp = np.sum(cross(b, a) ** 2, axis=1)
     tie = (TIE_WEIGHT + (1.0 - perp) / 3.0)[:, None, None] * horn
-    return least_swing_rotations(basis, tie, a, weight=perp), b, mid
+    return least_swing_rotations(basis, tie, a, weight=perp)
 
 
 def _angle_direction(Phi: np.ndarray, points: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
@@ -278,12 +286,11 @@ class WindingInterpolation:
             axes = _unit(axes + OVERRELAX * (new - axes))
         a = axes[labels]
         q, b, mid = _least_swing(V0, X0, E0, J, edges, a)
-        Q = quaternion_matrix(q)
 
         # 2. windings: twist angles about a, unwrapped over the dual graph
         phi = 2.0 * np.arctan2(np.sum(q[:, :3] * a, axis=1), q[:, 3])
         phi = np.where(phi > np.pi, phi - 2.0 * np.pi, phi)
-        turning = np.linalg.norm(so3_log(Q), axis=1)
+        turning = 2.0 * np.arctan2(np.linalg.norm(q[:, :3], axis=1), q[:, 3])  # |log R(q)|, q_w >= 0
         given = anchor is not None
         if not given:  # provisional: the branch offset per component is fixed below, once the field is known
             anchor = self._stillest(turning, labels, n_comp, np.zeros(m))
@@ -308,18 +315,16 @@ class WindingInterpolation:
             turns = np.round((phi[held] - Phi[held]) / (2.0 * np.pi))
             Phi = Phi + 2.0 * np.pi * np.where(self.wound, turns[labels], 0.0)
 
-        # 3. refer the angle to the centroid
+        # 3. refer the angle to the centroid (Q = R_a(shift) R(q)); 4. stretch, straight; 6. the centroid's motion:
+        # one compiled pass (``_winding_kernel.winding_frames``)
         shift = np.sum(kappa * (c0 - mid) * perp[:, None], axis=1)
-        Q = so3_exp(shift[:, None] * a) @ Q
-        phi, Phi = phi + shift, Phi + shift
+        normals = np.ascontiguousarray(E0[:, :, 2]) if F.shape[1] == 3 else np.empty((0, 3))
+        self.w_swing, self.U, self.xi = winding_frames(
+            q, np.ascontiguousarray(a), phi, shift, np.ascontiguousarray(J), normals, c0, c1,
+            np.empty((m, 3)), np.empty((m, 3, 3)), np.empty((m, 6)),
+        )  # fmt: skip
+        Phi = Phi + shift
         self.axis, self.Phi = a, Phi
-        self.w_swing = so3_log(so3_exp(-phi[:, None] * a) @ Q)
-
-        # 4. stretch, straight
-        if F.shape[1] == 3:
-            n0 = E0[:, :, 2]
-            J = J + np.einsum("mi,mj->mij", np.einsum("mij,mj->mi", Q, n0) - np.einsum("mij,mj->mi", J, n0), n0)
-        self.U = np.swapaxes(Q, 1, 2) @ J
 
         # 5. second order along the axis (twists)
         rate = np.where(self.wound, np.sum(kappa * a, axis=1), 0.0)
@@ -345,12 +350,8 @@ class WindingInterpolation:
         self.rate = rate = np.where(tiny | wild, 0.0, rate)  # angle change per unit length along the axis
         del X0, X1, E0, E1, J, edges, q, b, mid, along, r, shear, kappa, chord  # per-element temporaries (the peak)
 
-        # 6. placement: centroid screw paths, least-turning elements
-        g = np.zeros((m, 4, 4))
-        g[:, :3, :3], g[:, :3, 3], g[:, 3, 3] = Q, c1 - np.einsum("mij,mj->mi", Q, c0), 1.0
-        del Q
-        self.xi, self.c0 = SE3.log(g), c0
-        del g
+        # 6. placement: centroid screw paths (xi above), least-turning elements
+        self.c0 = c0
         turn = np.abs(Phi) + np.linalg.norm(self.w_swing, axis=1)
         weights = placement_weights(turn)
         largest = np.zeros(n_comp)
