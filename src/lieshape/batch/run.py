@@ -126,28 +126,26 @@ def _still(_):
     return Motion(fixed=True)
 
 
-def _handles(path: str, V, F):
-    from ..deform.handles import read_handles
-
-    return read_handles(path, len(F), 12 if F.shape[1] == 4 else 9, lambda el: V[np.unique(F[el])].mean(axis=0))
-
-
 def build_deformer(method: str, weights: str, rest, first: str) -> Posed:
     """The deformer of the rest mesh and the first handles file's handle set (runs on a worker)."""
+    from ..deform.handles import read_mesh_handles
+
     V, F = rest
-    return Posed(method, weights, V, F, [h.elements for h in _handles(first, V, F)])
+    return Posed(method, weights, V, F, [h.elements for h in read_mesh_handles(first, V, F)])
 
 
 def load_handles(paths: list[str], rest, first: str):
     """The motions of every handles file of a block (None where one failed), their names, and the failures: a file
     that cannot be read, or whose handles are not the first file's."""
+    from ..deform.handles import read_mesh_handles
+
     V, F = rest
-    elements = [h.elements for h in _handles(first, V, F)]
+    elements = [h.elements for h in read_mesh_handles(first, V, F)]
     out: list = []
     errors = []
     for path in paths:
         try:
-            handles = _handles(path, V, F)
+            handles = read_mesh_handles(path, V, F)
             if len(handles) != len(elements) or any(
                 not np.array_equal(h.elements, e) for h, e in zip(handles, elements, strict=False)
             ):

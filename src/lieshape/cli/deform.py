@@ -74,19 +74,14 @@ def _outputs(args) -> list[Out]:
 
 def cmd_deform(args) -> int:
     from ..deform.deformer import Deformer
-    from ..deform.handles import check_disjoint, handle_targets, read_handles
+    from ..deform.handles import check_disjoint, handle_targets, read_mesh_handles
 
     check_exports(args)
     check_preview(args.preview)
     stage("reading the mesh")
     V, F = read_mesh(args.mesh, repair=args.repair)
     up = export_up(args, V, F)
-    dim = 12 if F.shape[1] == 4 else 9
-
-    def centroid(el):
-        return V[np.unique(F[el])].mean(axis=0)
-
-    handles = read_handles(args.handles, len(F), dim, centroid)
+    handles = read_mesh_handles(args.handles, V, F)
     check_disjoint(F, [h.elements for h in handles], args.handles)
     hel = [h.elements for h in handles]  # the handles, coloured in the preview
     if args.frames is not None and args.frames < 1:

@@ -179,3 +179,9 @@ def read_handles(path, n_elements: int, dim: int, centroid=None) -> list[Handle]
     p = Path(path)
     data = read_json(p, "handles file")
     return parse_handles(data, n_elements, dim, centroid, source=str(p))
+
+
+def read_mesh_handles(path, V: np.ndarray, F: np.ndarray) -> list[Handle]:
+    """:func:`read_handles` for the mesh (V, F): tangents of its element kind (12 numbers for tets, 9 for
+    triangles), rotations about the centroid of each handle's vertices unless a ``center`` is given."""
+    return read_handles(path, len(F), 12 if F.shape[1] == 4 else 9, lambda el: V[np.unique(F[el])].mean(axis=0))
