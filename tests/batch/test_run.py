@@ -434,7 +434,8 @@ def deform_job(folder: Path, method="lie", n=5) -> Path:
 
 @pytest.mark.parametrize("method", ["lie", "lie-refined", "arap"])
 def test_deform_equals_serial_calls(client, tmp_path, method):
-    from lieshape.batch.run import Posed, _handles
+    from lieshape.batch.run import Posed
+    from lieshape.deform.handles import read_mesh_handles as _handles
 
     manifest = deform_job(tmp_path, method)
     summary = run_deform(read_manifest(manifest, "deform"), str(tmp_path / "o.zarr"), client, progress=False)
