@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import LieshapeError
-from .store import blocks, digest
+from .store import blocks, matches
 
 GROUPS = ("targets", "paths", "poses")  # transfer, interpolate, deform
 MESH = {"targets": "reference", "paths": "from", "poses": "mesh"}  # the attribute naming each group's mesh
@@ -24,7 +24,10 @@ NAMES = {"targets": "source_poses", "paths": "t", "poses": "handles"}  # the att
 
 def store_arrays(store: str | Path) -> list[str]:
     """The arrays' names of a store (``targets/camel``, ``paths/twist``, ...)."""
-    root = _root(store)
+    return _arrays(_root(store))
+
+
+def _arrays(root) -> list[str]:
     return [f"{g}/{n}" for g in GROUPS if g in root for n in root[g].group_keys()]
 
 
@@ -49,7 +52,7 @@ def complete_frames(store: str | Path, name: str) -> tuple[np.ndarray, np.ndarra
     from ..io.meshes import read_mesh
 
     root = _root(store)
-    names = store_arrays(store)
+    names = _arrays(root)
     found = [n for n in names if n == name or n.split("/", 1)[1] == name]
     if len(found) != 1:
         what = "no array" if not found else "more than one array"
@@ -59,8 +62,7 @@ def complete_frames(store: str | Path, name: str) -> tuple[np.ndarray, np.ndarra
     job = root.attrs["lieshape_batch"]["job"]
     block = int(job["block"])
     X = V[:].astype(np.float64)  # exact for float32 too: the digest of X in the stored dtype is the stored one's
-    bad = [(s, e) for b, (s, e) in enumerate(blocks(len(X), block))
-           if not np.array_equal(digest(X[s:e], str(V.dtype)), marks[b])]  # fmt: skip
+    bad = [(s, e) for b, (s, e) in enumerate(blocks(len(X), block)) if not matches(X[s:e], V.dtype, marks[b])]
     if bad:
         frames = ", ".join(f"{s}-{e - 1}" for s, e in bad[:5]) + (", ..." if len(bad) > 5 else "")
         raise LieshapeError(f"{store}: {found[0]}: frames {frames} are not complete (failed items or an interrupted "

@@ -91,8 +91,12 @@ def verified_blocks(store: str, name: str, tag: str, block: int, rows: list[int]
     """The blocks among ``rows`` whose data matches their digest ``marks`` (one row each): a worker's task on a
     rerun, so that the store is read where the job runs, in parallel, and not through the client."""
     V = _vertices(str(store), name, tag)
-    return [b for b, mark in zip(rows, marks, strict=True)
-            if np.array_equal(digest(V[b * block : (b + 1) * block], str(V.dtype)), mark)]  # fmt: skip
+    return [b for b, mark in zip(rows, marks, strict=True) if matches(V[b * block : (b + 1) * block], V.dtype, mark)]
+
+
+def matches(X: np.ndarray, dtype, mark: np.ndarray) -> bool:
+    """Whether the frames X, stored as ``dtype``, are the block whose digest is ``mark`` (a block is complete)."""
+    return bool(np.array_equal(digest(X, str(dtype)), mark))
 
 
 @functools.lru_cache(maxsize=64)
