@@ -169,13 +169,19 @@ class GuiApp:
         """A notification (to ``client``, or to every client) and the panel's message line."""
         self.message = f"{title}: {body}" if body else title
         icon = {"red": "⚠️ ", "green": "✔ "}.get(color, "")
-        try:
-            self.message_md.content = f"{icon}**{title}**" + (f" — {body}" if body else "")
+        try:  # timestamped, and cleared by the next action in the page (clear_message): never stale
+            self.message_md.content = f"{time.strftime('%H:%M:%S')} {icon}**{title}**" + (f" — {body}" if body else "")
             clients = [client] if client is not None else list(self.server.get_clients().values())
             for c in clients:
                 c.add_notification(title, body or " ", color=color, auto_close_seconds=8.0)
         except Exception:  # noqa: BLE001 - a client that went away must not break the caller
             traceback.print_exc()
+
+    def clear_message(self) -> None:
+        """Empty the message line (an action in the page makes the last message stale)."""
+        if self.message:
+            self.message = ""
+            self.message_md.content = " "
 
     def error(self, what: str, exc: BaseException, client=None) -> None:
         if not isinstance(exc, LieshapeError):
@@ -198,6 +204,8 @@ class GuiApp:
                 with self._handlers_cond:
                     self._handlers += 1
                 try:
+                    if getattr(event, "client", None) is not None:  # a user's action, not the server's own
+                        self.clear_message()
                     return fn(event)
                 except Exception as exc:  # noqa: BLE001
                     self.error(what, exc, getattr(event, "client", None))

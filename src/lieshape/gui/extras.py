@@ -1,5 +1,5 @@
-"""The interpolation and transfer tabs' logic, without the viewer: pairs of meshes of one connectivity and a
-duck-typed deformation transfer.
+"""The interpolation and transfer tabs' logic, without the viewer: pairs and keyframe lists of meshes of one
+connectivity, a duck-typed deformation transfer, and the marker-based transfer between different meshes.
 
 Transfer contract (what the Transfer tab calls)::
 
@@ -116,3 +116,97 @@ class Interpolator:
 
     def __call__(self, t: float) -> np.ndarray:
         return np.asarray(self.path(float(t)), dtype=float)
+
+
+def parse_times(text: str, count: int) -> np.ndarray:
+    """Key times from a comma- or space-separated list (empty: 0, 1, ..., count - 1), strictly increasing."""
+    from ..io.arrays import check_times
+
+    words = (text or "").replace(",", " ").split()
+    if not words:
+        return np.arange(float(count))
+    try:
+        values = [float(w) for w in words]
+    except ValueError:
+        raise LieshapeError(f"key times: expected numbers, got {text.strip()!r}") from None
+    if len(values) != count:
+        raise LieshapeError(f"key times: {len(values)} times for {count} keyframes")
+    return check_times(values, count)
+
+
+class KeyframePath:
+    """A path t -> vertices through K >= 2 keyframes (K, n, 3) of one connectivity at ``times`` (uneven allowed).
+
+    More than two keys: the C1 ``lie-spline`` (``meshes.spline.MeshSpline``), whatever ``method`` says; two keys:
+    ``method``'s path (``meshes.methods.interpolation``) on the keys' time scale, as ``lieshape interpolate``."""
+
+    def __init__(self, keys, F, times=None, method: str = "lie-winding"):
+        from ..io.arrays import check_times
+        from ..meshes.spline import MeshSpline
+
+        MESH_INTERPOLATION.check(method)
+        keys = [np.asarray(V, dtype=float) for V in keys]
+        if len(keys) < 2:
+            raise LieshapeError(f"an interpolation needs at least two keyframes, got {len(keys)}")
+        self.times = np.arange(float(len(keys))) if times is None else check_times(times, len(keys))
+        if len(keys) > 2:
+            self.method = "lie-spline"
+            spline = MeshSpline(keys, F, self.times)
+            self.F = spline.F
+            self._at = spline.evaluate
+        else:
+            pair = Interpolator(keys[0], keys[1], F, method)
+            self.method, self.F = method, pair.F
+            a, b = float(self.times[0]), float(self.times[1])
+            self._at = lambda t: pair((t - a) / (b - a))
+
+    def __call__(self, t: float) -> np.ndarray:
+        return np.asarray(self._at(float(t)), dtype=float)
+
+    def slider_range(self) -> tuple[float, float, float]:
+        """(min, max, step) of a time slider over all keys, half a mean key spacing beyond both ends."""
+        t0, t1 = float(self.times[0]), float(self.times[-1])
+        margin = 0.5 * (t1 - t0) / (len(self.times) - 1)
+        step = float(10.0 ** np.floor(np.log10((t1 - t0) / 100.0)))
+        return t0 - margin, t1 + margin, step
+
+
+class MarkerTransfer:
+    """Deformation transfer between different meshes through marker pairs, as ``lieshape transfer --markers``:
+    ``read_markers``, ``marker_correspondence`` (thesis Alg. 4) and ``make_transfer(..., correspondence=...)``.
+    The correspondence and the transfer object are kept for the last (meshes, markers, method) seen."""
+
+    def __init__(self, weights: str = "biharmonic", neighbours: int = 1):
+        self.weights, self.neighbours = weights, neighbours
+        self._key = None
+        self._obj = None
+
+    def __call__(self, method: str, markers_path, S0, S1, FS, T0, FT) -> np.ndarray:
+        from ..transfer import make_transfer, marker_correspondence, read_markers
+
+        p = Path(str(markers_path).strip()).expanduser()
+        arrays = [np.ascontiguousarray(a) for a in (S0, FS, T0, FT)]
+        stamp = p.stat().st_mtime_ns if p.exists() else None
+        key = (method, str(p.resolve()), stamp, *(hash(a.tobytes()) for a in arrays), *(a.shape for a in arrays))
+        if key != self._key:
+            self._obj = self._key = None
+            markers = read_markers(p)
+            C = marker_correspondence(
+                S0, FS, T0, FT, markers, weights=self.weights, neighbours=self.neighbours, name=str(p)
+            )
+            self._obj = make_transfer(method, S0, FS, T0, FT, correspondence=C)
+            self._key = key
+        return run_transfer(lambda *_: self._obj(S1), S0, S1, FS, T0, FT)
+
+
+def side_offset(A, B, up: str = "+z", gap: float = 0.1) -> np.ndarray:
+    """The translation (3,) that puts mesh A beside mesh B (vertices), before it along the first axis that is not
+    the up axis, ``gap`` times the larger bounding-box diagonal apart, centred on B in the other two axes."""
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    up_axis = "xyz".index(up.strip()[-1].lower())
+    side = 1 if up_axis == 0 else 0
+    lo_a, hi_a, lo_b, hi_b = A.min(axis=0), A.max(axis=0), B.min(axis=0), B.max(axis=0)
+    diag = max(float(np.linalg.norm(hi_a - lo_a)), float(np.linalg.norm(hi_b - lo_b)), 1e-12)
+    offset = 0.5 * (lo_b + hi_b) - 0.5 * (lo_a + hi_a)
+    offset[side] = lo_b[side] - hi_a[side] - gap * diag
+    return offset
