@@ -178,8 +178,8 @@ class MarkerTransfer:
 
     def __init__(self, weights: str = "biharmonic", neighbours: int = 1):
         self.weights, self.neighbours = weights, neighbours
-        self._key = None
-        self._obj = None
+        self._key: tuple | None = None
+        self._obj: Callable | None = None
 
     def __call__(self, method: str, markers_path, S0, S1, FS, T0, FT) -> np.ndarray:
         from ..transfer import make_transfer, marker_correspondence, read_markers
@@ -196,7 +196,9 @@ class MarkerTransfer:
             )
             self._obj = make_transfer(method, S0, FS, T0, FT, correspondence=C)
             self._key = key
-        return run_transfer(lambda *_: self._obj(S1), S0, S1, FS, T0, FT)
+        obj = self._obj
+        assert obj is not None
+        return run_transfer(lambda *_: obj(S1), S0, S1, FS, T0, FT)
 
 
 def side_offset(A, B, up: str = "+z", gap: float = 0.1) -> np.ndarray:

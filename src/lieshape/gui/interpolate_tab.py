@@ -220,7 +220,9 @@ class InterpolateTab(ResultTab):
         ext = self.frame_format.value
 
         def write() -> None:
-            job = lambda: self.save_frames(folder, path, entries, ext, event.client)  # noqa: E731
+            def job() -> None:
+                self.save_frames(folder, path, entries, ext, event.client)
+
             self.app.side_worker.submit("save frames", job)
 
         confirm_overwrite(self.app, event.client, folder, write, "frames folder")

@@ -6,6 +6,7 @@ the source pose beside the result; the result is saved (asking before a file is 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -30,8 +31,8 @@ class TransferTab(ResultTab):
         super().__init__(app)
         self.transfer, self.why = transfer, why
         self.result = None
-        self.source = None  # (source pose, its faces) shown beside the result
-        self.source_node = None
+        self.source: tuple[np.ndarray, np.ndarray] | None = None  # (source pose, its faces) beside the result
+        self.source_node: Any = None
         self.marker_transfer = MarkerTransfer()
 
     def build(self, gui) -> None:
