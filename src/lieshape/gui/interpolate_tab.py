@@ -253,4 +253,4 @@ class InterpolateTab(ResultTab):
             send_download(self.app, event.client, *self.frames_download(suffix))
             self.info_md.content = f"{self._interp.method if self._interp else ''}: downloaded {suffix}"
 
-        self.app.side_worker.submit("download frames", job)
+        self.app.side_worker.submit(f"download frames {suffix}", job)
