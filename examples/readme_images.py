@@ -5,6 +5,9 @@
   top handle twisted 540 degrees;
 - ``docs/images/render.png``: ``lieshape render`` of the rest bar and the bar twisted 540 degrees by
   ``lieshape deform``, coloured by area distortion, handles shown;
+- ``docs/images/gui_transfer.png`` and ``gui_overwrite.png``: the app's Transfer tab after a marker-based transfer
+  of a horse pose onto the camel (Sumner's data under ../shared/data, the source pose beside the result), and the
+  question a save over an existing file asks;
 - ``docs/images/demo_index.png``: the top of ``demo-output/index.html`` (``make demo``; the tour is run first when
   the page is missing).
 
@@ -148,6 +151,68 @@ def gui_image(out: Path, width: int = 1280, height: int = 800) -> Path:
     return save_png(png, out / "gui.png")
 
 
+def gui_transfer_images(out: Path, width: int = 1280, height: int = 800) -> list[Path]:
+    """horse-01 -> camel through ``horse_camel.cons`` in the Transfer tab, then the overwrite question."""
+    from playwright.sync_api import sync_playwright
+
+    from lieshape.gui.app import GuiApp
+    from lieshape.io.data import data_dir
+    from lieshape.io.meshes import read_mesh
+    from lieshape.io.up_axis import axis_vector
+
+    d = data_dir() / "sumner"
+    V, F = read_mesh(d / "camel_ref.obj", repair=True)
+    app = GuiApp(V, F, name="camel_ref.obj", port=free_port())
+    tab = app.transfer_tab
+    pngs = []
+    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
+        try:
+            with sync_playwright() as p:
+                ctx = _browser(p, Path(tmp) / "profile", width, height)
+                try:
+                    page, client = open_app(ctx, app, width, height, TIMEOUT, error=SystemExit)
+                    _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
+                    _close_notifications(page)
+                    page.get_by_role("tab", name="Transfer").click()
+                    for label, value in [("Source rest mesh", d / "horse-poses" / "horse_ref.obj"),
+                                         ("Source pose mesh", d / "horse-poses" / "horse-03.obj"),
+                                         ("Markers file", d / "horse_camel.cons")]:  # fmt: skip
+                        row = f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class, "
+                        box = page.locator(row + "'mantine-Flex-root')][1]").locator("input").first
+                        box.fill(str(value))
+                        box.press("Tab")
+                    _wait(lambda: tab.markers_path.value.endswith(".cons"), "the markers field")
+                    say("gui transfer: horse-03 -> camel through horse_camel.cons (the first pose sets up)")
+                    page.get_by_role("button", name="Transfer", exact=True).click()
+                    _wait(lambda: tab.source_node is not None, "the transfer", 900)
+                    if not app.wait_idle(TIMEOUT):
+                        raise SystemExit("readme_images: the gui's workers did not finish")
+                    X, S = tab.result, np.asarray(tab.source[0]) + np.asarray(tab.source_node.position)
+                    both = np.vstack([X, S])
+                    lo, hi = both.min(axis=0), both.max(axis=0)
+                    up = axis_vector(app.up)
+                    side = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])
+                    centre = 0.5 * (lo + hi)
+                    client.camera.up_direction = tuple(up)
+                    client.camera.look_at = tuple(centre)
+                    client.camera.position = tuple(centre + 0.95 * np.linalg.norm(hi - lo) * side / np.linalg.norm(side)
+                                                   + 0.15 * np.linalg.norm(hi - lo) * up)  # fmt: skip
+                    _settle(page, ms=4000)
+                    pngs.append(save_png(page.screenshot(), out / "gui_transfer.png"))
+                    target = Path(tmp) / "camel-transferred.obj"
+                    target.write_text("an earlier result\n")
+                    tab.out_path.value = str(target)
+                    page.get_by_role("button", name="Save result", exact=True).click()
+                    page.get_by_text("Overwrite camel-transferred.obj?").first.wait_for()
+                    _settle(page, ms=1500)
+                    pngs.append(save_png(page.screenshot(), out / "gui_overwrite.png"))
+                finally:
+                    ctx.close()
+        finally:
+            app.stop()
+    return pngs
+
+
 def render_image(out: Path) -> Path:
     from lieshape import shapes
     from lieshape.cli.main import main as lieshape
@@ -198,7 +263,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="make the README's pictures (gui.png, render.png, demo_index.png)")
     ap.add_argument("--out", default=str(ROOT / "docs" / "images"), help="folder (default docs/images)")
     ap.add_argument("--demo", default=str(ROOT / "demo-output"), help="the tour's folder (default demo-output)")
-    ap.add_argument("--only", nargs="+", choices=("gui", "render", "demo"), default=("gui", "render", "demo"))
+    kinds = ("gui", "gui-transfer", "render", "demo")
+    ap.add_argument("--only", nargs="+", choices=kinds, default=kinds)
     args = ap.parse_args(argv)
     out = Path(args.out)
     if "render" in args.only:
@@ -207,6 +273,8 @@ def main(argv=None) -> int:
         demo_image(out, Path(args.demo))
     if "gui" in args.only:
         gui_image(out)
+    if "gui-transfer" in args.only:
+        gui_transfer_images(out)
     return 0
 
 

@@ -153,3 +153,17 @@ def test_downloads_read_back(app, tmp_path):
         np.testing.assert_allclose(frames[-1], X, atol=1e-5)
     with pytest.raises(LieshapeError, match="needs a page"):
         files._on_download_mesh(Event())
+
+
+def test_the_message_line_is_timestamped_and_cleared_by_the_next_action(app):
+    import re
+
+    client = FakeClient(app)
+    app.say("saved mesh", "somewhere", "green")
+    assert re.match(r"\d\d:\d\d:\d\d ", app.message_md.content) and app.message == "saved mesh: somewhere"
+    app.guard("t")(lambda event: None)(Event())  # the server's own update (no page): the message stays
+    assert app.message == "saved mesh: somewhere"
+    app.guard("t")(lambda event: None)(Event(client))  # an action in the page: the old message goes
+    assert app.message == "" and app.message_md.content.strip() == ""
+    app.guard("open")(app.files_tab._on_open)(Event(client))  # an action with its own message shows it
+    assert "type a mesh file path first" in app.message
