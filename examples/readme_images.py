@@ -191,13 +191,16 @@ def gui_transfer_images(out: Path, width: int = 1280, height: int = 800) -> list
                     both = np.vstack([X, S])
                     lo, hi = both.min(axis=0), both.max(axis=0)
                     up = axis_vector(app.up)
-                    side = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])
-                    centre = 0.5 * (lo + hi)
+                    across = np.zeros(3)
+                    across[1 if abs(up[0]) > 0.9 else 0] = 1.0  # the axis the source is offset along
+                    view = np.cross(across, up)  # from there the source (offset to -across) is on the left
+                    centre, size = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
                     client.camera.up_direction = tuple(up)
-                    client.camera.look_at = tuple(centre)
-                    client.camera.position = tuple(centre + 0.95 * np.linalg.norm(hi - lo) * side / np.linalg.norm(side)
-                                                   + 0.15 * np.linalg.norm(hi - lo) * up)  # fmt: skip
-                    _settle(page, ms=4000)
+                    centre = centre + 0.28 * size * across  # the panel covers the right of the page
+                    client.camera.position = tuple(centre + 0.9 * size * view + 0.15 * size * up)
+                    client.camera.look_at = tuple(centre)  # after the position: viser keeps the direction
+                    _close_notifications(page)
+                    _settle(page, frames=10, ms=15000)
                     pngs.append(save_png(page.screenshot(), out / "gui_transfer.png"))
                     target = Path(tmp) / "camel-transferred.obj"
                     target.write_text("an earlier result\n")

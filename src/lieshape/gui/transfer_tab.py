@@ -87,6 +87,7 @@ class TransferTab(ResultTab):
         tris, _ = surface_of(FS)
         offset = side_offset(S1, X, app.up)
         with app.scene_lock:
+            first = self.source is None
             self._remove_source()
             self.source_node = app.server.scene.add_mesh_simple(
                 "/transfer/source",
@@ -98,6 +99,17 @@ class TransferTab(ResultTab):
                 visible=app.current_view == self.view,
             )
             self.source = (S1, FS)
+            if first:  # the first result on this mesh: every page's camera turned to both, from where it looks
+                self._frame_both(np.vstack([X, S1 + offset]))
+
+    def _frame_both(self, points: np.ndarray) -> None:
+        lo, hi = points.min(axis=0), points.max(axis=0)
+        centre, size = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
+        for c in self.app.server.get_clients().values():
+            d = np.asarray(c.camera.position, dtype=float) - np.asarray(c.camera.look_at, dtype=float)
+            d = d / (np.linalg.norm(d) or 1.0)
+            c.camera.position = tuple(centre + 1.1 * size * d)
+            c.camera.look_at = tuple(centre)  # after the position: viser keeps the direction when it moves
 
     @property
     def method_name(self) -> str:
@@ -142,7 +154,7 @@ class TransferTab(ResultTab):
                 app.update_status()
             self.result = X
             self._show(X, S1, FS)
-            self.info_md.content = f"transferred {Path(b).name} onto {name} {how} (source pose on the left)"
+            self.info_md.content = f"transferred {Path(b).name} onto {name} {how} (the source pose beside it)"
             app.show_view(self.view)
 
         app.side_worker.submit("transfer", job)
