@@ -93,8 +93,15 @@ def test_unsaved_handles_question_on_open(app, tmp_path):
     files._on_open(Event(client))
     assert app.questions[-1].answers[0] == "Keep handles"
     app.questions[-1].answer("Keep handles")
-    assert app.wait_idle(60) and app.name == "pose.obj" and app.session.to_json() == before
+    assert app.wait_idle(60) and app.name == "pose.obj"
     np.testing.assert_allclose(app.V, read_mesh(tmp_path / "pose.obj")[0])
+    kept = app.session.to_json()["handles"]
+    for h, old in zip(kept, before["handles"], strict=True):  # same elements and motions, pivots on the new mesh
+        assert h["faces"] == old["faces"] and h.get("translate") == old.get("translate")
+        if "rotate" in h:
+            assert h["rotate"]["angle_deg"] == old["rotate"]["angle_deg"]
+            np.testing.assert_allclose(h["rotate"]["center"], np.add(old["rotate"]["center"], [0.5, 0, 0]))
+    before = app.session.to_json()
     # another mesh, keep: the handles are downloaded first, then dropped with the old mesh
     files.mesh_path.value = str(tmp_path / "cyl.obj")
     files._on_open(Event(client))

@@ -122,7 +122,10 @@ class FilesTab(Tab):
         )
 
     def _keep(self, data: dict) -> None:
-        """The kept handles on the newly opened mesh (in the deformation worker, after the load)."""
+        """The kept handles on the newly opened mesh (in the deformation worker, after the load): the same elements
+        and motions, each rotation about the handle's centroid on the new mesh (its default pivot)."""
+        data = {"handles": [{**h, "rotate": {k: v for k, v in h["rotate"].items() if k != "center"}} if "rotate" in h
+                            else h for h in data["handles"]]}  # fmt: skip
         self.app.session.load_json(data, source="the kept handles")
         self.app.handles_changed(gizmos=True)
 
