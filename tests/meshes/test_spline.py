@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from lieshape import shapes
+from lieshape.elements import decode
 from lieshape.errors import LieshapeError
+from lieshape.meshes.base import reconstruct_elements
 from lieshape.meshes.spline import MeshSpline, key_velocities
 from lieshape.meshes.winding import WindingInterpolation
 
@@ -70,6 +72,20 @@ def test_vertex_path_is_c1_at_the_keys(bar_spline):
         right = (spline(t + eps) - spline(t)) / eps
         left = (spline(t) - spline(t - eps)) / eps
         assert np.abs(right - left).max() < 1e-3 * np.abs(right).max()
+
+
+@pytest.mark.parametrize("shape", ["bar", "tet_bar"])
+def test_fused_frames_match_the_numpy_reference(shape):
+    # the kernel's corners against decode(elements(t)), and the fast reconstruction (with the placement weights of
+    # t) against the reconstructor's own, inside segments, at keys and beyond both ends
+    V, F = getattr(shapes, shape)()
+    spline = MeshSpline([shapes.twist(V, a) for a in ANGLES], F, TIMES)
+    diag = _diag(V)
+    for t in (-0.7, 0.0, 0.2, 1.0, 1.9, 2.5, 3.0, 4.0):
+        reference = spline.elements(t)
+        assert np.abs(spline.corners(t) - decode(reference)).max() < 1e-12 * diag
+        slow = reconstruct_elements(reference, spline.reconstructor, None, spline.placement(t))
+        assert np.abs(spline(t) - slow).max() < 1e-12 * diag
 
 
 def test_two_keys_are_the_lie_winding_path():

@@ -61,8 +61,9 @@ class PerInterval:
 
 
 def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
-    """Mean / max error (% of the first frame's bbox diagonal) and seconds per method for keys every ``spacing``
-    frames, over the frames strictly between keys."""
+    """Mean / max error (% of the first frame's bbox diagonal) per method for keys every ``spacing`` frames, over
+    the frames strictly between keys; the seconds to set the path up (with its first frame) and the milliseconds
+    per frame after that."""
     frames = np.asarray(frames, dtype=float)
     diag = float(np.linalg.norm(frames[0].max(0) - frames[0].min(0)))
     key_ids = np.arange(0, len(frames), spacing)
@@ -78,10 +79,15 @@ def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
     for m in methods:
         t0 = time.perf_counter()
         path = makers[m]()
-        e = np.concatenate([np.linalg.norm(path(float(i)) - frames[i], axis=1) for i in held]) / diag
+        path(float(held[0]))  # compiles (or loads) any kernel before the frames are timed
+        t1 = time.perf_counter()
+        got = [path(float(i)) for i in held]
+        t2 = time.perf_counter()
+        e = np.concatenate([np.linalg.norm(x - frames[i], axis=1) for x, i in zip(got, held, strict=True)]) / diag
         out[f"s{spacing}_{m}_mean_pct"] = round(100 * float(e.mean()), 4)
         out[f"s{spacing}_{m}_max_pct"] = round(100 * float(e.max()), 4)
-        out[f"s{spacing}_{m}_seconds"] = round(time.perf_counter() - t0, 2)
+        out[f"s{spacing}_{m}_setup_seconds"] = round(t1 - t0, 2)
+        out[f"s{spacing}_{m}_ms_per_frame"] = round(1e3 * (t2 - t1) / len(held), 2)
     return out
 
 

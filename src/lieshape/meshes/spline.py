@@ -36,11 +36,13 @@ from ..elements import group_of
 from ..errors import LieshapeError
 from ..groups import Element
 from ..io.arrays import check_times
-from .base import check_pair, check_time, placement_weights, reconstruct_elements
+from ._spline_kernel import place_components, spline_corners
+from .base import check_pair, check_time, finite_result, placement_weights, reconstruct_elements
 from .dual_graph import dual_graph
 from .encoding import encode_mesh
 from .ordering import least_stretch_ordering
-from .reconstruct import make_reconstructor
+from .fast_frames import _canonical_C
+from .reconstruct import PoissonReconstructor, make_reconstructor
 from .unwrap import TWO_PI, principal_axis, translation_for_rotation, unwrap_rotations
 from .winding import WindingInterpolation
 
@@ -131,24 +133,50 @@ class MeshSpline:
         rel_at = np.minimum(np.r_[reliability[:1], reliability], np.r_[reliability, reliability[-1:]])
         self.key_weights = placement_weights(turn_at, rel_at)
         self.reconstructor = make_reconstructor(reconstruct, self.keys[0], self.F_paths)
+        self._key_parts = tuple(np.ascontiguousarray(p, dtype=float) for p in self.key_elements)
+        self._C = _canonical_C(canonical, self.F.shape[1])
+        self._fast = isinstance(self.reconstructor, PoissonReconstructor)
+        if self._fast:  # the placement's components: vertex and element labels (-1: in none)
+            self._vertex_labels = np.full(len(self.keys[0]), -1, dtype=np.int64)
+            for j, members in enumerate(self.reconstructor.free_components):
+                self._vertex_labels[members] = j
+            self._element_labels = np.ascontiguousarray(self._vertex_labels[self.F_paths[:, 0]])
 
     @property
     def n_keys(self) -> int:
         return len(self.keys)
 
+    def _segment(self, t: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, float, float, float]:
+        """The key k whose element N(t) starts from, and (X, W0, W1, tau, a, b, d) with
+        N(t) = K_k exp(tau X) exp(a (d W0 - X) + b (d W1 - X)): inside segment k its step, the velocities at its
+        ends and the Hermite weights; at the ends and beyond the end velocity with a = b = 0 (no correction)."""
+        T = self.times
+        if t <= T[0] or t >= T[-1]:  # ends and beyond: along the end velocity
+            end = 0 if t <= T[0] else len(T) - 1
+            W = self.W[end]
+            return end, W, W, W, t - T[end], 0.0, 0.0, 0.0
+        k, tau = locate(t, T)
+        a, b = hermite_weights(tau)
+        return k, self.X[k], self.W[k], self.W[k + 1], tau, a, b, T[k + 1] - T[k]
+
     def elements(self, t: float) -> Element:
-        """Every element's point of M at time t (K >= 3), leading axis m."""
+        """Every element's point of M at time t (K >= 3), leading axis m: the numpy reference of ``corners``."""
         if self._pair is not None:
             raise LieshapeError("a two-key spline is the lie-winding path, which has no elements of M")
-        G, T, t = self.group, self.times, float(t)
-        if t <= T[0] or t >= T[-1]:  # ends and beyond: along the end velocity
-            end = 0 if t <= T[0] else -1
-            return G.compose(self.key_elements.take(end), G.exp((t - T[end]) * self.W[end]))
-        k, tau = locate(t, T)
-        d = T[k + 1] - T[k]
-        a, b = hermite_weights(tau)
-        h = a * (d * self.W[k] - self.X[k]) + b * (d * self.W[k + 1] - self.X[k])
-        return G.compose(G.compose(self.key_elements.take(k), G.exp(tau * self.X[k])), G.exp(h))
+        G = self.group
+        k, X, W0, W1, tau, a, b, d = self._segment(float(t))
+        at = G.compose(self.key_elements.take(k), G.exp(tau * X))
+        return at if a == b == 0.0 else G.compose(at, G.exp(a * (d * W0 - X) + b * (d * W1 - X)))
+
+    def corners(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
+        """Every element's corners (m, k, 3) at time t (K >= 3), decoded on its own: ``decode(elements(t))``
+        by the fused kernel (``_spline_kernel.spline_corners``)."""
+        if self._pair is not None:
+            raise LieshapeError("a two-key spline is the lie-winding path, which has no elements of M")
+        k, X, W0, W1, tau, a, b, d = self._segment(float(t))
+        E, A, s = self._key_parts
+        out = np.empty((len(self.F), self.F.shape[1], 3)) if out is None else out
+        return spline_corners(E[k], A[k], s[k], X, W0, W1, tau, a, b, d, self._C, out)
 
     def placement(self, t: float) -> np.ndarray:
         """Placement weights (m,) at time t: the keys' weights, linear in time between them."""
@@ -161,7 +189,18 @@ class MeshSpline:
         t = check_time(t)
         if self._pair is not None:
             return self._pair((t - self.times[0]) / (self.times[1] - self.times[0]))
-        return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
+        if not self._fast:
+            return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
+        with np.errstate(over="ignore", invalid="ignore"):
+            corners = finite_result(self.corners(t), t, "element corners")
+            rec = self.reconstructor
+            x = np.zeros((rec.n, 3))
+            x[rec.free] = rec.solve_free((rec.R @ corners.reshape(-1, 3))[rec.free])
+            n_comp = len(rec.free_components)
+            shift = place_components(x, corners, self.F_paths, self.placement(t), self._element_labels, n_comp)
+            placed = self._vertex_labels >= 0
+            x[placed] += shift[self._vertex_labels[placed]]
+            return finite_result(x, t)
 
     __call__ = evaluate
 
