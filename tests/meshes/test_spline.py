@@ -12,7 +12,7 @@ from lieshape import shapes
 from lieshape.elements import decode
 from lieshape.errors import LieshapeError
 from lieshape.meshes.base import reconstruct_elements
-from lieshape.meshes.spline import MeshSpline, key_velocities
+from lieshape.meshes.spline import MODELS, MeshSpline, hermite_velocities, key_velocities
 from lieshape.meshes.winding import WindingInterpolation
 
 
@@ -29,11 +29,20 @@ TIMES = np.array([0.0, 0.5, 1.5, 2.0, 3.0])
 ANGLES = np.array([0.0, 0.4, 1.6, 1.7, 3.0])
 
 
-@pytest.fixture(scope="module")
-def bar_spline():
+def _bar_spline(model):
     V, F = shapes.bar(segments=(12, 3, 3))
     keys = [shapes.twist(V, a) for a in ANGLES]
-    return V, F, keys, MeshSpline(keys, F, TIMES)
+    return V, F, keys, MeshSpline(keys, F, TIMES, model=model)
+
+
+@pytest.fixture(scope="module", params=MODELS)
+def bar_spline(request):
+    return _bar_spline(request.param)
+
+
+@pytest.fixture(scope="module")
+def bar_algebra():
+    return _bar_spline("algebra")
 
 
 def test_key_velocities_are_the_parabolas_derivatives_at_uneven_times():
@@ -44,14 +53,38 @@ def test_key_velocities_are_the_parabolas_derivatives_at_uneven_times():
     assert key_velocities(np.array([[3.0]]), np.array([2.0])).tolist() == [[1.5], [1.5]]  # two keys: the slope
 
 
+def test_hermite_velocities_keep_segments_that_already_join_smoothly():
+    rng = np.random.default_rng(3)
+    d = np.array([0.5, 1.0, 0.25, 2.0])
+    joints = rng.normal(size=(5, 7, 3))  # velocities at the keys, shared by the segments meeting there
+    starts, ends = joints[:-1], joints[1:]
+    np.testing.assert_allclose(hermite_velocities(starts, ends, d), joints, atol=1e-14)
+    # straight segments: the parabola's velocities
+    X = rng.normal(size=(4, 2))
+    slope = X / d[:, None]
+    np.testing.assert_allclose(hermite_velocities(slope, slope, d), key_velocities(X, d), atol=1e-14)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_full_tension_stops_at_the_keys(model):
+    # Kochanek-Bartels tension 1: zero velocity at every key, keys still reproduced
+    V, F, keys, spline = _bar_spline(model)
+    tense = MeshSpline(keys, F, TIMES, model=model, tension=1.0)
+    eps, diag = 1e-5, _diag(V)
+    for t, key in zip(TIMES, keys, strict=True):
+        assert _max_pct(tense(t), key, diag) < 1e-10
+        speed = np.abs(spline(t + eps) - spline(t - eps)).max() / (2 * eps)
+        assert np.abs(tense(t + eps) - tense(t - eps)).max() / (2 * eps) < 1e-3 * speed
+
+
 def test_every_key_is_reproduced(bar_spline):
     V, F, keys, spline = bar_spline
     for t, key in zip(TIMES, keys, strict=True):
         assert _max_pct(spline(t), key, _diag(V)) < 1e-10
 
 
-def test_element_path_is_c1_at_the_keys(bar_spline):
-    V, F, keys, spline = bar_spline
+def test_element_path_is_c1_at_the_keys(bar_algebra):
+    V, F, keys, spline = bar_algebra
     G, eps = spline.group, 1e-6
     for t in TIMES[1:-1]:
         at = spline.elements(t)
@@ -79,7 +112,7 @@ def test_fused_frames_match_the_numpy_reference(shape):
     # the kernel's corners against decode(elements(t)), and the fast reconstruction (with the placement weights of
     # t) against the reconstructor's own, inside segments, at keys and beyond both ends
     V, F = getattr(shapes, shape)()
-    spline = MeshSpline([shapes.twist(V, a) for a in ANGLES], F, TIMES)
+    spline = MeshSpline([shapes.twist(V, a) for a in ANGLES], F, TIMES, model="algebra")
     diag = _diag(V)
     for t in (-0.7, 0.0, 0.2, 1.0, 1.9, 2.5, 3.0, 4.0):
         reference = spline.elements(t)
@@ -99,37 +132,45 @@ def test_two_keys_are_the_lie_winding_path():
         np.testing.assert_allclose(later(2.0 + 3.0 * t), pair(t), rtol=0, atol=1e-12 * _diag(V))
 
 
+@pytest.mark.parametrize("model", MODELS)
 @pytest.mark.parametrize(
-    "shape, kind, total, k",
+    "shape, kind, total, k, bound",
     [
-        ("cylinder", "twist", 2 * np.pi, 5),
-        ("bar", "twist", 2 * np.pi, 5),
-        ("tet_bar", "twist", 2 * np.pi, 5),
-        ("cylinder", "twist", 3 * np.pi, 4),  # 1.5 pi a segment: branches past pi kept along the sequence
-        ("cylinder", "bend", np.pi, 4),
+        ("cylinder", "twist", 2 * np.pi, 5, 0.5),
+        ("bar", "twist", 2 * np.pi, 5, 0.5),
+        ("tet_bar", "twist", 2 * np.pi, 5, 0.5),
+        ("cylinder", "twist", 3 * np.pi, 4, 0.5),  # 1.5 pi a segment: branches past pi kept along the sequence
+        ("cylinder", "twist", 3 * np.pi, 3, 0.5),  # 1.5 pi a segment, three keys
+        ("cylinder", "bend", np.pi, 4, 0.5),
     ],
 )
-def test_analytic_motion_sampled_at_keys_is_reproduced_between_them(shape, kind, total, k):
+def test_analytic_motion_sampled_at_keys_is_reproduced_between_them(model, shape, kind, total, k, bound):
     V, F = getattr(shapes, shape)()
     deform = getattr(shapes, kind)
     times = np.linspace(0.0, 1.0, k)
-    spline = MeshSpline([deform(V, t * total) for t in times], F, times)
+    spline = MeshSpline([deform(V, t * total) for t in times], F, times, model=model)
     errors = [_max_pct(spline(t), deform(V, t * total), _diag(V)) for t in np.linspace(0.0, 1.0, 4 * (k - 1) + 1)]
-    assert max(errors) < 0.5
+    if model == "algebra" and k == 3 and total > 2 * np.pi:  # the geodesics of M tilt the faces of a steep twist
+        bound = 1.0
+    assert max(errors) < bound
+    if model == "winding":  # lie-winding's per-element model: its twists and bends are exact to 0.05 %
+        assert max(errors) < 0.05
 
 
-def test_uneven_times_of_a_steady_twist():
+@pytest.mark.parametrize("model", MODELS)
+def test_uneven_times_of_a_steady_twist(model):
     V, F = shapes.cylinder()
     times = np.array([0.0, 0.15, 0.6, 0.7, 1.0])
-    spline = MeshSpline([shapes.twist(V, 2 * np.pi * t) for t in times], F, times)
+    spline = MeshSpline([shapes.twist(V, 2 * np.pi * t) for t in times], F, times, model=model)
     for t in (0.07, 0.3, 0.45, 0.65, 0.85):
         assert _max_pct(spline(t), shapes.twist(V, 2 * np.pi * t), _diag(V)) < 0.5
 
 
-def test_extrapolation_is_finite_and_continues_a_steady_twist():
+@pytest.mark.parametrize("model", MODELS)
+def test_extrapolation_is_finite_and_continues_a_steady_twist(model):
     V, F = shapes.cylinder()
     times = np.linspace(0.0, 1.0, 4)
-    spline = MeshSpline([shapes.twist(V, 1.5 * np.pi * t) for t in times], F, times)
+    spline = MeshSpline([shapes.twist(V, 1.5 * np.pi * t) for t in times], F, times, model=model)
     for t in (-0.25, 1.25):
         assert _max_pct(spline(t), shapes.twist(V, 1.5 * np.pi * t), _diag(V)) < 0.5
     for t in (-50.0, 60.0):
@@ -154,3 +195,7 @@ def test_bad_input():
         MeshSpline([V, V[:-1], V], F)
     with pytest.raises(LieshapeError, match="finite"):
         MeshSpline([V, V, V], F)(np.nan)
+    with pytest.raises(LieshapeError, match="unknown spline model"):
+        MeshSpline([V, V, V], F, model="cubic")
+    with pytest.raises(LieshapeError, match="tension must be a finite"):
+        MeshSpline([V, V, V], F, tension=np.inf)

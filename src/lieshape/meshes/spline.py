@@ -1,30 +1,43 @@
-"""``lie-spline``: C1 interpolation of meshes through K >= 2 keyframes in M^n (thesis sec. 2.4.1, lifted to meshes).
+"""``lie-spline``: C1 interpolation of meshes through K >= 2 keyframes (thesis sec. 2.4.1, lifted to meshes).
 
-Every element i has one keyframe K_{k,i} in M per key mesh k, at times t_0 < ... < t_{K-1} (uneven allowed). As in
-eq. 2.5-2.6, segment k of the curve is a geodesic times a correction that vanishes at both ends::
+Keys V_0 .. V_{K-1} at times t_0 < ... < t_{K-1} (uneven allowed); tau = (t - t_k) / d_k in [0, 1] on segment k,
+d_k = t_{k+1} - t_k, and the Hermite weights a(tau) = tau (1 - tau)^2, b(tau) = tau^2 (tau - 1) (0 at both ends,
+slope 1 at 0 and at 1 respectively). Two keys: exactly the ``lie-winding`` path. More keys, two models:
 
-    N_k(tau) = K_k exp(tau X_k) exp(h_k(tau)),  tau = (t - t_k) / d_k in [0, 1],  d_k = t_{k+1} - t_k,
-    h_k(tau) = tau (1 - tau)^2 (d_k W_k - X_k) - tau^2 (1 - tau) (d_k W_{k+1} - X_k)
+``winding`` (the default): segment k is the ``lie-winding`` path P_k from key k to key k+1 (its per-element twists,
+windings and straight stretch), made C1 by a vertex correction that vanishes at both keys,
+
+    x(t) = P_k(tau) + a(tau) d_k (V_k - S_k) + b(tau) d_k (V_{k+1} - E_k),
+
+with S_k, E_k the path's own vertex velocities per unit time at its start and end (central differences of step
+``VELOCITY_STEP``) and V_k the key velocity: the two one-sided velocities at key k weighted as the three-key
+parabola weights two chords (``hermite_velocities``). Where consecutive paths already join smoothly (a steady
+twist or bend) the correction is 0 and the spline is lie-winding per segment. Beyond the ends: the end segment's path
+with its correction continued along its slope. One lie-winding set-up (and Poisson factorisation) per segment.
+
+``algebra``: per element the curve in M of eqs. 2.5-2.6 with local velocities. Segment k is a geodesic times a
+correction that vanishes at both ends::
+
+    N_k(tau) = K_k exp(tau X_k) exp(h_k(tau)),  h_k(tau) = a(tau) (d_k W_k - X_k) + b(tau) (d_k W_{k+1} - X_k)
 
 with X_k = log(K_k^-1 K_{k+1}) (one branch per element, below) and W_k the body velocity at key k per unit time.
-N_k(0) = K_k, N_k(1) = K_k exp(X_k) = K_{k+1}, and the time derivatives at the ends are K_k W_k and K_{k+1} W_{k+1}
-(h(0) = h(1) = 0 and the differential of exp at 0 is the identity): the curve is C1 through every key. The thesis'
-global recurrence for B_i (eq. 2.6) is numerically unstable over many keys (``affine.spline``); here the velocities
-are local, so each segment depends on its four nearest keys:
-W_k = (d_k X_{k-1} / d_{k-1} + d_{k-1} X_k / d_k) / (d_{k-1} + d_k), the derivative of the parabola through three
-keys (Catmull-Rom for even times, exact for quadratic motion in a vector space), and at the ends the parabola's end
-derivative W_0 = 2 X_0 / d_0 - W_1 (and mirrored), so a constant-speed one-parameter motion is reproduced exactly.
-Outside [t_0, t_{K-1}] the curve continues along the end velocity, K_0 exp((t - t_0) W_0): C1, and for two keys
-the geodesic's own extrapolation.
+N_k(0) = K_k, N_k(1) = K_{k+1}, and the time derivatives at the ends are K_k W_k and K_{k+1} W_{k+1}: C1 through
+every key. The thesis' global recurrence for B_i (eq. 2.6) is numerically unstable over many keys
+(``affine.spline``); here the velocities are local: W_k = (d_k X_{k-1} / d_{k-1} + d_{k-1} X_k / d_k) / (d_{k-1} +
+d_k), the derivative of the parabola through three keys (Catmull-Rom for even times, exact for quadratic motion in
+a vector space), and at the ends the parabola's end derivative W_0 = 2 X_0 / d_0 - W_1 (and mirrored), so a
+constant-speed one-parameter motion is reproduced exactly. Outside [t_0, t_{K-1}] the curve continues along the end
+velocity, K_0 exp((t - t_0) W_0). Branches: per segment the rotation part of X_k is unwrapped over the dual graph
+(``unwrap``, as ``lie-unwrap``), then each later segment's whole turns per connected component are the ones nearest
+to the previous segment's rotation vectors, so a steady spin keeps its branch along the whole sequence; the
+translation part is recomputed for the branch (``unwrap.translation_for_rotation``). Vertices per frame: every
+element's corners by one fused kernel (``_spline_kernel``), Poisson (factored once on the first key) or the thesis'
+least squares; the placement weights (``base.placement_weights``) per key from the turning of the neighbouring
+segments, linear in time between keys, so the vertex path is C1 at the keys too.
 
-Branches: per segment the rotation part of X_k is unwrapped over the dual graph (``unwrap``, as ``lie-unwrap``),
-then each later segment's whole turns per connected component are the ones nearest to the previous segment's
-rotation vectors, so a steady spin keeps its branch along the whole sequence; the translation part is recomputed
-for the branch (``unwrap.translation_for_rotation``).
-
-Vertices per frame: decode every element, Poisson (factored once on the first key) or the thesis' least squares;
-the placement weights (``base.placement_weights``) per key from the turning of the neighbouring segments, linear in
-time between keys, so the vertex path is C1 at the keys too. Two keys: exactly the ``lie-winding`` path.
+``tension`` (Kochanek-Bartels): every key velocity scaled by 1 - tension (0: the above; 1: the curve stops at each
+key). Keys sparser than about half the motion's period (a gallop keyed every 8 of its 12 frames) alias: no velocity
+estimated from the keys is better than none there, and tension 1 is the better choice.
 """
 
 from __future__ import annotations
@@ -46,22 +59,34 @@ from .reconstruct import PoissonReconstructor, make_reconstructor
 from .unwrap import TWO_PI, principal_axis, translation_for_rotation, unwrap_rotations
 from .winding import WindingInterpolation
 
-__all__ = ["MeshSpline", "key_velocities"]
+__all__ = ["MODELS", "MeshSpline", "hermite_velocities", "key_velocities"]
+
+MODELS = ("winding", "algebra")
+VELOCITY_STEP = 1e-4  # the segments' end velocities by central differences of this step in their parameter
 
 
 def key_velocities(X: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Velocities (K, ...) per unit time at the keys from the segment steps X (K-1, ...) over durations d (K-1,):
     the three-key parabola's derivative inside, its end derivative at both ends (module docstring). Works on any
     vector space of steps (tangents of M^n, vertex displacements)."""
-    d = d.reshape((-1,) + (1,) * (X.ndim - 1))
-    slope = X / d
-    W = np.empty((len(X) + 1,) + X.shape[1:])
-    if len(X) == 1:
-        W[:] = slope[0]
+    slope = X / d.reshape((-1,) + (1,) * (X.ndim - 1))
+    return hermite_velocities(slope, slope, d)
+
+
+def hermite_velocities(starts: np.ndarray, ends: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Velocities (K, ...) per unit time at the keys from each segment's own velocity at its start and its end
+    (K-1, ...), over durations d (K-1,): inside, the two one-sided velocities weighted as the three-key parabola
+    weights the two chords, (d_k ends_{k-1} + d_{k-1} starts_k) / (d_{k-1} + d_k); at an end key, the velocity
+    whose correction mirrors the one at the segment's other key (for straight segments, whose velocities are their
+    chords, the parabola's end derivative 2 X_0 / d_0 - W_1). One segment keeps its own velocities."""
+    d = d.reshape((-1,) + (1,) * (starts.ndim - 1))
+    W = np.empty((len(starts) + 1,) + starts.shape[1:])
+    if len(starts) == 1:
+        W[0], W[1] = starts[0], ends[0]
         return W
-    W[1:-1] = (d[1:] * slope[:-1] + d[:-1] * slope[1:]) / (d[:-1] + d[1:])
-    W[0] = 2.0 * slope[0] - W[1]
-    W[-1] = 2.0 * slope[-1] - W[-2]
+    W[1:-1] = (d[1:] * ends[:-1] + d[:-1] * starts[1:]) / (d[:-1] + d[1:])
+    W[0] = starts[0] - (W[1] - ends[0])
+    W[-1] = ends[-1] - (W[-2] - starts[-1])
     return W
 
 
@@ -90,12 +115,17 @@ class MeshSpline:
     """Vertices at any time along the C1 ``lie-spline`` through key meshes ``keys`` (K, n, 3) with faces or tets F.
 
     ``times`` (K,): the keys' times (default 0, 1, ..., K-1), strictly increasing. ``evaluate(t)`` (or calling the
-    object) returns the vertices (n, 3) at t; any real t (outside the keys' times: extrapolation).
+    object) returns the vertices (n, 3) at t; any real t (outside the keys' times: extrapolation). ``model``:
+    ``"winding"`` (the default with Poisson reconstruction) or ``"algebra"`` (the default with ``reconstruct="ls"``,
+    which lie-winding does not offer; ``canonical`` is its canonical element); ``tension``: Kochanek-Bartels
+    tension of the key velocities (module docstring). Two keys: the lie-winding path whatever the model.
     """
 
     method = "lie-spline"
 
-    def __init__(self, keys, F, times=None, reconstruct: str = "poisson", canonical=None):
+    def __init__(
+        self, keys, F, times=None, reconstruct: str = "poisson", canonical=None, model=None, tension: float = 0.0
+    ):
         keys = [np.asarray(V, dtype=float) for V in keys]
         if len(keys) < 2:
             raise LieshapeError(f"a spline needs at least two keyframes, got {len(keys)}")
@@ -105,10 +135,20 @@ class MeshSpline:
         self.keys = np.stack(keys)
         self.times = np.arange(float(len(keys))) if times is None else check_times(times, len(keys))
         self.reconstruct, self.canonical = reconstruct, canonical
+        self.model = ("winding" if reconstruct == "poisson" else "algebra") if model is None else model
+        if self.model not in MODELS:
+            raise LieshapeError(f"unknown spline model {self.model!r}; choose one of {', '.join(MODELS)}")
+        self.tension = float(tension)
+        if not np.isfinite(self.tension):
+            raise LieshapeError(f"the tension must be a finite number, got {tension}")
+        self._segments: list[WindingInterpolation] = []
         if len(keys) == 2:  # the two-key path: lie-winding, on the keys' time scale
             self._pair: WindingInterpolation | None = WindingInterpolation(keys[0], keys[1], F, reconstruct)
             return
         self._pair = None
+        if self.model == "winding":
+            self._winding_segments(reconstruct)
+            return
         G = self.group = group_of(self.F.shape[1])
         self.F_paths = least_stretch_ordering(self.keys[0], self.keys[1:], self.F)
         el = [encode_mesh(V, self.F_paths, canonical) for V in self.keys]
@@ -127,7 +167,7 @@ class MeshSpline:
             X[k, :, 3:6], reliability[k] = translation_for_rotation(w, step[:, :3, 3])
             X[k, :, :3] = w
         self.X = X
-        self.W = key_velocities(X, np.diff(self.times))
+        self.W = (1.0 - self.tension) * key_velocities(X, np.diff(self.times))
         turning = np.linalg.norm(X[:, :, :3], axis=2)
         turn_at = np.maximum(np.r_[turning[:1], turning], np.r_[turning, turning[-1:]])  # (K, m): both sides
         rel_at = np.minimum(np.r_[reliability[:1], reliability], np.r_[reliability, reliability[-1:]])
@@ -141,6 +181,33 @@ class MeshSpline:
             for j, members in enumerate(self.reconstructor.free_components):
                 self._vertex_labels[members] = j
             self._element_labels = np.ascontiguousarray(self._vertex_labels[self.F_paths[:, 0]])
+
+    def _winding_segments(self, reconstruct: str) -> None:
+        """The ``winding`` model: one ``lie-winding`` path per segment and the vertex corrections that make the
+        curve C1 (module docstring)."""
+        keys, d = self.keys, np.diff(self.times)
+        self._segments = [WindingInterpolation(keys[k], keys[k + 1], self.F, reconstruct) for k in range(len(d))]
+        h = VELOCITY_STEP
+        starts = np.stack([(p(h) - p(-h)) / (2.0 * h * dk) for p, dk in zip(self._segments, d, strict=True)])
+        ends = np.stack([(p(1.0 + h) - p(1.0 - h)) / (2.0 * h * dk) for p, dk in zip(self._segments, d, strict=True)])
+        self.velocities = (1.0 - self.tension) * hermite_velocities(starts, ends, d)  # (K, n, 3) per unit time
+        self._start_fix = d[:, None, None] * (self.velocities[:-1] - starts)
+        self._end_fix = d[:, None, None] * (self.velocities[1:] - ends)
+
+    def _winding_at(self, t: float) -> np.ndarray:
+        """Vertices at t of the ``winding`` model: segment k's lie-winding path plus a (tau) d_k (V_k - S_k) +
+        b (tau) d_k (V_{k+1} - E_k); beyond the ends the end segment's path with its correction continued along
+        its slope there."""
+        T = self.times
+        if t < T[0]:
+            tau = (t - T[0]) / (T[1] - T[0])
+            return self._segments[0](tau) + tau * self._start_fix[0]
+        if t > T[-1]:
+            tau = (t - T[-2]) / (T[-1] - T[-2])
+            return self._segments[-1](tau) + (tau - 1.0) * self._end_fix[-1]
+        k, tau = locate(t, T)
+        a, b = hermite_weights(tau)
+        return self._segments[k](tau) + a * self._start_fix[k] + b * self._end_fix[k]
 
     @property
     def n_keys(self) -> int:
@@ -161,8 +228,8 @@ class MeshSpline:
 
     def elements(self, t: float) -> Element:
         """Every element's point of M at time t (K >= 3), leading axis m: the numpy reference of ``corners``."""
-        if self._pair is not None:
-            raise LieshapeError("a two-key spline is the lie-winding path, which has no elements of M")
+        if self._pair is not None or self._segments:
+            raise LieshapeError("the lie-winding paths of this spline have no elements of M (model 'algebra' has)")
         G = self.group
         k, X, W0, W1, tau, a, b, d = self._segment(float(t))
         at = G.compose(self.key_elements.take(k), G.exp(tau * X))
@@ -171,8 +238,8 @@ class MeshSpline:
     def corners(self, t: float, out: np.ndarray | None = None) -> np.ndarray:
         """Every element's corners (m, k, 3) at time t (K >= 3), decoded on its own: ``decode(elements(t))``
         by the fused kernel (``_spline_kernel.spline_corners``)."""
-        if self._pair is not None:
-            raise LieshapeError("a two-key spline is the lie-winding path, which has no elements of M")
+        if self._pair is not None or self._segments:
+            raise LieshapeError("the lie-winding paths of this spline have no elements of M (model 'algebra' has)")
         k, X, W0, W1, tau, a, b, d = self._segment(float(t))
         E, A, s = self._key_parts
         out = np.empty((len(self.F), self.F.shape[1], 3)) if out is None else out
@@ -189,6 +256,8 @@ class MeshSpline:
         t = check_time(t)
         if self._pair is not None:
             return self._pair((t - self.times[0]) / (self.times[1] - self.times[0]))
+        if self._segments:
+            return finite_result(self._winding_at(t), t)
         if not self._fast:
             return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
         with np.errstate(over="ignore", invalid="ignore"):
