@@ -121,6 +121,36 @@ def test_fused_frames_match_the_numpy_reference(shape):
         assert np.abs(spline(t) - slow).max() < 1e-12 * diag
 
 
+class _Linear:
+    """Linear blending as a two-key path, called as the spline calls a segment."""
+
+    def __init__(self, V0, V1, F, reconstruct):
+        self.V0, self.V1 = V0, V1
+
+    def __call__(self, t):
+        return (1.0 - t) * self.V0 + t * self.V1
+
+
+def test_straight_segments_make_the_catmull_rom_spline():
+    # the paths model with linear blending per segment: the cubic Hermite spline with the parabola's key velocities
+    rng = np.random.default_rng(7)
+    V, F = shapes.bar(segments=(4, 2, 2))
+    keys = V + rng.normal(scale=0.3, size=(5,) + V.shape)
+    spline = MeshSpline(keys, F, TIMES, segment=_Linear)
+    W = key_velocities(np.diff(keys, axis=0), np.diff(TIMES))
+    for t in (0.1, 0.5, 1.2, 1.9, 2.7):
+        k = int(np.searchsorted(TIMES, t)) - 1
+        d = TIMES[k + 1] - TIMES[k]
+        tau = (t - TIMES[k]) / d
+        h00, h01 = 2 * tau**3 - 3 * tau**2 + 1, 3 * tau**2 - 2 * tau**3
+        h10, h11 = tau**3 - 2 * tau**2 + tau, tau**3 - tau**2
+        hermite = h00 * keys[k] + h10 * d * W[k] + h01 * keys[k + 1] + h11 * d * W[k + 1]
+        np.testing.assert_allclose(spline(t), hermite, rtol=0, atol=1e-9)
+    for t in (-0.5, 3.5):  # beyond the ends: along the end velocity
+        end = 0 if t < 0 else -1
+        np.testing.assert_allclose(spline(t), keys[end] + (t - TIMES[end]) * W[end], rtol=0, atol=1e-9)
+
+
 def test_two_keys_are_the_lie_winding_path():
     V, F = shapes.cylinder(rings=12, sectors=10)
     V1 = shapes.twist(V, 2.5 * np.pi)
@@ -153,7 +183,7 @@ def test_analytic_motion_sampled_at_keys_is_reproduced_between_them(model, shape
     if model == "algebra" and k == 3 and total > 2 * np.pi:  # the geodesics of M tilt the faces of a steep twist
         bound = 1.0
     assert max(errors) < bound
-    if model == "winding":  # lie-winding's per-element model: its twists and bends are exact to 0.05 %
+    if model == "paths":  # lie-winding's per-element model: its twists and bends are exact to 0.05 %
         assert max(errors) < 0.05
 
 

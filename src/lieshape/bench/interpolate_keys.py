@@ -4,9 +4,11 @@ Every ``s``-th frame of the gallop (../shared/data/sumner/horse-gallop, 48 frame
 frame number as its time; every other frame between the first and the last key is reconstructed and compared with
 the true frame: mean and max vertex error in % of the bounding-box diagonal, per method:
 
-- ``lie-spline``: ``meshes.spline.MeshSpline`` through all keys, its default ``winding`` model (lie-winding per
+- ``lie-spline``: ``meshes.spline.MeshSpline`` through all keys, its default ``paths`` model (lie-winding per
   segment made C1);
 - ``lie-spline-algebra``: its ``algebra`` model (C1 in M^n, eq. 2.5-2.6 lifted);
+- ``lie-spline-tension-1``: the default model with tension 1 (zero velocity at every key), for keys too sparse for
+  their velocities (spacing 8 samples the gallop's near 12-frame period 1.5 times a period);
 - ``catmull-rom``: a cubic Hermite spline on vertex positions with the same key velocities
   (``spline.key_velocities``: Catmull-Rom for even keys), the vertex-space counterpart;
 - ``linear``: linear vertex blending per interval;
@@ -27,7 +29,7 @@ from ..meshes.spline import MeshSpline, hermite_weights, key_velocities, locate
 from ..meshes.winding import WindingInterpolation
 
 SPACINGS = (2, 4, 8)
-METHODS = ("lie-spline", "lie-spline-algebra", "catmull-rom", "linear", "lie-winding")
+METHODS = ("lie-spline", "lie-spline-algebra", "lie-spline-tension-1", "catmull-rom", "linear", "lie-winding")
 
 
 class VertexSpline:
@@ -74,6 +76,7 @@ def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
     makers: dict[str, Callable[[], Callable[[float], np.ndarray]]] = {
         "lie-spline": lambda: MeshSpline(keys, F, times),
         "lie-spline-algebra": lambda: MeshSpline(keys, F, times, model="algebra"),
+        "lie-spline-tension-1": lambda: MeshSpline(keys, F, times, tension=1.0),
         "catmull-rom": lambda: VertexSpline(keys, times),
         "linear": lambda: PerInterval(keys, times, lambda a, b: lambda t: (1.0 - t) * a + t * b),
         "lie-winding": lambda: PerInterval(keys, times, lambda a, b: WindingInterpolation(a, b, F)),

@@ -68,7 +68,9 @@ def spline_corners(E, A, s, X, W0, W1, tau, a, b, d, C, out):
             # (A s exp(Y) exp(H))^-1 C = exp(-H) exp(-Y) (A s)^-1 C
             u00, u01, u11 = scaled_shear_exp_tri(-y[6], -y[7], -y[8])
             w00, w01, w11 = scaled_shear_exp_tri(-h[6], -h[7], -h[8])
-            b00, b01, b10, b11 = decode_tri(A[i, 0, 0], A[i, 0, 1], A[i, 1, 1], s[i], C[0, 0], C[0, 1], C[1, 0], C[1, 1])
+            b00, b01, b10, b11 = decode_tri(
+                A[i, 0, 0], A[i, 0, 1], A[i, 1, 1], s[i], C[0, 0], C[0, 1], C[1, 0], C[1, 1]
+            )
             b00, b01, b10, b11 = upper_times_tri(u00, u01, u11, b00, b01, b10, b11)
             v00, v01, v10, v11 = upper_times_tri(w00, w01, w11, b00, b01, b10, b11)
             f0, f1, f2, g0, g1, g2 = rotate_edges_tri(v00, v01, v10, v11, r00, r01, r02, r10, r11, r12)
@@ -81,8 +83,10 @@ def spline_corners(E, A, s, X, W0, W1, tau, a, b, d, C, out):
                 A[i, 0, 0], A[i, 0, 1], A[i, 0, 2], A[i, 1, 1], A[i, 1, 2], A[i, 2, 2], s[i],
                 C[0, 0], C[0, 1], C[0, 2], C[1, 0], C[1, 1], C[1, 2], C[2, 0], C[2, 1], C[2, 2],
             )  # fmt: skip
-            q = upper_times_tet(u[0], u[1], u[2], u[3], u[4], u[5], q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8])
-            v = upper_times_tet(w[0], w[1], w[2], w[3], w[4], w[5], q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8])
+            q = upper_times_tet(u[0], u[1], u[2], u[3], u[4], u[5],
+                                q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8])  # fmt: skip
+            v = upper_times_tet(w[0], w[1], w[2], w[3], w[4], w[5],
+                                q[0], q[1], q[2], q[3], q[4], q[5], q[6], q[7], q[8])  # fmt: skip
             f = rotate_edges_tet(v[0], v[1], v[2], v[3], v[4], v[5], v[6], v[7], v[8],
                                  r00, r01, r02, r10, r11, r12, r20, r21, r22)  # fmt: skip
             out[i, 1, 0], out[i, 1, 1], out[i, 1, 2] = p0 + f[0], p1 + f[1], p2 + f[2]

@@ -4,16 +4,18 @@ Keys V_0 .. V_{K-1} at times t_0 < ... < t_{K-1} (uneven allowed); tau = (t - t_
 d_k = t_{k+1} - t_k, and the Hermite weights a(tau) = tau (1 - tau)^2, b(tau) = tau^2 (tau - 1) (0 at both ends,
 slope 1 at 0 and at 1 respectively). Two keys: exactly the ``lie-winding`` path. More keys, two models:
 
-``winding`` (the default): segment k is the ``lie-winding`` path P_k from key k to key k+1 (its per-element twists,
-windings and straight stretch), made C1 by a vertex correction that vanishes at both keys,
+``paths`` (the default): segment k is a two-key path P_k from key k to key k+1 (``segment``, by default the
+``lie-winding`` path with its per-element twists, windings and straight stretch), made C1 by a vertex correction
+that vanishes at both keys,
 
     x(t) = P_k(tau) + a(tau) d_k (V_k - S_k) + b(tau) d_k (V_{k+1} - E_k),
 
 with S_k, E_k the path's own vertex velocities per unit time at its start and end (central differences of step
 ``VELOCITY_STEP``) and V_k the key velocity: the two one-sided velocities at key k weighted as the three-key
 parabola weights two chords (``hermite_velocities``). Where consecutive paths already join smoothly (a steady
-twist or bend) the correction is 0 and the spline is lie-winding per segment. Beyond the ends: the end segment's path
-with its correction continued along its slope. One lie-winding set-up (and Poisson factorisation) per segment.
+twist or bend) the correction is 0 and the spline is lie-winding per segment; with straight segments (linear
+blending) it is the Catmull-Rom spline. Beyond the ends: the end segment's path with its correction continued along
+its slope. One path set-up (for lie-winding, a Poisson factorisation) per segment.
 
 ``algebra``: per element the curve in M of eqs. 2.5-2.6 with local velocities. Segment k is a geodesic times a
 correction that vanishes at both ends::
@@ -42,6 +44,8 @@ estimated from the keys is better than none there, and tension 1 is the better c
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from scipy.sparse.csgraph import connected_components
 
@@ -53,15 +57,16 @@ from ._spline_kernel import place_components, spline_corners
 from .base import check_pair, check_time, finite_result, placement_weights, reconstruct_elements
 from .dual_graph import dual_graph
 from .encoding import encode_mesh
-from .ordering import least_stretch_ordering
 from .fast_frames import _canonical_C
+from .ordering import least_stretch_ordering
 from .reconstruct import PoissonReconstructor, make_reconstructor
 from .unwrap import TWO_PI, principal_axis, translation_for_rotation, unwrap_rotations
 from .winding import WindingInterpolation
 
 __all__ = ["MODELS", "MeshSpline", "hermite_velocities", "key_velocities"]
 
-MODELS = ("winding", "algebra")
+MODELS = ("paths", "algebra")
+NO_ELEMENTS = "this spline is made of two-key paths, which have no elements of M (model 'algebra' has)"
 VELOCITY_STEP = 1e-4  # the segments' end velocities by central differences of this step in their parameter
 
 
@@ -116,15 +121,25 @@ class MeshSpline:
 
     ``times`` (K,): the keys' times (default 0, 1, ..., K-1), strictly increasing. ``evaluate(t)`` (or calling the
     object) returns the vertices (n, 3) at t; any real t (outside the keys' times: extrapolation). ``model``:
-    ``"winding"`` (the default with Poisson reconstruction) or ``"algebra"`` (the default with ``reconstruct="ls"``,
-    which lie-winding does not offer; ``canonical`` is its canonical element); ``tension``: Kochanek-Bartels
-    tension of the key velocities (module docstring). Two keys: the lie-winding path whatever the model.
+    ``"paths"`` (the default with Poisson reconstruction) or ``"algebra"`` (the default with ``reconstruct="ls"``,
+    which lie-winding does not offer; ``canonical`` is its canonical element); ``segment``: the ``paths`` model's
+    two-key path, a class called as ``segment(V0, V1, F, reconstruct)`` whose instances take t in [0, 1]
+    (default ``WindingInterpolation``); ``tension``: Kochanek-Bartels tension of the key velocities (module
+    docstring). Two keys: the ``segment`` path (lie-winding) whatever the model.
     """
 
     method = "lie-spline"
 
     def __init__(
-        self, keys, F, times=None, reconstruct: str = "poisson", canonical=None, model=None, tension: float = 0.0
+        self,
+        keys,
+        F,
+        times=None,
+        reconstruct: str = "poisson",
+        canonical=None,
+        model: str | None = None,
+        tension: float = 0.0,
+        segment: Callable[..., Callable[[float], np.ndarray]] | None = None,
     ):
         keys = [np.asarray(V, dtype=float) for V in keys]
         if len(keys) < 2:
@@ -135,19 +150,21 @@ class MeshSpline:
         self.keys = np.stack(keys)
         self.times = np.arange(float(len(keys))) if times is None else check_times(times, len(keys))
         self.reconstruct, self.canonical = reconstruct, canonical
-        self.model = ("winding" if reconstruct == "poisson" else "algebra") if model is None else model
+        self.model = ("paths" if reconstruct == "poisson" else "algebra") if model is None else model
         if self.model not in MODELS:
             raise LieshapeError(f"unknown spline model {self.model!r}; choose one of {', '.join(MODELS)}")
         self.tension = float(tension)
         if not np.isfinite(self.tension):
             raise LieshapeError(f"the tension must be a finite number, got {tension}")
-        self._segments: list[WindingInterpolation] = []
-        if len(keys) == 2:  # the two-key path: lie-winding, on the keys' time scale
-            self._pair: WindingInterpolation | None = WindingInterpolation(keys[0], keys[1], F, reconstruct)
+        self._segments: list[Callable[[float], np.ndarray]] = []
+        if len(keys) == 2:  # the two-key path (lie-winding unless ``segment`` is given), on the keys' time scale
+            self._pair: Callable[[float], np.ndarray] | None = (segment or WindingInterpolation)(
+                keys[0], keys[1], F, reconstruct
+            )
             return
         self._pair = None
-        if self.model == "winding":
-            self._winding_segments(reconstruct)
+        if self.model == "paths":
+            self._path_segments(WindingInterpolation if segment is None else segment, reconstruct)
             return
         G = self.group = group_of(self.F.shape[1])
         self.F_paths = least_stretch_ordering(self.keys[0], self.keys[1:], self.F)
@@ -182,11 +199,11 @@ class MeshSpline:
                 self._vertex_labels[members] = j
             self._element_labels = np.ascontiguousarray(self._vertex_labels[self.F_paths[:, 0]])
 
-    def _winding_segments(self, reconstruct: str) -> None:
-        """The ``winding`` model: one ``lie-winding`` path per segment and the vertex corrections that make the
-        curve C1 (module docstring)."""
+    def _path_segments(self, segment, reconstruct: str) -> None:
+        """The ``paths`` model: one two-key path per segment and the vertex corrections that make the curve C1
+        (module docstring)."""
         keys, d = self.keys, np.diff(self.times)
-        self._segments = [WindingInterpolation(keys[k], keys[k + 1], self.F, reconstruct) for k in range(len(d))]
+        self._segments = [segment(keys[k], keys[k + 1], self.F, reconstruct) for k in range(len(d))]
         h = VELOCITY_STEP
         starts = np.stack([(p(h) - p(-h)) / (2.0 * h * dk) for p, dk in zip(self._segments, d, strict=True)])
         ends = np.stack([(p(1.0 + h) - p(1.0 - h)) / (2.0 * h * dk) for p, dk in zip(self._segments, d, strict=True)])
@@ -194,8 +211,8 @@ class MeshSpline:
         self._start_fix = d[:, None, None] * (self.velocities[:-1] - starts)
         self._end_fix = d[:, None, None] * (self.velocities[1:] - ends)
 
-    def _winding_at(self, t: float) -> np.ndarray:
-        """Vertices at t of the ``winding`` model: segment k's lie-winding path plus a (tau) d_k (V_k - S_k) +
+    def _paths_at(self, t: float) -> np.ndarray:
+        """Vertices at t of the ``paths`` model: segment k's path plus a (tau) d_k (V_k - S_k) +
         b (tau) d_k (V_{k+1} - E_k); beyond the ends the end segment's path with its correction continued along
         its slope there."""
         T = self.times
@@ -229,7 +246,7 @@ class MeshSpline:
     def elements(self, t: float) -> Element:
         """Every element's point of M at time t (K >= 3), leading axis m: the numpy reference of ``corners``."""
         if self._pair is not None or self._segments:
-            raise LieshapeError("the lie-winding paths of this spline have no elements of M (model 'algebra' has)")
+            raise LieshapeError(NO_ELEMENTS)
         G = self.group
         k, X, W0, W1, tau, a, b, d = self._segment(float(t))
         at = G.compose(self.key_elements.take(k), G.exp(tau * X))
@@ -239,7 +256,7 @@ class MeshSpline:
         """Every element's corners (m, k, 3) at time t (K >= 3), decoded on its own: ``decode(elements(t))``
         by the fused kernel (``_spline_kernel.spline_corners``)."""
         if self._pair is not None or self._segments:
-            raise LieshapeError("the lie-winding paths of this spline have no elements of M (model 'algebra' has)")
+            raise LieshapeError(NO_ELEMENTS)
         k, X, W0, W1, tau, a, b, d = self._segment(float(t))
         E, A, s = self._key_parts
         out = np.empty((len(self.F), self.F.shape[1], 3)) if out is None else out
@@ -257,7 +274,7 @@ class MeshSpline:
         if self._pair is not None:
             return self._pair((t - self.times[0]) / (self.times[1] - self.times[0]))
         if self._segments:
-            return finite_result(self._winding_at(t), t)
+            return finite_result(self._paths_at(t), t)
         if not self._fast:
             return reconstruct_elements(self.elements(t), self.reconstructor, self.canonical, self.placement(t))
         with np.errstate(over="ignore", invalid="ignore"):
