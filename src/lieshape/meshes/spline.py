@@ -165,7 +165,13 @@ class MeshSpline:
         self._pair = None
         if self.model == "paths":
             self._path_segments(WindingInterpolation if segment is None else segment, reconstruct)
-            return
+        else:
+            self._algebra_curves(reconstruct, canonical)
+
+    def _algebra_curves(self, reconstruct: str, canonical) -> None:
+        """The ``algebra`` model: per element the steps X, key velocities W and placement weights of the curve in
+        M (module docstring), and the tables of the fused frame."""
+        keys = self.keys
         G = self.group = group_of(self.F.shape[1])
         self.F_paths = least_stretch_ordering(self.keys[0], self.keys[1:], self.F)
         el = [encode_mesh(V, self.F_paths, canonical) for V in self.keys]
@@ -230,7 +236,7 @@ class MeshSpline:
     def n_keys(self) -> int:
         return len(self.keys)
 
-    def _segment(self, t: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, float, float, float]:
+    def _algebra_step(self, t: float) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, float, float, float, float]:
         """The key k whose element N(t) starts from, and (X, W0, W1, tau, a, b, d) with
         N(t) = K_k exp(tau X) exp(a (d W0 - X) + b (d W1 - X)): inside segment k its step, the velocities at its
         ends and the Hermite weights; at the ends and beyond the end velocity with a = b = 0 (no correction)."""
@@ -248,7 +254,7 @@ class MeshSpline:
         if self._pair is not None or self._segments:
             raise LieshapeError(NO_ELEMENTS)
         G = self.group
-        k, X, W0, W1, tau, a, b, d = self._segment(float(t))
+        k, X, W0, W1, tau, a, b, d = self._algebra_step(float(t))
         at = G.compose(self.key_elements.take(k), G.exp(tau * X))
         return at if a == b == 0.0 else G.compose(at, G.exp(a * (d * W0 - X) + b * (d * W1 - X)))
 
@@ -257,7 +263,7 @@ class MeshSpline:
         by the fused kernel (``_spline_kernel.spline_corners``)."""
         if self._pair is not None or self._segments:
             raise LieshapeError(NO_ELEMENTS)
-        k, X, W0, W1, tau, a, b, d = self._segment(float(t))
+        k, X, W0, W1, tau, a, b, d = self._algebra_step(float(t))
         E, A, s = self._key_parts
         out = np.empty((len(self.F), self.F.shape[1], 3)) if out is None else out
         return spline_corners(E[k], A[k], s[k], X, W0, W1, tau, a, b, d, self._C, out)
