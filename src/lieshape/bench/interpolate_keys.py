@@ -4,7 +4,11 @@ Every ``s``-th frame of the gallop (../shared/data/sumner/horse-gallop, 48 frame
 frame number as its time; every other frame between the first and the last key is reconstructed and compared with
 the true frame: mean and max vertex error in % of the bounding-box diagonal, per method:
 
-- ``lie-spline``: ``meshes.spline.MeshSpline`` through all keys (C1, eq. 2.5-2.6 lifted);
+- ``lie-spline``: ``meshes.spline.MeshSpline`` through all keys, its default ``paths`` model (lie-winding per
+  segment made C1);
+- ``lie-spline-algebra``: its ``algebra`` model (C1 in M^n, eq. 2.5-2.6 lifted);
+- ``lie-spline-tension-1``: the default model with tension 1 (zero velocity at every key), for keys too sparse for
+  their velocities (spacing 8 samples the gallop's near 12-frame period 1.5 times a period);
 - ``catmull-rom``: a cubic Hermite spline on vertex positions with the same key velocities
   (``spline.key_velocities``: Catmull-Rom for even keys), the vertex-space counterpart;
 - ``linear``: linear vertex blending per interval;
@@ -25,7 +29,7 @@ from ..meshes.spline import MeshSpline, hermite_weights, key_velocities, locate
 from ..meshes.winding import WindingInterpolation
 
 SPACINGS = (2, 4, 8)
-METHODS = ("lie-spline", "catmull-rom", "linear", "lie-winding")
+METHODS = ("lie-spline", "lie-spline-algebra", "lie-spline-tension-1", "catmull-rom", "linear", "lie-winding")
 
 
 class VertexSpline:
@@ -61,8 +65,9 @@ class PerInterval:
 
 
 def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
-    """Mean / max error (% of the first frame's bbox diagonal) and seconds per method for keys every ``spacing``
-    frames, over the frames strictly between keys."""
+    """Mean / max error (% of the first frame's bbox diagonal) per method for keys every ``spacing`` frames, over
+    the frames strictly between keys; the seconds to set the path up (with its first frame) and the milliseconds
+    per frame after that."""
     frames = np.asarray(frames, dtype=float)
     diag = float(np.linalg.norm(frames[0].max(0) - frames[0].min(0)))
     key_ids = np.arange(0, len(frames), spacing)
@@ -70,6 +75,8 @@ def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
     keys, times = frames[key_ids], key_ids.astype(float)
     makers: dict[str, Callable[[], Callable[[float], np.ndarray]]] = {
         "lie-spline": lambda: MeshSpline(keys, F, times),
+        "lie-spline-algebra": lambda: MeshSpline(keys, F, times, model="algebra"),
+        "lie-spline-tension-1": lambda: MeshSpline(keys, F, times, tension=1.0),
         "catmull-rom": lambda: VertexSpline(keys, times),
         "linear": lambda: PerInterval(keys, times, lambda a, b: lambda t: (1.0 - t) * a + t * b),
         "lie-winding": lambda: PerInterval(keys, times, lambda a, b: WindingInterpolation(a, b, F)),
@@ -78,10 +85,15 @@ def keyframe_errors(frames, F, spacing: int, methods=METHODS) -> dict:
     for m in methods:
         t0 = time.perf_counter()
         path = makers[m]()
-        e = np.concatenate([np.linalg.norm(path(float(i)) - frames[i], axis=1) for i in held]) / diag
+        path(float(held[0]))  # compiles (or loads) any kernel before the frames are timed
+        t1 = time.perf_counter()
+        got = [path(float(i)) for i in held]
+        t2 = time.perf_counter()
+        e = np.concatenate([np.linalg.norm(x - frames[i], axis=1) for x, i in zip(got, held, strict=True)]) / diag
         out[f"s{spacing}_{m}_mean_pct"] = round(100 * float(e.mean()), 4)
         out[f"s{spacing}_{m}_max_pct"] = round(100 * float(e.max()), 4)
-        out[f"s{spacing}_{m}_seconds"] = round(time.perf_counter() - t0, 2)
+        out[f"s{spacing}_{m}_setup_seconds"] = round(t1 - t0, 2)
+        out[f"s{spacing}_{m}_ms_per_frame"] = round(1e3 * (t2 - t1) / len(held), 2)
     return out
 
 
