@@ -6,6 +6,10 @@ nearest to its own: the thesis takes C_i = argmin_j ||w^P_j - w^Q_i|| (all ties)
 the thesis) takes the K nearest, weighted by a Gaussian of their distance, which smooths the map where
 nearest-neighbour matching is noisy.
 
+:func:`closest_point_correspondence` is Sumner & Popovic 2004's (sec. 5, ``registration``): the source registered
+onto the target by the markers and closest valid points, then compatible triangles paired by centroid in both
+directions (many-to-one and one-to-many; ``row_weights`` count each target face's pairs).
+
 The result is a :class:`Correspondence`: a sparse (target faces x source faces) matrix whose rows are the
 non-negative weights of C_i, summing to 1. Registered meshes (same faces) use :meth:`Correspondence.identity`.
 """
@@ -23,7 +27,7 @@ from ..meshes.dual_laplacian import element_measures
 from ..registry import HANDLE_WEIGHTS
 from .markers import Markers
 
-__all__ = ["Correspondence", "match_weights", "marker_correspondence"]
+__all__ = ["Correspondence", "closest_point_correspondence", "match_weights", "marker_correspondence"]
 
 _TIE = 1e-9  # relative: source faces within (1 + _TIE) of the nearest distance are ties (the thesis' C_i)
 
@@ -37,6 +41,20 @@ class Correspondence:
     target_markers: np.ndarray | None = None
     source_points: np.ndarray | None = None  # marker positions (k, 3): the vertices, or the faces' centroids
     target_points: np.ndarray | None = None
+    row_weights: np.ndarray | None = None  # (m_target,) how much each target face counts (its pairs); None: 1
+    source_registered: np.ndarray | None = None  # (n_source, 3) the source reference registered onto the target
+
+    @classmethod
+    def from_pairs(cls, pairs: sp.spmatrix, **fields) -> Correspondence:
+        """From (target face, source face) pairs with weights (m_target, m_source), every row non-empty: the rows
+        normalised, their sums kept as ``row_weights`` (Sumner's least squares over pairs)."""
+        P = sp.csr_matrix(pairs, dtype=float)
+        P.sum_duplicates()
+        P.sort_indices()
+        sums = np.asarray(P.sum(axis=1)).ravel()
+        if (sums <= 0).any():
+            raise LieshapeError(f"correspondence: target face {int(np.flatnonzero(sums <= 0)[0])} has no source face")
+        return cls((sp.diags(1.0 / sums) @ P).tocsr(), row_weights=sums, **fields)
 
     @classmethod
     def identity(cls, m: int) -> Correspondence:
@@ -174,37 +192,83 @@ def marker_correspondence(
     return Correspondence(M, fs, ft, ps, pt)
 
 
+def closest_point_correspondence(
+    VP,
+    FP,
+    VQ,
+    FQ,
+    markers: Markers,
+    *,
+    threshold: float = 0.05,
+    cache_dir=None,
+    name="markers",
+) -> Correspondence:
+    """Sumner & Popovic 2004 sec. 5: the source reference registered onto the target by the markers and closest
+    valid points (``registration.register``), then the compatible triangles of both meshes paired in both
+    directions (``registration.triangle_pairs``; ``threshold`` a fraction of the target's diagonal). Target faces
+    with several pairs average them (``row_weights``: their number). ``cache_dir`` keeps the pairs and the
+    registered source (``closest-<sha256>.npz``, keyed by both meshes, the markers and ``threshold``)."""
+    from .registration import register, triangle_pairs
+
+    VP, VQ = np.asarray(VP, dtype=float), np.asarray(VQ, dtype=float)
+    FP, FQ = np.asarray(FP, dtype=np.int64), np.asarray(FQ, dtype=np.int64)
+    fs, ft = markers.faces(VP, FP, VQ, FQ, name)
+
+    def compute():
+        X = register(VP, FP, VQ, FQ, markers, name=name)
+        stage(f"pairing {len(FQ)} target and {len(FP)} source triangles by closest compatible centroids")
+        P, lost = triangle_pairs(X, FP, VQ, FQ, threshold=threshold)
+        return P, {"registered": X, "fallbacks": np.array(lost)}
+
+    header = f"lieshape-closest-v1:{markers.kind}:{float(threshold)!r}"
+    P, extra = _cached_sparse(cache_dir, "closest", header, [VP, FP, VQ, FQ, markers.pairs], (len(FQ), len(FP)), compute)
+    ps, pt = markers.points(VP, FP, VQ, FQ)
+    return Correspondence.from_pairs(P, source_markers=fs, target_markers=ft, source_points=ps, target_points=pt,
+                                     source_registered=extra["registered"])  # fmt: skip
+
+
 def _cached_match(WP: np.ndarray, WQ: np.ndarray, neighbours: int, cache_dir) -> sp.csr_matrix:
-    """``match_weights(WP, WQ, neighbours)``, stored under ``cache_dir`` (None: no cache) keyed by its inputs;
-    written atomically, an unreadable or stale file recomputed."""
+    """``match_weights(WP, WQ, neighbours)``, stored under ``cache_dir`` (None: no cache) keyed by its inputs."""
+    M, _ = _cached_sparse(cache_dir, "match", f"lieshape-match-v1:{int(neighbours)}", [WP, WQ], (len(WQ), len(WP)),
+                          lambda: (match_weights(WP, WQ, neighbours), {}))  # fmt: skip
+    return M
+
+
+def _cached_sparse(cache_dir, prefix: str, header: str, inputs, shape, compute):
+    """``compute()`` -> (CSR matrix of ``shape``, dict of extra arrays), stored under ``cache_dir`` (None: no cache)
+    as ``PREFIX-<sha256>.npz``, the key a hash of ``header`` and the ``inputs`` arrays; written atomically, an
+    unreadable or stale file recomputed."""
     import hashlib
     from pathlib import Path
 
     from ..io.arrays import atomic_write
 
     if cache_dir is None:
-        return match_weights(WP, WQ, neighbours)
-    h = hashlib.sha256(f"lieshape-match-v1:{int(neighbours)}\n".encode())
-    for W in (WP, WQ):
-        W = np.ascontiguousarray(W, dtype=np.float64)
+        return compute()
+    h = hashlib.sha256(f"{header}\n".encode())
+    for W in inputs:
+        W = np.asarray(W)
+        W = np.ascontiguousarray(W, dtype=np.float64 if W.dtype.kind == "f" else np.int64)
         h.update(f"{W.shape}\n".encode())
         h.update(W.tobytes())
     key = h.hexdigest()
-    path = Path(cache_dir) / f"match-{key}.npz"
+    path = Path(cache_dir) / f"{prefix}-{key}.npz"
     if path.is_file():
         try:
             with np.load(path, allow_pickle=False) as z:
                 if str(z["key"]) == key:
-                    M = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=(len(WQ), len(WP)))
+                    M = sp.csr_matrix((z["data"], z["indices"], z["indptr"]), shape=shape)
                     M.check_format(full_check=True)
-                    return M
+                    return M, {k[6:]: z[k] for k in z.files if k.startswith("extra_")}
         except (OSError, ValueError, KeyError):
             pass  # unreadable or stale: recompute and overwrite
-    M = match_weights(WP, WQ, neighbours)
+    M, extra = compute()
+    M = sp.csr_matrix(M)
 
     def write(tmp):
         with open(tmp, "wb") as fh:
-            np.savez(fh, data=M.data, indices=M.indices, indptr=M.indptr, key=np.array(key))
+            arrays = {f"extra_{k}": np.asarray(v) for k, v in extra.items()}
+            np.savez(fh, data=M.data, indices=M.indices, indptr=M.indptr, key=np.array(key), **arrays)
 
     atomic_write(path, write)
-    return M
+    return M, extra

@@ -5,7 +5,10 @@ vertex v4 = v1 + n / sqrt(|n|) (n the unnormalised normal; tets use their own fo
 and, for triangles, one fourth vertex per face are the unknowns x; its gradients T_i(x) = V~_Q1,i V~_Q0,i^-1 are
 linear in x, and
 
-    min_x  sum_i || T_i(x) - S_i~ ||_F^2 ,   S_i~ = sum_j c_ij S_j  (the correspondence's rows; S_i for registered)
+    min_x  sum_i n_i || T_i(x) - S_i~ ||_F^2 ,   S_i~ = sum_j c_ij S_j  (the correspondence's rows; S_i for registered)
+
+(n_i the correspondence's ``row_weights``, 1 when it has none: with pairs (i, j) of equal weight this is Sumner's
+least squares over the correspondence pairs, sum_(i,j) ||T_i - S_j||^2, up to a constant)
 
 has the normal equations A^T A x = A^T s, the same matrix for x, y and z, factored once (one vertex per connected
 component pinned for the translation). Translation: as for the Lie transfer, the area-weighted mean of the target
@@ -24,7 +27,7 @@ from ..meshes.dual_laplacian import element_measures
 from ..meshes.reconstruct import _components
 from .correspondence import references, size_ratio
 
-__all__ = ["SumnerTransfer", "sumner_frames"]
+__all__ = ["SumnerTransfer", "gradient_operator", "sumner_frames"]
 
 _D = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # x_face (4,) -> edges
 
@@ -32,6 +35,22 @@ _D = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 
 def sumner_frames(corners: np.ndarray) -> np.ndarray:
     """V~ (m, 3, 3): columns v2 - v1, v3 - v1, v4 - v1 with Sumner's fourth vertex for triangles."""
     return edge_frames(corners, normal="sqrt")
+
+
+def gradient_operator(V0: np.ndarray, F: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Sumner's deformation gradients as a linear map: A (3 m, N) with (A x)[3 i + r] = T_i(x)[c, r] for column c
+    of x (N, 3), T_i(x) = V~_i(x) V~_i(V0)^-1; N = n + m for triangles (x's last m rows their fourth vertices), n
+    for tets. Also the unknowns of each element, (m, 4)."""
+    V0, F = np.asarray(V0, dtype=float), np.asarray(F, dtype=np.int64)
+    m, n = len(F), len(V0)
+    tri = F.shape[1] == 3
+    W = np.linalg.inv(sumner_frames(V0[F]))  # (m, 3, 3)
+    coef = _D[None] @ W  # (m, 4, 3): T_i[c, r] = sum_a x[idx_a, c] coef[i, a, r]
+    idx = np.concatenate([F, (n + np.arange(m))[:, None]], axis=1) if tri else F
+    rows = (3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]).repeat(4, axis=1)  # (m, 4, 3)
+    cols = np.broadcast_to(idx[:, :, None], (m, 4, 3))
+    A = sp.csr_matrix((coef.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, n + m if tri else n))
+    return A, idx
 
 
 class SumnerTransfer:
@@ -48,14 +67,11 @@ class SumnerTransfer:
         n = len(self.VQ0)
         tri = k == 3
         self._P0inv = np.linalg.inv(sumner_frames(self.VP0[self.FP]))
-        W = np.linalg.inv(sumner_frames(self.VQ0[self.FQ]))  # (m, 3, 3)
-        coef = _D[None] @ W  # (m, 4, 3): T_i[c, r] = sum_a x[idx_a, c] coef[i, a, r]
-        idx = np.concatenate([self.FQ, (n + np.arange(m))[:, None]], axis=1) if tri else self.FQ
-        N = n + m if tri else n
-        rows = (3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]).repeat(4, axis=1)  # (m, 4, 3)
-        cols = np.broadcast_to(idx[:, :, None], (m, 4, 3))
-        A = sp.csr_matrix((coef.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, N))
+        A, idx = gradient_operator(self.VQ0, self.FQ)
+        N = A.shape[1]
         self.AT = A.T.tocsr()
+        if correspondence.row_weights is not None:  # least squares over the pairs: face i counted once per pair
+            self.AT = (self.AT @ sp.diags(np.repeat(correspondence.row_weights, 3))).tocsr()
         K = (self.AT @ A).tocsr()
         used = np.zeros(N, dtype=bool)
         used[idx.ravel()] = True
