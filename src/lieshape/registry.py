@@ -18,6 +18,7 @@ from .errors import LieshapeError
 
 __all__ = [
     "AFFINE_INTERPOLATION",
+    "CORRESPONDENCE",
     "DEFAULT_HANDLE_WEIGHTS",
     "DEFORMATION",
     "HANDLE_WEIGHTS",
@@ -147,5 +148,15 @@ TRANSFER = Registry(
         "lie": "Alg. 3-4: each element's deformation carried in its own frame, M_Q1 = exp(log(M_P1 M_P0^-1)) M_Q0",
         "sumner": "Sumner & Popovic 2004: deformation gradients matched in world coordinates (the baseline)",
         "rotation-only": "as lie with only the SE(3) part of the tangent: the target keeps its shear and scale",
+    },
+)
+
+CORRESPONDENCE = Registry(
+    "dense face correspondence from markers",
+    "correspondence",
+    {
+        "weights": "Alg. 4: faces matched by their marker weights on both dual graphs (the thesis)",
+        "closest-point": "Sumner & Popovic 2004 sec. 5: the source registered onto the target by the markers and "
+        "closest valid points, then compatible triangles paired by centroid in both directions",
     },
 )

@@ -13,7 +13,7 @@ from ..io.frames import stem_names
 from ..io.meshes import read_mesh
 from ..io.progress import stage
 from ..io.sequences import pose_paths, read_sequence
-from ..registry import HANDLE_WEIGHTS, TRANSFER
+from ..registry import CORRESPONDENCE, HANDLE_WEIGHTS, TRANSFER
 from .meshes import _outputs, check_exports, check_preview, export_up, output_extension, write_preview, write_sequence
 from .options import add_method_option, count, examples, say_up_notes
 from .outputs import sequence_outputs
@@ -52,25 +52,28 @@ def register(sub) -> None:
     )
     add_method_option(p, "--method", TRANSFER, "lie")
     p.add_argument("--pose-transfer", action="store_true", help="pose transfer (registered meshes)")
-    add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "marker weights on the dual graphs")
+    add_method_option(p, "--correspondence", CORRESPONDENCE, "weights", "with markers: the dense correspondence")
+    add_method_option(p, "--weights", HANDLE_WEIGHTS, "biharmonic", "--correspondence weights: marker weights")
     p.add_argument(
         "--neighbours",
         type=count(1, 1000),
-        default=1,
-        help="source faces per target face in weight space (1: the thesis' nearest; K > 1: K nearest, averaged)",
+        default=None,
+        help="--correspondence weights: source faces per target face in weight space (default 1, the thesis' "
+        "nearest; K > 1: K nearest, averaged)",
     )
     p.add_argument(
         "--align",
         action="store_true",
         help="with markers: carry the deformation through the rotation that best maps source markers onto target's",
     )
-    p.add_argument("--weights-cache", help="folder to cache the marker weights per (mesh, markers)")
+    p.add_argument("--weights-cache", help="folder to cache the correspondence (marker weights, matching, "
+                   "closest-point pairs) per (meshes, markers)")  # fmt: skip
     _outputs(p)
     p.set_defaults(func=cmd_transfer, outputs=sequence_outputs)
 
 
 def cmd_transfer(args) -> int:
-    from ..transfer import make_transfer, marker_correspondence, read_markers
+    from ..transfer import dense_correspondence, make_transfer, read_markers
 
     check_exports(args)
     check_preview(args.preview)
@@ -87,18 +90,21 @@ def cmd_transfer(args) -> int:
     if poses.shape[1] != len(VP0):
         raise LieshapeError(f"{paths[0]}: {poses.shape[1]} vertices, the source reference has {len(VP0)}")
     correspondence = None
+    if args.neighbours is not None and args.correspondence != "weights":
+        raise LieshapeError(f"--neighbours is for --correspondence weights, not {args.correspondence}")
     if args.markers:
         if args.pose_transfer:
             raise LieshapeError("--pose-transfer needs registered meshes: leave out --markers")
         markers = read_markers(args.markers, allow_many=args.allow_many_markers)
-        correspondence = marker_correspondence(
+        correspondence = dense_correspondence(
+            args.correspondence,
             VP0,
             FP,
             VQ0,
             FQ,
             markers,
             weights=args.weights,
-            neighbours=args.neighbours,
+            neighbours=args.neighbours or 1,
             cache_dir=args.weights_cache,
             name=args.markers,
         )
@@ -117,6 +123,7 @@ def cmd_transfer(args) -> int:
         "source_ref": args.source_ref,
         "target_ref": args.target_ref,
         "markers": args.markers,
+        "correspondence": args.correspondence if args.markers else None,
         "method": args.method,
         "pose_transfer": args.pose_transfer,
         "align": args.align,

@@ -1,7 +1,8 @@
 """Deformation transfer and pose transfer (thesis ch. 4): registered meshes, or different meshes through markers.
 
 - ``markers``: marker pairs (``.cons`` / ``.json``), vertex markers on the dual graph;
-- ``correspondence``: Alg. 4, a dense face correspondence by matching bounded biharmonic weights;
+- ``correspondence``: Alg. 4, a dense face correspondence by matching bounded biharmonic weights, or Sumner &
+  Popovic 2004's closest-point correspondence (``registration``: the source registered onto the target);
 - ``frame_relative``: the closed forms of Alg. 3 and pose transfer for registered meshes, and their fused kernel;
 - ``deformation_transfer``: ``DeformationTransfer`` (methods ``lie``, ``rotation-only``), setup once, per pose;
 - ``sumner``: Sumner & Popovic 2004, the baseline;
@@ -12,7 +13,13 @@ from __future__ import annotations
 
 from ..errors import LieshapeError
 from ..registry import TRANSFER
-from .correspondence import Correspondence, marker_correspondence, match_weights
+from .correspondence import (
+    Correspondence,
+    closest_point_correspondence,
+    dense_correspondence,
+    marker_correspondence,
+    match_weights,
+)
 from .deformation_transfer import DeformationTransfer
 from .markers import Markers, read_markers, vertex_faces
 from .sumner import SumnerTransfer
@@ -23,6 +30,8 @@ __all__ = [
     "DeformationTransfer",
     "Markers",
     "SumnerTransfer",
+    "closest_point_correspondence",
+    "dense_correspondence",
     "make_transfer",
     "marker_correspondence",
     "match_weights",

@@ -24,10 +24,16 @@ import scipy.sparse as sp
 from ..errors import LieshapeError
 from ..io.progress import stage
 from ..meshes.dual_laplacian import element_measures
-from ..registry import HANDLE_WEIGHTS
+from ..registry import CORRESPONDENCE, HANDLE_WEIGHTS
 from .markers import Markers
 
-__all__ = ["Correspondence", "closest_point_correspondence", "match_weights", "marker_correspondence"]
+__all__ = [
+    "Correspondence",
+    "closest_point_correspondence",
+    "dense_correspondence",
+    "match_weights",
+    "marker_correspondence",
+]
 
 _TIE = 1e-9  # relative: source faces within (1 + _TIE) of the nearest distance are ties (the thesis' C_i)
 
@@ -221,10 +227,22 @@ def closest_point_correspondence(
         return P, {"registered": X, "fallbacks": np.array(lost)}
 
     header = f"lieshape-closest-v1:{markers.kind}:{float(threshold)!r}"
-    P, extra = _cached_sparse(cache_dir, "closest", header, [VP, FP, VQ, FQ, markers.pairs], (len(FQ), len(FP)), compute)
+    inputs = [VP, FP, VQ, FQ, markers.pairs]
+    P, extra = _cached_sparse(cache_dir, "closest", header, inputs, (len(FQ), len(FP)), compute)
     ps, pt = markers.points(VP, FP, VQ, FQ)
     return Correspondence.from_pairs(P, source_markers=fs, target_markers=ft, source_points=ps, target_points=pt,
                                      source_registered=extra["registered"])  # fmt: skip
+
+
+def dense_correspondence(
+    kind: str, VP, FP, VQ, FQ, markers: Markers, *, weights="biharmonic", neighbours=1, cache_dir=None, name="markers"
+) -> Correspondence:
+    """The correspondence named ``kind`` (``registry.CORRESPONDENCE``): ``"weights"`` (Alg. 4, with ``weights`` and
+    ``neighbours``) or ``"closest-point"`` (Sumner & Popovic 2004)."""
+    if CORRESPONDENCE.check(kind) == "closest-point":
+        return closest_point_correspondence(VP, FP, VQ, FQ, markers, cache_dir=cache_dir, name=name)
+    return marker_correspondence(VP, FP, VQ, FQ, markers, weights=weights, neighbours=neighbours,
+                                 cache_dir=cache_dir, name=name)  # fmt: skip
 
 
 def _cached_match(WP: np.ndarray, WQ: np.ndarray, neighbours: int, cache_dir) -> sp.csr_matrix:

@@ -37,18 +37,42 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
 from ..io.progress import stage
 from ..linalg.cholesky import SparseSolver
 from ..meshes.dual_graph import shared_sides
 from .markers import Markers
-from .sumner import gradient_operator, sumner_frames
 
-__all__ = ["SUMNER_DIAGONAL", "closest_valid_points", "register", "triangle_pairs", "vertex_normals"]
+__all__ = [
+    "SUMNER_DIAGONAL",
+    "closest_valid_points",
+    "gradient_operator",
+    "register",
+    "triangle_pairs",
+    "vertex_normals",
+]
 
 SUMNER_DIAGONAL = 1.4  # bounding-box diagonal of Sumner's horse and camel, the size his weights were chosen at
 CLOSEST_WEIGHTS = (1.0, 500.0, 2000.0, 5000.0)  # w_C over phase 2 (Sumner: from 1 to 5000 in four steps)
+_D = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # x_face (4,) -> edges
 _EPS = 1e-9  # a proximal pull of every unknown to its last value: a component without markers stays solvable
+
+
+def gradient_operator(V0: np.ndarray, F: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Sumner's deformation gradients as a linear map: A (3 m, N) with (A x)[3 i + r] = T_i(x)[c, r] for column c
+    of x (N, 3), T_i(x) = V~_i(x) V~_i(V0)^-1; N = n + m for triangles (x's last m rows their fourth vertices), n
+    for tets. Also the unknowns of each element, (m, 4)."""
+    V0, F = np.asarray(V0, dtype=float), np.asarray(F, dtype=np.int64)
+    m, n = len(F), len(V0)
+    tri = F.shape[1] == 3
+    W = np.linalg.inv(edge_frames(V0[F], normal="sqrt"))  # Sumner's frames V~  # (m, 3, 3)
+    coef = _D[None] @ W  # (m, 4, 3): T_i[c, r] = sum_a x[idx_a, c] coef[i, a, r]
+    idx = np.concatenate([F, (n + np.arange(m))[:, None]], axis=1) if tri else F
+    rows = (3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]).repeat(4, axis=1)  # (m, 4, 3)
+    cols = np.broadcast_to(idx[:, :, None], (m, 4, 3))
+    A = sp.csr_matrix((coef.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, n + m if tri else n))
+    return A, idx
 
 
 def face_normals(V: np.ndarray, F: np.ndarray) -> np.ndarray:
@@ -131,7 +155,8 @@ def register(
     base_rhs = w_identity * (A.T @ np.tile(np.eye(3), (m, 1))) + w_marker * (B.T @ (target_points / unit))
     vertex = sp.diags(np.r_[np.ones(n), np.zeros(N - n)])  # E_C acts on the mesh's vertices, not the fourth ones
     proximal = _EPS * sp.identity(N)
-    x = np.concatenate([X0, X0[FP[:, 0]] + sumner_frames(X0[FP])[:, :, 2]])  # the fourth vertices of the rest
+    fourth = X0[FP[:, 0]] + edge_frames(X0[FP], normal="sqrt")[:, :, 2]  # the rest's fourth vertices
+    x = np.concatenate([X0, fourth])
     stage(f"registering the source onto the target: markers ({len(B.indptr) - 1})")
     x = SparseSolver(base + proximal).solve(base_rhs + _EPS * x)
     tree = cKDTree(Y)

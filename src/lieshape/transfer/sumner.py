@@ -26,31 +26,14 @@ from ..linalg.cholesky import SparseSolver
 from ..meshes.dual_laplacian import element_measures
 from ..meshes.reconstruct import _components
 from .correspondence import references, size_ratio
+from .registration import gradient_operator
 
-__all__ = ["SumnerTransfer", "gradient_operator", "sumner_frames"]
-
-_D = np.array([[-1.0, -1.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])  # x_face (4,) -> edges
+__all__ = ["SumnerTransfer", "sumner_frames"]
 
 
 def sumner_frames(corners: np.ndarray) -> np.ndarray:
     """V~ (m, 3, 3): columns v2 - v1, v3 - v1, v4 - v1 with Sumner's fourth vertex for triangles."""
     return edge_frames(corners, normal="sqrt")
-
-
-def gradient_operator(V0: np.ndarray, F: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
-    """Sumner's deformation gradients as a linear map: A (3 m, N) with (A x)[3 i + r] = T_i(x)[c, r] for column c
-    of x (N, 3), T_i(x) = V~_i(x) V~_i(V0)^-1; N = n + m for triangles (x's last m rows their fourth vertices), n
-    for tets. Also the unknowns of each element, (m, 4)."""
-    V0, F = np.asarray(V0, dtype=float), np.asarray(F, dtype=np.int64)
-    m, n = len(F), len(V0)
-    tri = F.shape[1] == 3
-    W = np.linalg.inv(sumner_frames(V0[F]))  # (m, 3, 3)
-    coef = _D[None] @ W  # (m, 4, 3): T_i[c, r] = sum_a x[idx_a, c] coef[i, a, r]
-    idx = np.concatenate([F, (n + np.arange(m))[:, None]], axis=1) if tri else F
-    rows = (3 * np.arange(m)[:, None, None] + np.arange(3)[None, None, :]).repeat(4, axis=1)  # (m, 4, 3)
-    cols = np.broadcast_to(idx[:, :, None], (m, 4, 3))
-    A = sp.csr_matrix((coef.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * m, n + m if tri else n))
-    return A, idx
 
 
 class SumnerTransfer:
