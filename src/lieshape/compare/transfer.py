@@ -1,10 +1,17 @@
-"""``lieshape compare transfer``: horse to camel through Sumner's markers, lie (ours) against Sumner & Popovic.
+"""``lieshape compare transfer``: horse to camel through Sumner's markers, lie (ours) against Sumner & Popovic,
+each through both dense correspondences.
 
 The horse gallop (48 poses, reference horse-gallop-rest.obj) and the ten horse poses (reference horse_ref.obj) are
-carried onto the camel (43.8k faces, another mesh) through horse_camel.cons (Alg. 4, biharmonic marker weights,
-nearest match in weight space). Per pose: % flipped faces, min / max area ratio, milliseconds. Pictures: the
-per-pose flips of both methods as a line plot; for a few poses the horse, lie and Sumner rendered side by side
-above their metrics.
+carried onto the camel (43.8k faces, another mesh) through horse_camel.cons, with each correspondence of
+``registry.CORRESPONDENCE``: ``weights`` (Alg. 4, biharmonic marker weights, nearest match in weight space) and
+``closest-point`` (Sumner & Popovic 2004 sec. 5: the horse registered onto the camel, triangles paired by
+compatible centroids both ways). Per pose and (method, correspondence): % flipped faces, min / max area ratio,
+milliseconds; per correspondence its time. Pictures: the per-pose flips as a line plot; for a few poses the horse
+and the four results side by side above their metrics; and ``correspondence.png``: the horse coloured along its
+length, the camel coloured through each correspondence by the horse face it takes its deformation from (where the
+colours disagree with the camel's own length the correspondence is wrong), and the horse registered onto the camel.
+Sumner & Popovic's own camel transfers are not in the shared data, so this compares the two correspondences with
+each other, not with their published results.
 """
 
 from __future__ import annotations
@@ -20,39 +27,71 @@ from ..errors import LieshapeError
 from ..io.data import data_dir
 from ..io.meshes import read_mesh
 from ..io.sequences import read_sequence
-from ..registry import TRANSFER
+from ..registry import CORRESPONDENCE, TRANSFER
 from .figures import line_plot, markdown_table, render_sheet, renders_beside_plots, report_folder, write_report_files
 
 METHODS = TRANSFER.subset("lie", "sumner")
+CORRESPONDENCES = CORRESPONDENCE.subset("weights", "closest-point")
+COMBOS = [(m, c) for c in CORRESPONDENCES for m in METHODS]
 UP = [2, 0, 1]  # the data is y-up; pictures are z-up
 
 
+def label(method: str, corr: str) -> str:
+    return f"{method} ({corr})"
+
+
 def transfer_sequence(ref_path, pose_paths, camel, markers) -> dict:
-    """Every pose of ``pose_paths`` (deformations of ``ref_path``) onto ``camel`` = (V, F), for each method."""
-    from ..transfer import make_transfer, marker_correspondence
+    """Every pose of ``pose_paths`` (deformations of ``ref_path``) onto ``camel`` = (V, F), for each method and
+    correspondence."""
+    from ..transfer import dense_correspondence, make_transfer
 
     VP0, FP = read_mesh(ref_path)
     VQ0, FQ = camel
     _, poses, _ = read_sequence(pose_paths, progress=False)
-    t0 = time.perf_counter()
-    corr = marker_correspondence(VP0, FP, VQ0, FQ, markers, weights="biharmonic")
-    out = {"correspondence_s": time.perf_counter() - t0, "poses": poses, "FP": FP, "names": [p.name for p in
-           map(Path, pose_paths)], "results": {}}  # fmt: skip
-    for method in METHODS:
+    out = {"correspondence_s": {}, "correspondences": {}, "poses": poses, "VP0": VP0, "FP": FP,
+           "names": [p.name for p in map(Path, pose_paths)], "results": {}}  # fmt: skip
+    for corr in CORRESPONDENCES:
         t0 = time.perf_counter()
-        tr = make_transfer(method, VP0, FP, VQ0, FQ, correspondence=corr)
-        setup = time.perf_counter() - t0
-        tr(poses[0])  # warm
-        frames = []
-        for P in poses:
+        C = dense_correspondence(corr, VP0, FP, VQ0, FQ, markers, weights="biharmonic")
+        out["correspondence_s"][corr] = time.perf_counter() - t0
+        out["correspondences"][corr] = C
+        for method in METHODS:
             t0 = time.perf_counter()
-            X = tr(P)
-            ms = 1e3 * (time.perf_counter() - t0)
-            lo, hi = area_ratio(VQ0, X, FQ)
-            frames.append({"flipped_percent": 100.0 * flipped_fraction(VQ0, X, FQ), "area_ratio_min": lo,
-                           "area_ratio_max": hi, "ms": ms, "X": X})  # fmt: skip
-        out["results"][method] = {"setup_s": setup, "frames": frames}
+            tr = make_transfer(method, VP0, FP, VQ0, FQ, correspondence=C)
+            setup = time.perf_counter() - t0
+            tr(poses[0])  # warm
+            frames = []
+            for P in poses:
+                t0 = time.perf_counter()
+                X = tr(P)
+                ms = 1e3 * (time.perf_counter() - t0)
+                lo, hi = area_ratio(VQ0, X, FQ)
+                frames.append({"flipped_percent": 100.0 * flipped_fraction(VQ0, X, FQ), "area_ratio_min": lo,
+                               "area_ratio_max": hi, "ms": ms, "X": X})  # fmt: skip
+            out["results"][label(method, corr)] = {"setup_s": setup, "frames": frames}
     return out
+
+
+def correspondence_picture(path, r: dict, camel) -> Path:
+    """The horse coloured along its length, the camel coloured through each correspondence by the horse face it
+    takes its deformation from, the camel by its own length, and the horse registered onto the camel."""
+    from ..render import render_meshes
+
+    VP0, FP = r["VP0"], r["FP"]
+    VQ0, FQ = camel
+    length = VP0[FP].mean(axis=1)[:, 2]  # y-up data, the horse and camel face +z
+    own = VQ0[FQ].mean(axis=1)[:, 2]
+    corrs = r["correspondences"]
+    meshes = [(VP0[:, UP], FP)] + [(VQ0[:, UP], FQ) for _ in corrs] + [(VQ0[:, UP], FQ)]
+    scalars = [length] + [C.matrix @ length for C in corrs.values()] + [own]
+    titles = ["horse (source)"] + [f"camel via {c}" for c in corrs] + ["camel, own length"]
+    reg = corrs.get("closest-point")
+    if reg is not None and reg.source_registered is not None:
+        meshes.append((reg.source_registered[:, UP], FP))
+        scalars.append(length)
+        titles.append("horse registered on camel")
+    return render_meshes(meshes, path, scalars=scalars, titles=titles, view=(8.0, -90.0), cmap="turbo",
+                         scalar_title="position along the body (source)", size=(300 * len(meshes), 320))  # fmt: skip
 
 
 def compare_transfer(out, quick: bool = False) -> dict:
@@ -75,37 +114,40 @@ def compare_transfer(out, quick: bool = False) -> dict:
         "gallop": (root / "horse-gallop" / "horse-gallop-rest.obj", gallop),
         "poses": (root / "horse-poses" / "horse_ref.obj", poses),
     }
-    summary, lines = {}, ["# Horse -> camel deformation transfer: lie vs Sumner & Popovic 2004", ""]
+    title = "# Horse -> camel deformation transfer: lie vs Sumner & Popovic 2004, both correspondences"
+    note = "Sumner & Popovic's own camel transfers are not in the shared data: the correspondences are compared."
+    summary, lines = {}, [title, "", note, ""]
+    labels = [label(m, c) for m, c in COMBOS]
     for name, (ref, paths) in seqs.items():
         r = transfer_sequence(ref, paths, camel, markers)
         n = len(paths)
         res = r["results"]
+        correspondence_picture(out / f"{name}_correspondence.png", r, camel)
         line_plot(out / f"{name}_flipped.png",
-                  {m: (np.arange(1, n + 1), [f["flipped_percent"] for f in res[m]["frames"]]) for m in METHODS},
+                  {c: (np.arange(1, n + 1), [f["flipped_percent"] for f in res[c]["frames"]]) for c in labels},
                   "pose", "flipped faces, %", f"{name}: flipped faces per pose")  # fmt: skip
         picks = sorted({0, n // 8, n // 4, (3 * n) // 8}) if name == "gallop" else list(range(min(n, 3)))
         sheet_rows = []
+        short = [f"{m[:3]} {c[:7]}" for m, c in COMBOS]
         for k in picks:
-            meshes = [(r["poses"][k][:, UP], r["FP"])] + [(res[m]["frames"][k]["X"][:, UP], camel[1]) for m in METHODS]
-            fr = [res[m]["frames"][k] for m in METHODS]
-            plots = [("flipped faces", list(METHODS), [f["flipped_percent"] for f in fr], "%"),
-                     ("min area ratio", list(METHODS), [f["area_ratio_min"] for f in fr], ""),
-                     ("max area ratio", list(METHODS), [f["area_ratio_max"] for f in fr], ""),
-                     ("time per pose", list(METHODS), [f["ms"] for f in fr], "ms")]  # fmt: skip
-            sheet_rows.append(
-                (
-                    meshes,
-                    [f"horse {r['names'][k]}"]
-                    + [f"{m}: {f['flipped_percent']:.2f}% flipped" for m, f in zip(METHODS, fr, strict=True)],
-                )
-            )
-            renders_beside_plots(out / f"{name}_{k:02d}.png", meshes, [f"horse {r['names'][k]}", *METHODS], plots,
+            meshes = [(r["poses"][k][:, UP], r["FP"])] + [(res[c]["frames"][k]["X"][:, UP], camel[1]) for c in labels]
+            fr = [res[c]["frames"][k] for c in labels]
+            plots = [("flipped faces", short, [f["flipped_percent"] for f in fr], "%"),
+                     ("min area ratio", short, [f["area_ratio_min"] for f in fr], ""),
+                     ("max area ratio", short, [f["area_ratio_max"] for f in fr], ""),
+                     ("time per pose", short, [f["ms"] for f in fr], "ms")]  # fmt: skip
+            flips = [f"{c}: {f['flipped_percent']:.2f}% flipped" for c, f in zip(labels, fr, strict=True)]
+            sheet_rows.append((meshes, [f"horse {r['names'][k]}", *flips]))
+            renders_beside_plots(out / f"{name}_{k:02d}.png", meshes, [f"horse {r['names'][k]}", *labels], plots,
                                  view=(8.0, -90.0), suptitle=f"{name} pose {r['names'][k]}")  # fmt: skip
-        render_sheet(out / f"{name}_sheet.png", sheet_rows, view=(8.0, -90.0),
-                     colors=["#c9b79c", "#d9a441", "#7f9fbf"])  # fmt: skip
+        render_sheet(out / f"{name}_sheet.png", sheet_rows, view=(8.0, -90.0), row_size=(1600, 330),
+                     colors=["#c9b79c", "#d9a441", "#7f9fbf", "#c46a4a", "#5f9f6f"])  # fmt: skip
         summary[name] = {"correspondence_s": r["correspondence_s"]}
+        times = ", ".join(f"{c} {t:.1f} s" for c, t in r["correspondence_s"].items())
         lines += [
-            f"## {name} ({n} poses; correspondence {r['correspondence_s']:.1f} s)",
+            f"## {name} ({n} poses; correspondence: {times})",
+            "",
+            f"![correspondences]({name}_correspondence.png)",
             "",
             f"![flipped per pose]({name}_flipped.png)",
             "",
@@ -113,16 +155,17 @@ def compare_transfer(out, quick: bool = False) -> dict:
         rows = []
         for k in range(n):
             row = [r["names"][k]]
-            for m in METHODS:
-                f = res[m]["frames"][k]
-                row += [f["flipped_percent"], f"{f['area_ratio_min']:.3f} / {f['area_ratio_max']:.2f}", f["ms"]]
+            for c in labels:
+                f = res[c]["frames"][k]
+                row += [f["flipped_percent"], f"{f['area_ratio_min']:.3f} / {f['area_ratio_max']:.2f}"]
             rows.append(row)
-        header = ["pose"] + [f"{m} {h}" for m in METHODS for h in ("flipped %", "area min / max", "ms")]
+        header = ["pose"] + [f"{c} {h}" for c in labels for h in ("flipped %", "area min / max")]
         lines += ["", markdown_table(header, rows), ""]
-        for m in METHODS:
-            fr = res[m]["frames"]
+        table = []
+        for c in labels:
+            fr = res[c]["frames"]
             s = {
-                "setup_s": res[m]["setup_s"],
+                "setup_s": res[c]["setup_s"],
                 "flipped_percent_mean": float(np.mean([f["flipped_percent"] for f in fr])),
                 "flipped_percent_max": float(np.max([f["flipped_percent"] for f in fr])),
                 "area_ratio_min": float(np.min([f["area_ratio_min"] for f in fr])),
@@ -131,9 +174,10 @@ def compare_transfer(out, quick: bool = False) -> dict:
                 "frames": [{k: v for k, v in f.items() if k != "X"} | {"pose": r["names"][i]} for i, f in
                            enumerate(fr)],
             }  # fmt: skip
-            summary[name][m] = s
-            lines.append(f"**{m}**: setup {s['setup_s']:.2f} s, flipped {s['flipped_percent_mean']:.3f} % mean / "
-                         f"{s['flipped_percent_max']:.3f} % max, area ratio {s['area_ratio_min']:.3f} .. "
-                         f"{s['area_ratio_max']:.2f}, {s['ms_mean']:.1f} ms per pose\n")  # fmt: skip
+            summary[name][c] = s
+            area = f"{s['area_ratio_min']:.4f} .. {s['area_ratio_max']:.2f}"
+            table.append([c, s["flipped_percent_mean"], s["flipped_percent_max"], area, s["setup_s"], s["ms_mean"]])
+        lines += [markdown_table(["method (correspondence)", "flipped % mean", "flipped % max", "area ratio",
+                                  "setup s", "ms per pose"], table), ""]  # fmt: skip
     write_report_files(out, summary, lines)
     return summary

@@ -13,16 +13,17 @@ M_Q1 = M_Q0 M_P0^-1 M_P1. So a target that is a turned, scaled, moved copy g P0 
 copy g P1 of every pose (T alone carries the whole turn in each element's own frame, which conjugates it by the
 element's pose rotation); a pose that is a similarity h P0 of the source gets g h g^-1 Q0.
 
-Different meshes (a ``Correspondence`` from markers, Alg. 4): target face i takes the deformation of its source
-faces C_i. How a tangent moves from a source face's frame to a target face's frame, precisely: the source face j
-deforms by the linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is
-conjugated by the rotation R between the meshes (the identity: both stand the same way, as in Sumner's world-space
-transfer; with ``align=True`` the similarity that best maps the source markers onto the target's, Umeyama, for a
-target that stands turned), G~ = R G_j R^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the
-right-trivialised d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is
-one face; several faces are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch
-nearest the heaviest one), M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered
-transfer. ``rotation-only`` uses the polar rotation of G~ instead of G~.
+Different meshes (a ``Correspondence`` from markers: Alg. 4's weight-space matching, or Sumner & Popovic's
+closest-point pairs, many-to-one and one-to-many): target face i takes the deformation of its source faces C_i. How
+a tangent moves from a source face's frame to a target face's frame, precisely: the source face j deforms by the
+linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is conjugated by the
+rotation R between the meshes (the identity: both stand the same way, as in Sumner's world-space transfer; with
+``align=True`` the similarity that best maps the source markers onto the target's, Umeyama, for a target that stands
+turned), G~ = R G_j R^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the right-trivialised
+d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is one face; several faces
+are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch nearest the heaviest one),
+M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered transfer. ``rotation-only`` uses
+the polar rotation of G~ instead of G~.
 
 Why one R for the whole mesh and not a rotation per face pair (e.g. the smallest one aligning their normals): a
 bend or twist is a smooth field of world rotations, and conjugating it by the facet-scale tilt between a coarse
