@@ -125,10 +125,16 @@ class DeformationTransfer:
         EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
         self._RtE = R.T @ EQ  # R^T E_Q0
         self._B = self._F0inv[self._j] @ self._RtE  # F_P0^-1 R^T E_Q0
-        if not self._single:  # for the averaging in the Lie algebra
-            first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # the heaviest entry of each row
-            self._head = np.repeat(first, np.diff(np.r_[first, len(self._i)]))  # ... for every entry
-            self._mQ0 = encode(Q0)
+        if not self._single:  # for the averaging in the Lie algebra, over the rows of several entries only
+            counts = np.bincount(self._i, minlength=len(Q0))
+            several = counts[self._i] > 1
+            self._one = (np.flatnonzero(~several), self._i[~several])  # (entry, row) of the one-entry rows
+            self._many_rows = np.flatnonzero(counts > 1)
+            self._many = np.flatnonzero(several)
+            self._local = np.searchsorted(self._many_rows, self._i[self._many])  # row among _many_rows
+            first = np.r_[0, np.flatnonzero(np.diff(self._local)) + 1]  # the heaviest entry of each row
+            self._head = np.repeat(first, np.diff(np.r_[first, len(self._local)]))  # ... for every entry
+            self._mQ0 = encode(Q0[self._many_rows])
 
     def _alignment(self) -> tuple[np.ndarray, float]:
         """The rotation and scale between the meshes. ``align=False``: the identity (both stand the same way, as
@@ -164,17 +170,22 @@ class DeformationTransfer:
         return np.concatenate([u0[:, None], u0[:, None] + e], axis=1)
 
     def _averaged_edges(self, edges: np.ndarray) -> np.ndarray:
-        """Average the moved tangents d_ij = log(M_Y M_Q0,i^-1) of each target face in the Lie algebra."""
+        """Average the moved tangents d_ij = log(M_Y M_Q0,i^-1) of each target face in the Lie algebra (faces of
+        one entry take its edges as they are: exp(log(M_Y M_Q0^-1)) M_Q0 = M_Y)."""
         G = self.group
-        i = self._i
-        Y = np.concatenate([np.zeros((len(i), 1, 3)), np.swapaxes(edges, 1, 2)], axis=1)
-        mQ = self._mQ0.take(i)
+        out = np.empty((len(self.FQ), edges.shape[2], 3))
+        entry, row = self._one
+        out[row] = np.swapaxes(edges[entry], 1, 2)
+        sub = edges[self._many]
+        Y = np.concatenate([np.zeros((len(sub), 1, 3)), np.swapaxes(sub, 1, 2)], axis=1)
+        mQ = self._mQ0.take(self._local)
         d = G.log(G.compose(encode(Y), G.inverse(mQ)))
         d[:, :3] = nearest_branch(d[:, :3], d[self._head, :3])
-        m = len(self.FQ)
-        a = np.stack([np.bincount(i, self._w * d[:, c], m) for c in range(G.dim)], axis=1)
+        w, r = self._w[self._many], len(self._many_rows)
+        a = np.stack([np.bincount(self._local, w * d[:, c], r) for c in range(G.dim)], axis=1)
         X = decode(G.compose(G.exp(a), self._mQ0))
-        return X[:, 1:] - X[:, :1]
+        out[self._many_rows] = X[:, 1:] - X[:, :1]
+        return out
 
     # ---------------------------------------------------------------------------------------------- per pose
 
