@@ -7,9 +7,9 @@ carried onto the camel (43.8k faces, another mesh) through horse_camel.cons, wit
 ``closest-point`` (Sumner & Popovic 2004 sec. 5: the horse registered onto the camel, triangles paired by
 compatible centroids both ways). Per pose and (method, correspondence): % flipped faces, min / max area ratio,
 milliseconds; per correspondence its time. Pictures: the per-pose flips as a line plot; for a few poses the horse
-and the four results side by side above their metrics; and ``correspondence.png``: the horse coloured along its
-length, the camel coloured through each correspondence by the horse face it takes its deformation from (where the
-colours disagree with the camel's own length the correspondence is wrong), and the horse registered onto the camel.
+and the four results side by side above their metrics; and ``NAME_correspondence.png``: a checkerboard on the
+horse carried to the camel through each correspondence (torn or grey squares: faces taking their deformation from
+the wrong place, or from disagreeing places), and the horse registered onto the camel.
 Sumner & Popovic's own camel transfers are not in the shared data, so this compares the two correspondences with
 each other, not with their published results.
 """
@@ -72,26 +72,32 @@ def transfer_sequence(ref_path, pose_paths, camel, markers) -> dict:
     return out
 
 
+def checker(V: np.ndarray, F: np.ndarray, cells: int = 12) -> np.ndarray:
+    """A 3D checkerboard (0 / 1 per face, ``cells`` cubes across the bounding box) on the faces' centroids."""
+    c = V[F].mean(axis=1)
+    size = np.linalg.norm(V.max(axis=0) - V.min(axis=0)) / cells
+    return (np.floor((c - V.min(axis=0)) / size).astype(np.int64).sum(axis=1) % 2).astype(float)
+
+
 def correspondence_picture(path, r: dict, camel) -> Path:
-    """The horse coloured along its length, the camel coloured through each correspondence by the horse face it
-    takes its deformation from, the camel by its own length, and the horse registered onto the camel."""
+    """A checkerboard on the horse carried to the camel through each correspondence (a face of several source faces
+    gets their mean: grey where they disagree), and the horse registered onto the camel with the same board."""
     from ..render import render_meshes
 
     VP0, FP = r["VP0"], r["FP"]
     VQ0, FQ = camel
-    length = VP0[FP].mean(axis=1)[:, 2]  # y-up data, the horse and camel face +z
-    own = VQ0[FQ].mean(axis=1)[:, 2]
+    board = checker(VP0, FP)
     corrs = r["correspondences"]
-    meshes = [(VP0[:, UP], FP)] + [(VQ0[:, UP], FQ) for _ in corrs] + [(VQ0[:, UP], FQ)]
-    scalars = [length] + [C.matrix @ length for C in corrs.values()] + [own]
-    titles = ["horse (source)"] + [f"camel via {c}" for c in corrs] + ["camel, own length"]
+    meshes = [(VP0[:, UP], FP)] + [(VQ0[:, UP], FQ) for _ in corrs]
+    scalars = [board] + [C.matrix @ board for C in corrs.values()]
+    titles = ["horse"] + [f"via {c}" for c in corrs]
     reg = corrs.get("closest-point")
     if reg is not None and reg.source_registered is not None:
         meshes.append((reg.source_registered[:, UP], FP))
-        scalars.append(length)
-        titles.append("horse registered on camel")
-    return render_meshes(meshes, path, scalars=scalars, titles=titles, view=(8.0, -90.0), cmap="turbo",
-                         scalar_title="position along the body (source)", size=(300 * len(meshes), 320))  # fmt: skip
+        scalars.append(board)
+        titles.append("registered horse")
+    style = {"view": (8.0, -90.0), "cmap": "coolwarm", "clim": (0.0, 1.0), "size": (420 * len(meshes), 380)}
+    return render_meshes(meshes, path, scalars=scalars, titles=titles, scalar_title="source checkerboard", **style)
 
 
 def compare_transfer(out, quick: bool = False) -> dict:
