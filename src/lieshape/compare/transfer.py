@@ -134,7 +134,7 @@ def compare_transfer(out, quick: bool = False) -> dict:
                   "pose", "flipped faces, %", f"{name}: flipped faces per pose")  # fmt: skip
         picks = sorted({0, n // 8, n // 4, (3 * n) // 8}) if name == "gallop" else list(range(min(n, 3)))
         sheet_rows = []
-        short = [f"{m[:3]} {c[:7]}" for m, c in COMBOS]
+        short = [f"{m[:3]} {c[:7]}" for m, c in COMBOS]  # "lie weights", "sum closest"
         for k in picks:
             meshes = [(r["poses"][k][:, UP], r["FP"])] + [(res[c]["frames"][k]["X"][:, UP], camel[1]) for c in labels]
             fr = [res[c]["frames"][k] for c in labels]
@@ -142,7 +142,7 @@ def compare_transfer(out, quick: bool = False) -> dict:
                      ("min area ratio", short, [f["area_ratio_min"] for f in fr], ""),
                      ("max area ratio", short, [f["area_ratio_max"] for f in fr], ""),
                      ("time per pose", short, [f["ms"] for f in fr], "ms")]  # fmt: skip
-            flips = [f"{c}: {f['flipped_percent']:.2f}% flipped" for c, f in zip(labels, fr, strict=True)]
+            flips = [f"{c}: {f['flipped_percent']:.2f}%" for c, f in zip(short, fr, strict=True)]
             sheet_rows.append((meshes, [f"horse {r['names'][k]}", *flips]))
             renders_beside_plots(out / f"{name}_{k:02d}.png", meshes, [f"horse {r['names'][k]}", *labels], plots,
                                  view=(8.0, -90.0), suptitle=f"{name} pose {r['names'][k]}")  # fmt: skip
