@@ -31,6 +31,8 @@ def register(sub) -> None:
         epilog=examples(
             "lieshape transfer --source-ref horse-gallop/horse-gallop-rest.obj --source horse-gallop/ \\\n"
             "--target-ref camel_ref.obj --markers horse_camel.cons --repair -o camel-gallop/ --glb camel.glb",
+            "lieshape transfer --source-ref horse_ref.obj --source horse-01.obj --target-ref camel_ref.obj \\\n"
+            "--markers horse_camel.cons --correspondence closest-point --repair -o camel-poses/",
             "lieshape transfer --source-ref P0.obj --source P1.obj P2.obj --target-ref Q0.obj -o out/",
         ),
     )
