@@ -13,16 +13,17 @@ M_Q1 = M_Q0 M_P0^-1 M_P1. So a target that is a turned, scaled, moved copy g P0 
 copy g P1 of every pose (T alone carries the whole turn in each element's own frame, which conjugates it by the
 element's pose rotation); a pose that is a similarity h P0 of the source gets g h g^-1 Q0.
 
-Different meshes (a ``Correspondence`` from markers, Alg. 4): target face i takes the deformation of its source
-faces C_i. How a tangent moves from a source face's frame to a target face's frame, precisely: the source face j
-deforms by the linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is
-conjugated by the rotation R between the meshes (the identity: both stand the same way, as in Sumner's world-space
-transfer; with ``align=True`` the similarity that best maps the source markers onto the target's, Umeyama, for a
-target that stands turned), G~ = R G_j R^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the
-right-trivialised d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is
-one face; several faces are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch
-nearest the heaviest one), M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered
-transfer. ``rotation-only`` uses the polar rotation of G~ instead of G~.
+Different meshes (a ``Correspondence`` from markers: Alg. 4's weight-space matching, or Sumner & Popovic's
+closest-point pairs, many-to-one and one-to-many): target face i takes the deformation of its source faces C_i. How
+a tangent moves from a source face's frame to a target face's frame, precisely: the source face j deforms by the
+linear map G_j = F_P1,j F_P0,j^-1 (edge frames [e1, e2, unit normal]; tets [e1, e2, e3]). It is conjugated by the
+rotation R between the meshes (the identity: both stand the same way, as in Sumner's world-space transfer; with
+``align=True`` the similarity that best maps the source markers onto the target's, Umeyama, for a target that stands
+turned), G~ = R G_j R^T, and applied to the target face: Y_ij = G~ Q0_i. The moved tangent is the right-trivialised
+d_ij = log(M_Y M_Q0,i^-1) at the target face, so M_Q1,i = exp(d_ij) M_Q0,i = M_Y when C_i is one face; several faces
+are averaged in the Lie algebra, a_i = sum_j w_ij d_ij (rotation parts put on the branch nearest the heaviest one),
+M_Q1,i = exp(a_i) M_Q0,i. With Q0 = P0 and C_i = {i} this is exactly the registered transfer. ``rotation-only`` uses
+the polar rotation of G~ instead of G~.
 
 Why one R for the whole mesh and not a rotation per face pair (e.g. the smallest one aligning their normals): a
 bend or twist is a smooth field of world rotations, and conjugating it by the facet-scale tilt between a coarse
@@ -124,10 +125,16 @@ class DeformationTransfer:
         EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
         self._RtE = R.T @ EQ  # R^T E_Q0
         self._B = self._F0inv[self._j] @ self._RtE  # F_P0^-1 R^T E_Q0
-        if not self._single:  # for the averaging in the Lie algebra
-            first = np.r_[0, np.flatnonzero(np.diff(self._i)) + 1]  # the heaviest entry of each row
-            self._head = np.repeat(first, np.diff(np.r_[first, len(self._i)]))  # ... for every entry
-            self._mQ0 = encode(Q0)
+        if not self._single:  # for the averaging in the Lie algebra, over the rows of several entries only
+            counts = np.bincount(self._i, minlength=len(Q0))
+            several = counts[self._i] > 1
+            self._one = (np.flatnonzero(~several), self._i[~several])  # (entry, row) of the one-entry rows
+            self._many_rows = np.flatnonzero(counts > 1)
+            self._many = np.flatnonzero(several)
+            self._local = np.searchsorted(self._many_rows, self._i[self._many])  # row among _many_rows
+            first = np.r_[0, np.flatnonzero(np.diff(self._local)) + 1]  # the heaviest entry of each row
+            self._head = np.repeat(first, np.diff(np.r_[first, len(self._local)]))  # ... for every entry
+            self._mQ0 = encode(Q0[self._many_rows])
 
     def _alignment(self) -> tuple[np.ndarray, float]:
         """The rotation and scale between the meshes. ``align=False``: the identity (both stand the same way, as
@@ -163,17 +170,22 @@ class DeformationTransfer:
         return np.concatenate([u0[:, None], u0[:, None] + e], axis=1)
 
     def _averaged_edges(self, edges: np.ndarray) -> np.ndarray:
-        """Average the moved tangents d_ij = log(M_Y M_Q0,i^-1) of each target face in the Lie algebra."""
+        """Average the moved tangents d_ij = log(M_Y M_Q0,i^-1) of each target face in the Lie algebra (faces of
+        one entry take its edges as they are: exp(log(M_Y M_Q0^-1)) M_Q0 = M_Y)."""
         G = self.group
-        i = self._i
-        Y = np.concatenate([np.zeros((len(i), 1, 3)), np.swapaxes(edges, 1, 2)], axis=1)
-        mQ = self._mQ0.take(i)
+        out = np.empty((len(self.FQ), edges.shape[2], 3))
+        entry, row = self._one
+        out[row] = np.swapaxes(edges[entry], 1, 2)
+        sub = edges[self._many]
+        Y = np.concatenate([np.zeros((len(sub), 1, 3)), np.swapaxes(sub, 1, 2)], axis=1)
+        mQ = self._mQ0.take(self._local)
         d = G.log(G.compose(encode(Y), G.inverse(mQ)))
         d[:, :3] = nearest_branch(d[:, :3], d[self._head, :3])
-        m = len(self.FQ)
-        a = np.stack([np.bincount(i, self._w * d[:, c], m) for c in range(G.dim)], axis=1)
+        w, r = self._w[self._many], len(self._many_rows)
+        a = np.stack([np.bincount(self._local, w * d[:, c], r) for c in range(G.dim)], axis=1)
         X = decode(G.compose(G.exp(a), self._mQ0))
-        return X[:, 1:] - X[:, :1]
+        out[self._many_rows] = X[:, 1:] - X[:, :1]
+        return out
 
     # ---------------------------------------------------------------------------------------------- per pose
 
