@@ -3,9 +3,11 @@
 A :class:`HandleSession` holds, for one rest mesh, a list of :class:`HandleSpec`: element sets that never share a
 vertex (what :class:`~lieshape.deform.deformer.Deformer` requires), each fixed or moving. A moving handle's motion
 is a rotation by any angle (degrees, kept whole: 540 twists one and a half turns) about an axis through its pivot
-(the handle's centroid), then a translation: the ``rotate`` / ``translate`` motion of the handles JSON. Every
-change pushes the previous state on an undo stack; bad changes raise :class:`~lieshape.errors.LieshapeError`
-and leave the state as it was.
+(the handle's centroid unless one is placed: :meth:`HandleSession.set_pivot`), then a translation: the ``rotate`` /
+``translate`` motion of the handles JSON. Every change pushes the previous state, named, on an undo stack (undone
+states go on a redo stack, which the next change empties); bad changes raise
+:class:`~lieshape.errors.LieshapeError` and leave the state as it was. Handles grow and shrink by geodesic
+distance (:mod:`.geodesic`) and mirror across the mesh's symmetry plane (:mod:`.regions`).
 
 :meth:`HandleSession.to_json` writes the schema of ``lieshape deform --handles`` (pivot written out), so that
 ``parse_handles(session.to_json(), ...)`` gives the very motions the session deforms with.
@@ -30,7 +32,9 @@ from ..groups.se3 import rotation_to_quaternion, so3_exp, so3_log
 from ..meshes.dual_graph import dual_graph
 from ..meshes.unwrap import nearest_branch
 from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
+from .geodesic import ElementGeodesics, connected_to
 from .picking import grow_rings, surface_of, touching
+from .regions import mirror_elements, symmetry_plane
 
 WEIGHTS = (DEFAULT_HANDLE_WEIGHTS, *(w for w in HANDLE_WEIGHTS if w != DEFAULT_HANDLE_WEIGHTS))  # default first
 
@@ -57,6 +61,7 @@ class HandleSpec:
     axis: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
     angle_deg: float = 0.0
     translate: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    pivot_set: bool = False  # the pivot (``center``) was placed, not the centroid: kept when the elements change
 
     @property
     def rotation(self) -> np.ndarray:
@@ -68,7 +73,7 @@ class HandleSpec:
         the angle is 0), so that a replay of the JSON deforms exactly alike."""
         if self.fixed:
             return Motion(fixed=True)
-        if self.angle_deg == 0.0:
+        if self.angle_deg == 0.0 and not self.pivot_set:
             return Motion(translation=self.translate.copy())
         return Motion(rotation=self.rotation, center=self.center.copy(), translation=self.translate.copy())
 
@@ -88,7 +93,7 @@ class HandleSpec:
         if self.fixed:
             out["fixed"] = True
             return out
-        if self.angle_deg != 0.0:
+        if self.angle_deg != 0.0 or self.pivot_set:  # a placed pivot is saved even before the handle turns
             out["rotate"] = {
                 "axis": [float(x) for x in self.axis],
                 "angle_deg": float(self.angle_deg),
@@ -124,8 +129,11 @@ class HandleSession:
         self.handles: list[HandleSpec] = []
         self.selected: int | None = None
         self.max_undo = max_undo
-        self._undo: list[tuple[list[HandleSpec], int | None]] = []
+        self._undo: list[tuple[list[HandleSpec], int | None, str]] = []  # (state before, its selection, change)
+        self._redo: list[tuple[list[HandleSpec], int | None, str]] = []  # (state after, its selection, change)
         self._adjacency = None
+        self._geodesics: ElementGeodesics | None = None
+        self._planes: dict[str, tuple[np.ndarray, float]] = {}
         self.lock = threading.RLock()
         self.tris, self.owner = surface_of(self.F)
 
@@ -140,6 +148,21 @@ class HandleSession:
         if self._adjacency is None:
             self._adjacency = dual_graph(self.F)
         return self._adjacency
+
+    @property
+    def geodesics(self) -> ElementGeodesics:
+        """Geodesic distances over the elements (set up on first use)."""
+        with self.lock:
+            if self._geodesics is None:
+                self._geodesics = ElementGeodesics(self.V, self.F)
+            return self._geodesics
+
+    def symmetry_plane(self, axis: str) -> tuple[np.ndarray, float]:
+        """The mesh's symmetry plane (n, d) near the plane through its centroid normal to ``axis`` (cached)."""
+        with self.lock:
+            if axis not in self._planes:
+                self._planes[axis] = symmetry_plane(self.V, self.F, axis)
+            return self._planes[axis]
 
     def centroid(self, elements) -> np.ndarray:
         """Default pivot: mean of the handle's vertices (as ``Deformer.centroid`` and ``lieshape deform``)."""
@@ -186,25 +209,56 @@ class HandleSession:
     def can_undo(self) -> bool:
         return bool(self._undo)
 
+    def can_redo(self) -> bool:
+        return bool(self._redo)
+
+    def history(self) -> tuple[list[str], list[str]]:
+        """The names of the changes done (oldest first) and of those undone (the next redo first)."""
+        with self.lock:
+            return [u[2] for u in self._undo], [r[2] for r in reversed(self._redo)]
+
     # ------------------------------------------------------------------------------------------ changes
 
-    def _push(self) -> None:
-        self._undo.append((copy.deepcopy(self.handles), self.selected))
+    def _push(self, what: str = "change") -> None:
+        self._undo.append((copy.deepcopy(self.handles), self.selected, what))
         del self._undo[: max(len(self._undo) - self.max_undo, 0)]
+        self._redo.clear()
 
-    def checkpoint(self) -> None:
+    def checkpoint(self, what: str = "drag") -> None:
         """Save the current state for undo (e.g. at the start of a gizmo drag, whose updates then use
         ``set_pose(..., undoable=False)``)."""
         with self.lock:
-            self._push()
+            self._push(what)
 
     def undo(self) -> bool:
-        """Go back to the state before the last change; False when there is none."""
+        """Go back to the state before the last change (it can be redone); False when there is none."""
         with self.lock:
             if not self._undo:
                 return False
-            self.handles, self.selected = self._undo.pop()
+            handles, selected, what = self._undo.pop()
+            self._redo.append((self.handles, self.selected, what))
+            self.handles, self.selected = handles, selected
             return True
+
+    def redo(self) -> bool:
+        """Make the last undone change again; False when there is none."""
+        with self.lock:
+            if not self._redo:
+                return False
+            handles, selected, what = self._redo.pop()
+            self._undo.append((self.handles, self.selected, what))
+            self.handles, self.selected = handles, selected
+            return True
+
+    def go_to(self, step: int) -> None:
+        """Undo or redo until ``step`` changes are done (0: the oldest state kept)."""
+        with self.lock:
+            if not 0 <= step <= len(self._undo) + len(self._redo):
+                raise LieshapeError(f"no step {step} in the history")
+            while len(self._undo) > step:
+                self.undo()
+            while len(self._undo) < step:
+                self.redo()
 
     def selected_index(self) -> int:
         """The selected handle's index (LieshapeError when none is selected)."""
@@ -241,7 +295,7 @@ class HandleSession:
         with self.lock:
             el = self._elements(elements)
             self._check_free(el, None)
-            self._push()
+            self._push(f"add handle {len(self.handles) + 1}")
             self.handles.append(HandleSpec(el, self.centroid(el), fixed=bool(fixed), axis=self.default_axis.copy()))
             self.selected = len(self.handles) - 1
             return self.selected
@@ -255,7 +309,7 @@ class HandleSession:
             new = np.union1d(self.handles[k].elements, el)
             added = len(new) - len(self.handles[k].elements)
             if added:
-                self._push()
+                self._push(f"add {added} to handle {k + 1}")
                 self._set_elements(k, new)
             return added
 
@@ -267,7 +321,7 @@ class HandleSession:
             keep = np.setdiff1d(self.handles[k].elements, el)
             dropped = len(self.handles[k].elements) - len(keep)
             if dropped:
-                self._push()
+                self._push(f"remove {dropped} from handle {k + 1}")
                 if keep.size:
                     self._set_elements(k, keep)
                 else:
@@ -277,7 +331,15 @@ class HandleSession:
     def _set_elements(self, k: int, el: np.ndarray) -> None:
         h = self.handles[k]
         h.elements = el
-        h.center = self.centroid(el)
+        if not h.pivot_set:
+            h.center = self.centroid(el)
+
+    def free(self, elements, index: int | None = None) -> np.ndarray:
+        """The sorted elements that may join handle ``index`` (None: a new handle): those touching no other
+        handle's vertices."""
+        with self.lock:
+            el = self._elements(elements)
+            return el[~self.blocked(index)[el]]
 
     def grow(self, rings: int = 1, index: int | None = None) -> int:
         """Grow a handle by rings of dual-graph neighbours (never onto another handle's vertices, nor through
@@ -287,15 +349,96 @@ class HandleSession:
             grown = grow_rings(self.adjacency, self.handles[k].elements, rings, blocked=self.blocked(k))
             added = len(grown) - len(self.handles[k].elements)
             if added:
-                self._push()
+                self._push(f"grow handle {k + 1} by {rings} ring{'s' * (rings != 1)}")
                 self._set_elements(k, grown)
             return added
+
+    @staticmethod
+    def _distance(distance) -> float:
+        try:
+            r = float(distance)
+        except (TypeError, ValueError):
+            raise LieshapeError("distance: expected a number") from None
+        if not np.isfinite(r) or r < 0:
+            raise LieshapeError(f"distance: expected a finite number >= 0, got {distance}")
+        return r
+
+    def grow_by(self, distance: float, index: int | None = None) -> int:
+        """Grow a handle by every element within geodesic ``distance`` of it (a round band), never onto another
+        handle's vertices nor through them; returns how many elements were added."""
+        with self.lock:
+            k = self._index(index)
+            r = self._distance(distance)
+            h = self.handles[k]
+            near = self.geodesics.within_set(h.elements, r)
+            near = near[~self.blocked(k)[near]]
+            grown = connected_to(self.adjacency, near, h.elements)
+            added = len(grown) - len(h.elements)
+            if added:
+                self._push(f"grow handle {k + 1} by {r:.3g}")
+                self._set_elements(k, grown)
+            return added
+
+    def shrink_by(self, distance: float, index: int | None = None) -> int:
+        """Drop a handle's elements within geodesic ``distance`` of its border; a handle left empty is removed.
+        Returns how many were dropped."""
+        with self.lock:
+            k = self._index(index)
+            r = self._distance(distance)
+            h = self.handles[k]
+            keep = self.geodesics.shrink(h.elements, r)
+            dropped = len(h.elements) - len(keep)
+            if dropped:
+                self._push(f"shrink handle {k + 1} by {r:.3g}")
+                if keep.size:
+                    self._set_elements(k, keep)
+                else:
+                    self._remove(k)
+            return dropped
+
+    def mirror(self, axis: str, index: int | None = None) -> int:
+        """Mirror a handle across the mesh's symmetry plane along ``axis``: the mirrored elements join it when they
+        touch it (a selection across the plane made symmetric), else they make a new handle of its kind (fixed or
+        moving, at rest), selected. Elements touching other handles are left out. Returns the handle's index."""
+        with self.lock:
+            k = self._index(index)
+            h = self.handles[k]
+            n, d = self.symmetry_plane(axis)
+            mirrored = mirror_elements(self.V, self.F, h.elements, n, d)
+            touches = bool(np.isin(self.F[mirrored], self.F[h.elements]).any())
+            target = k if touches else None
+            free = mirrored[~self.blocked(target)[mirrored]]
+            if touches:
+                free = np.setdiff1d(free, h.elements)
+                if free.size:
+                    self._push(f"mirror handle {k + 1} across {axis}")
+                    self._set_elements(k, np.union1d(h.elements, free))
+                self.selected = k
+                return k
+            if free.size == 0:
+                raise LieshapeError("the mirrored handle would touch another handle everywhere")
+            self._push(f"mirror handle {k + 1} across {axis}")
+            self.handles.append(HandleSpec(free, self.centroid(free), fixed=h.fixed, axis=self.default_axis.copy()))
+            self.selected = len(self.handles) - 1
+            return self.selected
+
+    def set_pivot(self, point, index: int | None = None) -> None:
+        """Place a handle's pivot (its rotation centre, where its gizmo sits) at ``point``, keeping its current
+        pose: the translation absorbs the move (x -> R (x - c') + c' + t' is x -> R (x - c) + c + t)."""
+        with self.lock:
+            k = self._index(index)
+            p = _vec3(point, "pivot")
+            h = self.handles[k]
+            self._push(f"pivot of handle {k + 1}")
+            R = np.eye(3) if h.fixed else so3_exp(h.rotation)
+            h.translate = h.translate + (R - np.eye(3)) @ (p - h.center)
+            h.center, h.pivot_set = p, True
 
     def set_fixed(self, fixed: bool, index: int | None = None) -> None:
         with self.lock:
             k = self._index(index)
             if self.handles[k].fixed != bool(fixed):
-                self._push()
+                self._push(f"{'fixed' if fixed else 'moving'} handle {k + 1}")
                 self.handles[k].fixed = bool(fixed)
 
     def select(self, index: int | None) -> None:
@@ -320,7 +463,7 @@ class HandleSession:
             if not np.isfinite(ang):
                 raise LieshapeError("rotation angle: expected a finite number")
             tr = h.translate if translate is None else _vec3(translate, "translation")
-            self._push()
+            self._push(f"motion of handle {k + 1}")
             h.fixed = False
             h.axis, h.angle_deg, h.translate = np.array(ax, dtype=float), ang, np.array(tr, dtype=float)
 
@@ -337,7 +480,7 @@ class HandleSession:
             w = nearest_branch(so3_log(R)[None], current[None])[0]
             angle = float(np.linalg.norm(w))
             if undoable:
-                self._push()
+                self._push(f"pose of handle {k + 1}")
             h.fixed = False
             if angle > 1e-12:
                 h.axis, h.angle_deg = w / angle, float(np.degrees(angle))
@@ -348,7 +491,7 @@ class HandleSession:
     def remove(self, index: int | None = None) -> None:
         with self.lock:
             k = self._index(index)
-            self._push()
+            self._push(f"remove handle {k + 1}")
             self._remove(k)
 
     def _remove(self, k: int) -> None:
@@ -362,14 +505,14 @@ class HandleSession:
     def reset_motions(self) -> None:
         """Every moving handle back to the rest pose (it stays moving)."""
         with self.lock:
-            self._push()
+            self._push("reset pose")
             for h in self.handles:
                 h.angle_deg, h.translate = 0.0, np.zeros(3)
 
     def clear(self) -> None:
         with self.lock:
             if self.handles:
-                self._push()
+                self._push("clear handles")
                 self.handles, self.selected = [], None
 
     # ------------------------------------------------------------------------------------------ JSON
@@ -402,9 +545,10 @@ class HandleSession:
                         spec.axis = np.asarray(r["axis"], dtype=float)
                         spec.angle_deg = float(r["angle_deg"])
                         spec.center = np.asarray(m.center, dtype=float)
+                        spec.pivot_set = "center" in r and not np.allclose(spec.center, self.centroid(el))
                     spec.translate = np.asarray(m.translation, dtype=float)
                 specs.append(spec)
-            self._push()
+            self._push(f"load {source}")
             self.handles = specs
             self.selected = len(specs) - 1 if specs else None
 
