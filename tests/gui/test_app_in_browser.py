@@ -115,6 +115,7 @@ def test_gui_in_chromium(tmp_path):
     app.server.initial_camera.position = (2.3, -1.9, 2.9)
     app.server.initial_camera.look_at = (0.0, 0.0, 0.9)
     deform, files = app.deform_tab, app.files_tab
+    deform.brush.value = 0  # one face per click (the brush has a test of its own: test_selection_in_browser)
     profile = tmp_path / "chromium-profile"
     try:
         with sync_playwright() as p:

@@ -1,5 +1,13 @@
 """The Deform tab: handles made by clicking the mesh, their motions typed or dragged, the deformed mesh shown.
 
+Selections: a click takes a round brush patch (its radius in pixels, a geodesic distance on the mesh at the hit
+point: :mod:`.geodesic`, :mod:`.screen`) or one element (radius 0); Shift+drag takes the elements seen in a box;
+others come by plane, by mirroring a handle across the mesh's symmetry plane (:mod:`.regions`) and by growing or
+shrinking a handle by a geodesic distance. What a selection does is the click mode's: a new handle, added to or
+removed from the selected one, the handle selected, its pivot placed. Ctrl+Z / Ctrl+Shift+Z undo and redo (viser
+commands), Enter in a field presses its button (:data:`ENTER_BUTTONS`, a script the page gets from
+:mod:`.guard`).
+
 The scene of the deformation view: the mesh in parts (the free faces, each handle's faces in its colour) and one
 gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the worker
 alone computes the vertices (:meth:`DeformTab.refresh`) and updates the parts, rebuilding them when the handle set
@@ -14,11 +22,34 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.up_axis import axis_vector
-from .picking import pick_element
+from .geodesic import connected_to
+from .picking import ray_hits
+from .regions import AXES, plane_side
+from .screen import Camera, elements_in_region
 from .session import WEIGHTS
 from .tab import Tab
 
-CLICK_MODES = ("new fixed handle", "new moving handle", "add to selected handle", "select handle", "off")
+CLICK_MODES = (
+    "new fixed handle",
+    "new moving handle",
+    "add to selected handle",
+    "remove from selected handle",
+    "select handle",
+    "set pivot",
+    "off",
+)
+BRUSH_PX = 15.0  #: default brush radius in pixels (0: one element per click)
+#: Enter in the field labelled KEY presses the button VALUE of the same tab (the page script of :mod:`.guard`)
+ENTER_BUTTONS = {
+    "Axis": "Apply motion",
+    "Angle (deg)": "Apply motion",
+    "Translate": "Apply motion",
+    "Pivot": "Set pivot",
+    "Rings": "Grow by rings",
+    "Distance": "Grow",
+    "Plane point": "Select by plane",
+    "Plane normal": "Select by plane",
+}
 FREE_COLOR = (150, 170, 200)
 FIXED_COLOR, FIXED_SELECTED = (200, 60, 60), (255, 120, 120)
 MOVING_COLOR, MOVING_SELECTED = (225, 140, 30), (255, 215, 60)
@@ -42,35 +73,62 @@ class DeformTab(Tab):
         self.vertices: np.ndarray | None = None
         self.gizmo_scale = 1e-3
         self.last_pick: int | None = None
+        self.last_brush: tuple | None = None  # (element, hit point, radius) of the last brush click
+        self.last_box: np.ndarray | None = None  # the elements of the last box
         self._parts: list = []
         self._gizmos: dict[int, Any] = {}  # viser transform controls
         self._parts_key = None
         self._gizmo_key = None
         self._syncing = False
         self._dragging = 0
+        self.enter_buttons = ENTER_BUTTONS
 
     def build(self, gui) -> None:
         self.click_mode = gui.add_dropdown("Click adds", CLICK_MODES, initial_value="new fixed handle")
+        self.brush = gui.add_number("Brush (px)", BRUSH_PX, min=0.0, max=1000.0, step=1.0)
         self.handle_pick = gui.add_dropdown("Handle", ("none",), initial_value="none")
         self.handle_pick.on_update(self.guarded("select", self._on_handle_pick))
         self.weights_pick = gui.add_dropdown("Weights", WEIGHTS, initial_value=self._initial_weights)
         self.weights_pick.on_update(self.guarded("weights", self._on_weights))
-        self.rings = gui.add_number("Rings", 1, min=1, max=50, step=1)
-        self.button(gui, "Grow by rings", self._on_grow)
         self.button(gui, "Fixed / moving", self._on_toggle_fixed)
         self.button(gui, "Remove handle", self._on_remove)
+        with gui.add_folder("Select"):
+            self.distance = gui.add_number("Distance", 0.05, min=0.0, step=1e-3)
+            self.button(gui, "Grow", self._on_grow_by)
+            self.button(gui, "Shrink", self._on_shrink_by)
+            self.rings = gui.add_number("Rings", 1, min=1, max=50, step=1)
+            self.button(gui, "Grow by rings", self._on_grow)
+            self.plane_point = gui.add_vector3("Plane point", (0.0, 0.0, 0.0), step=0.01)
+            self.plane_normal = gui.add_vector3("Plane normal", tuple(axis_vector(self.app.up)), step=0.1)
+            self.button(gui, "Select by plane", self._on_plane)
+            self.mirror_axis = gui.add_dropdown("Symmetry axis", AXES, initial_value="x")
+            self.button(gui, "Mirror handle", self._on_mirror)
+            self.through = gui.add_checkbox("Box takes hidden faces", False)
+            gui.add_markdown("Shift+drag in the view: a box selection, used as the click mode says.")
         with gui.add_folder("Motion of the selected handle"):
             self.axis_in = gui.add_vector3("Axis", tuple(axis_vector(self.app.up)), step=0.1)
             self.angle_in = gui.add_number("Angle (deg)", 0.0, step=1.0)
             self.translate_in = gui.add_vector3("Translate", (0.0, 0.0, 0.0), step=0.01)
             self.button(gui, "Apply motion", self._on_apply_motion)
+            self.pivot_in = gui.add_vector3("Pivot", (0.0, 0.0, 0.0), step=0.01)
+            self.button(gui, "Set pivot", self._on_set_pivot)
         self.button(gui, "Undo", self._on_undo)
+        self.button(gui, "Redo", self._on_redo)
+        self.history = gui.add_dropdown("History", ("0: start",), initial_value="0: start")
+        self.history.on_update(self.guarded("history", self._on_history))
         self.button(gui, "Reset pose", self._on_reset)
         self.button(gui, "Clear handles", self._on_clear)
         gui.add_markdown(
-            "Click the mesh to add handles (handles keep one ring apart). Drag a moving handle's gizmo, or type a "
-            "motion: any angle, 540° twists one and a half turns."
+            "Click the mesh to add handles (handles keep one ring apart): a round patch of the brush radius, one "
+            "face at 0. Drag a moving handle's gizmo, or type a motion: any angle, 540° twists one and a half "
+            "turns. Keys: Ctrl+Z undo, Ctrl+Shift+Z redo, Enter in a field presses its button."
         )
+        if hasattr(gui, "add_command"):  # viser's command palette (Ctrl+K) and hotkeys, outside text fields
+            undo = gui.add_command("Undo", hotkey="Z", modifier="cmd/ctrl", description="undo the last change")
+            undo.on_trigger(self.guarded("undo", self._on_undo))
+            redo = gui.add_command("Redo", hotkey="Z", modifier="cmd/ctrl+shift", description="redo")
+            redo.on_trigger(self.guarded("redo", self._on_redo))
+        self.app.server.scene.on_rect_select(modifier="shift")(self.guarded("box selection", self._on_box))
 
     # ------------------------------------------------------------------------------------------ scene
 
@@ -79,6 +137,10 @@ class DeformTab(Tab):
         self.vertices = app.V.copy()
         self._parts_key = self._gizmo_key = None
         self.gizmo_scale = max(0.15 * app.diag, 1e-3)
+        step = float(10.0 ** np.floor(np.log10(app.diag / 1000.0)))
+        self.distance.step = step
+        self.distance.value = float(np.round(0.05 * app.diag / step) * step)
+        self.plane_point.value = tuple(float(x) for x in 0.5 * (app.V.min(axis=0) + app.V.max(axis=0)))
         self._rebuild_scene(app.session.snapshot(), app.session.structure_key())
         self._sync_panel()
 
@@ -149,7 +211,7 @@ class DeformTab(Tab):
                 session = app.session
                 if event.phase == "start":
                     self._dragging += 1
-                    session.checkpoint()
+                    session.checkpoint(f"drag handle {k + 1}")
                     session.select(k)
                 elif event.phase == "end":
                     self._dragging = max(self._dragging - 1, 0)
@@ -219,6 +281,12 @@ class DeformTab(Tab):
                 self.axis_in.value = tuple(float(x) for x in h.axis)
                 self.angle_in.value = float(h.angle_deg)
                 self.translate_in.value = tuple(float(x) for x in h.translate)
+                self.pivot_in.value = tuple(float(x) for x in h.center)
+            done, undone = session.history()
+            steps = ["0: start"] + [f"{i + 1}: {w}" for i, w in enumerate(done)]
+            steps += [f"{len(done) + i + 1}: {w} (undone)" for i, w in enumerate(undone)]
+            self.history.options = steps
+            self.history.value = steps[len(done)]
         finally:
             self._syncing = False
 
@@ -239,17 +307,57 @@ class DeformTab(Tab):
         except Exception as exc:  # noqa: BLE001
             self.app.error("click", exc, event.client)
 
+    def _hit(self, origin, direction) -> tuple[int, np.ndarray] | None:
+        """(element, world point) where the ray first meets the shown mesh, or None."""
+        o = np.asarray(origin, dtype=float).reshape(3)
+        d = np.asarray(direction, dtype=float).reshape(3)
+        t = ray_hits(self.vertices, self.app.tris, o, d)
+        if t.size == 0 or not np.isfinite(t.min()):
+            return None
+        k = int(np.argmin(t))
+        return int(self.app.owner[k]), o + t[k] * d
+
+    def _camera(self, client) -> Camera | None:
+        if client is None:
+            return None
+        try:
+            return Camera.of(client.camera)
+        except LieshapeError:
+            return None
+
     def click(self, origin, direction, client=None) -> int | None:
-        """What a click on the mesh does, by the click mode; returns the picked element (or None)."""
+        """What a click on the mesh does, by the click mode; returns the picked element (or None). With a brush
+        radius and a client (whose camera turns pixels into lengths) it takes the round patch about the hit
+        point; else the one element."""
         app = self.app
         mode = self.click_mode.value
         if mode == "off" or app.current_view != self.view:
             return None
-        el = pick_element(self.vertices, app.tris, app.owner, origin, direction)
-        self.last_pick = el
-        if el is None:
+        hit = self._hit(origin, direction)
+        self.last_pick = None if hit is None else hit[0]
+        if hit is None:
             return None
+        el, point = hit
         s = app.session
+        if mode == "set pivot":
+            s.set_pivot(point, index=s.selected_index())
+            app.say("pivot placed", "at " + ", ".join(f"{x:.4g}" for x in point), "blue", client)
+            self.changed(gizmos=True)
+            return el
+        cam = self._camera(client)
+        radius_px = float(self.brush.value)
+        if cam is None or radius_px <= 0:
+            self._one(el, mode, client)
+        else:
+            radius = cam.world_radius(radius_px, point)
+            self.last_brush = (el, point, radius)
+            self.apply_selection(s.geodesics.within_point(el, point, radius), mode, client, "brush", seed=el)
+        self.changed(gizmos=True)
+        return el
+
+    def _one(self, el: int, mode: str, client) -> None:
+        """A click taking one element (brush radius 0): clicking the selected handle's element toggles it."""
+        app, s = self.app, self.app.session
         k = s.handle_of(el)
         if mode == "select handle" or (k is not None and mode.startswith("new")):
             if k is None:
@@ -262,12 +370,65 @@ class DeformTab(Tab):
         else:
             if s.selected is None:
                 raise LieshapeError("no handle selected: add one first")
-            if k == s.selected:
+            if k == s.selected or mode.startswith("remove"):
                 s.remove_elements([el])
             else:
                 s.add_elements([el])
-        self.changed()
-        return el
+
+    def apply_selection(self, elements, mode: str, client=None, what: str = "selection", seed=None) -> None:
+        """What a selection (brush, box, plane) does, by the click mode. Elements touching another handle than the
+        one they go to are left out (only those linked to ``seed`` kept, when given); none left is an error."""
+        app, s = self.app, self.app.session
+        el = np.unique(np.asarray(elements, dtype=np.int64))
+        if el.size == 0:
+            app.say(f"{what}: nothing selected", "no element there", "yellow", client)
+            return
+        if mode == "select handle":
+            owners = [k for k in (s.handle_of(int(e)) for e in el) if k is not None]
+            if not owners:
+                app.say("no handle there", f"the {what} touches no handle", "yellow", client)
+                return
+            s.select(int(np.bincount(owners).argmax()))
+            return
+        if mode == "set pivot":
+            s.set_pivot(s.V[np.unique(s.F[el])].mean(axis=0), index=s.selected_index())
+            return
+        if mode.startswith("remove"):
+            k = s.selected_index()
+            gone = s.remove_elements(np.intersect1d(el, s.handles[k].elements), index=k) if el.size else 0
+            app.say(f"{what}: {gone} removed", f"from handle {k + 1}", "blue", client)
+            return
+        target = None if mode.startswith("new") else s.selected_index()
+        free = s.free(el, target) if el.size else el
+        if seed is not None and seed in free:
+            free = connected_to(s.adjacency, free, [seed])
+        if free.size == 0:
+            raise LieshapeError(
+                "handles must not share vertices: this touches another handle (pick at least one ring away, or "
+                "add it to that handle)"
+            )
+        left = len(el) - len(free)
+        note = f" ({left} touching another handle left out)" if left else ""
+        if target is None:
+            k = s.add_handle(free, fixed=mode == "new fixed handle")
+            app.say(f"handle {k + 1} added", f"{what}: {len(free)} elements{note}", "blue", client)
+        else:
+            added = s.add_elements(free, index=target)
+            app.say(f"{what}: {added} added", f"to handle {target + 1}{note}", "blue", client)
+
+    def _on_box(self, event) -> None:
+        """Shift+drag: the elements seen in the box (or all in it, hidden ones too), by the click mode."""
+        app = self.app
+        mode = self.click_mode.value
+        if mode == "off" or app.current_view != self.view:
+            return
+        cam = Camera.of(event.client.camera)
+        size = np.array([cam.width, cam.height], dtype=float)
+        box = (np.asarray(event.screen_min) * size, np.asarray(event.screen_max) * size)
+        el = elements_in_region(cam, self.vertices, app.tris, app.owner, box=box, through=bool(self.through.value))
+        self.last_box = el
+        self.apply_selection(el, mode, event.client, "box")
+        self.changed(gizmos=True)
 
     def _on_handle_pick(self, event) -> None:
         if self._syncing or self.handle_pick.value == "none":
@@ -281,6 +442,47 @@ class DeformTab(Tab):
             return
         self.app.set_weights(self.weights_pick.value)
         self.request_refresh()
+
+    def _on_grow_by(self, event) -> None:
+        session = self.app.session
+        if not session.grow_by(float(self.distance.value), index=session.selected_index()):
+            self.app.say("nothing to add", "the handle cannot grow further (mesh or other handles reached)", "yellow")
+        self.changed(gizmos=True)
+
+    def _on_shrink_by(self, event) -> None:
+        session = self.app.session
+        if not session.shrink_by(float(self.distance.value), index=session.selected_index()):
+            self.app.say("nothing to drop", "the handle has no border to shrink from", "yellow")
+        self.changed(gizmos=True)
+
+    def _on_plane(self, event) -> None:
+        app = self.app
+        el = plane_side(app.V, app.F, self.plane_point.value, self.plane_normal.value)
+        self.apply_selection(el, self.click_mode.value, event.client, "plane")
+        self.changed()
+
+    def _on_mirror(self, event) -> None:
+        session = self.app.session
+        k = session.mirror(self.mirror_axis.value, index=session.selected_index())
+        self.app.say("mirrored", f"into handle {k + 1}", "blue", event.client)
+        self.changed(gizmos=True)
+
+    def _on_set_pivot(self, event) -> None:
+        session = self.app.session
+        session.set_pivot(self.pivot_in.value, index=session.selected_index())
+        self.changed(gizmos=True)
+
+    def _on_redo(self, event) -> None:
+        if not self.app.session.redo():
+            self.app.say("nothing to redo", "", "yellow", getattr(event, "client", None))
+        self.changed(gizmos=True)
+
+    def _on_history(self, event) -> None:
+        if self._syncing:
+            return
+        step = int(str(self.history.value).split(":", 1)[0])
+        self.app.session.go_to(step)
+        self.changed(gizmos=True)
 
     def _on_grow(self, event) -> None:
         session = self.app.session
@@ -313,7 +515,7 @@ class DeformTab(Tab):
 
     def _on_undo(self, event) -> None:
         if not self.app.session.undo():
-            self.app.say("nothing to undo", "", "yellow", event.client)
+            self.app.say("nothing to undo", "", "yellow", getattr(event, "client", None))
         self.changed(gizmos=True)
 
     def _on_reset(self, event) -> None:

@@ -13,6 +13,8 @@ with its own ``process_request`` (the static page) and connection handler. :func
 - Token: with a token every request's path must start with ``/TOKEN`` (the page at ``http://HOST:PORT/TOKEN/``,
   its websocket at ``ws://HOST:PORT/TOKEN``), compared in constant time; the prefix is removed before viser
   serves the file. :func:`needs_token` says when it is required (any host that is not loopback).
+- Page script: :attr:`OriginGuard.page_script` (a ``<script>`` element, e.g. :func:`.page_keys.enter_script`) is
+  added to the served page (``index.html``, before ``</body>``), gzip or not.
 - Errors: a connection whose handler raises (a malformed message: viser's deserialisation fails) and exceptions of
   message-handler tasks on the server's event loop are logged as one line each (``lieshape gui: ...``), not as
   tracebacks.
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gzip
 import hmac
 import http
 import ipaddress
@@ -92,6 +95,8 @@ class OriginGuard:
         self.host = host
         self.token = token
         self.port: int | None = None
+        self.page_script: str | None = None  # added to the served page
+        self._pages: dict[tuple, bytes] = {}
 
     def allowed_origins(self, request_host: str | None) -> set[str]:
         if self.port is None:
@@ -141,9 +146,31 @@ class OriginGuard:
                 log(f"refused a request: {reason}")
                 return connection.respond(http.HTTPStatus.FORBIDDEN, "Forbidden\n")
             request = self.strip(request)
-            return process_request(connection, request) if process_request is not None else None
+            response = process_request(connection, request) if process_request is not None else None
+            return self.with_script(request, response)
 
         return guarded
+
+    def with_script(self, request, response):
+        """The response with :attr:`page_script` added when it serves the page itself."""
+        if self.page_script is None or response is None or response.status_code != 200:
+            return response
+        if request.path.partition("?")[0] not in ("/", "/index.html"):
+            return response
+        headers = response.headers
+        zipped = (headers.get("Content-Encoding") or "").lower() == "gzip"
+        key = (self.page_script, zipped, len(response.body))
+        if key not in self._pages:
+            html = gzip.decompress(response.body) if zipped else response.body
+            i = html.rfind(b"</body>")
+            script = self.page_script.encode()
+            html = html[:i] + script + html[i:] if i >= 0 else html + script
+            self._pages[key] = gzip.compress(html) if zipped else html
+        body = self._pages[key]
+        new = headers.copy()
+        del new["Content-Length"]
+        new["Content-Length"] = str(len(body))
+        return dataclasses.replace(response, headers=new, body=body)
 
 
 def _one_line_handler(handler):
