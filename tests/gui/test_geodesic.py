@@ -100,3 +100,17 @@ def test_connected_to_keeps_the_seeds_component():
     left, right = np.flatnonzero(C[:, 0] < -0.5), np.flatnonzero(C[:, 0] > 0.5)
     got = connected_to(A, np.concatenate([left, right]), left[:1])
     np.testing.assert_array_equal(got, left)
+
+
+def test_a_radius_solves_near_the_sources_only_and_agrees(plane):
+    V, F, g, C = plane
+    f = int(np.argmin(np.linalg.norm(C - [0.2, 0.1, 0], axis=1)))
+    r = 0.3
+    local = g.from_point(f, C[f], r)
+    whole = g.from_point(f, C[f])
+    assert np.isinf(local).sum() > len(F) / 2, "the solve was not restricted to the part near the point"
+    near = whole < r + H
+    np.testing.assert_allclose(local[near], whole[near], atol=0.5 * H)
+    e = np.linalg.norm(C - C[f], axis=1)
+    differ = np.setxor1d(g.within_point(f, C[f], r), np.flatnonzero(whole <= r))
+    assert (np.abs(e[differ] - r) < H).all()

@@ -463,6 +463,14 @@ class DeformTab(Tab):
 
     def _on_mirror(self, event) -> None:
         session = self.app.session
+        axis = self.mirror_axis.value
+        if not session.symmetry_plane_ready(axis):
+            self.app.set_busy(True, f"⏳ finding the mesh's symmetry plane along {axis}…")
+            try:
+                session.symmetry_plane(axis)
+            finally:
+                self.app.set_busy(False)
+                self.app.update_status()
         k = session.mirror(self.mirror_axis.value, index=session.selected_index())
         self.app.say("mirrored", f"into handle {k + 1}", "blue", event.client)
         self.changed(gizmos=True)

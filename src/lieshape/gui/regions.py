@@ -2,8 +2,8 @@
 across it.
 
 :func:`symmetry_plane` is the plane through the (area-weighted) centroid, its normal within a tilt of a world
-axis, whose reflection maps the mesh nearest onto itself (a coarse-to-fine search over the tilts, scored by k-d
-tree distances). :func:`mirror_elements` maps elements to the element nearest to their mirrored centroid, so a
+axis, whose reflection maps the mesh nearest onto itself (a coarse grid of tilts, then Nelder-Mead, scored by
+k-d tree distances). :func:`mirror_elements` maps elements to the element nearest to their mirrored centroid, so a
 selection on the left hand becomes one on the right hand.
 
 Example::
@@ -16,6 +16,7 @@ Example::
 from __future__ import annotations
 
 import numpy as np
+from scipy.optimize import minimize
 from scipy.spatial import cKDTree
 
 from ..errors import LieshapeError
@@ -65,11 +66,11 @@ def _tangents(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return e1, np.cross(n, e1)
 
 
-def symmetry_plane(V, F, axis: str = "x", max_tilt_deg: float = 30.0, samples: int = 2000, seed: int = 0):
+def symmetry_plane(V, F, axis: str = "x", max_tilt_deg: float = 30.0, samples: int = 1000, seed: int = 0):
     """(unit normal n, offset d) of the plane n . x = d through the mesh's (area-weighted) centroid whose
     reflection maps the mesh nearest onto itself, the normal within ``max_tilt_deg`` of world ``axis`` ("x", "y"
-    or "z"). Searched coarse to fine over tilts, scoring the mean squared distance from reflected sample vertices
-    to the nearest vertex."""
+    or "z"). The tilt minimises the mean squared distance from reflected sample vertices to the nearest vertex
+    (capped, so that a part out of symmetry weighs little): the best of a coarse grid, then Nelder-Mead."""
     if axis not in AXES:
         raise LieshapeError(f"symmetry axis: expected one of {', '.join(AXES)}, got {axis!r}")
     V = np.asarray(V, dtype=float)
@@ -78,25 +79,33 @@ def symmetry_plane(V, F, axis: str = "x", max_tilt_deg: float = 30.0, samples: i
     X = V[used]
     c = np.average(X, axis=0, weights=_weights(V, F)[used])
     tree = cKDTree(X)
+    cap = 0.05 * float(np.linalg.norm(X.max(axis=0) - X.min(axis=0)))  # a pair farther apart is no pair
     rng = np.random.default_rng(seed)
     P = X[rng.choice(len(X), min(samples, len(X)), replace=False)] - c
     a = np.eye(3)[AXES.index(axis)]
     e1, e2 = _tangents(a)
-    best, half = np.zeros(2), np.tan(np.radians(max_tilt_deg))
-    for _ in range(5):
-        g = np.linspace(-half, half, 11)
-        U, W = np.meshgrid(g + best[0], g + best[1], indexing="ij")
-        cand = np.column_stack([U.ravel(), W.ravel()])
-        N = a + cand[:, :1] * e1 + cand[:, 1:] * e2
-        N /= np.linalg.norm(N, axis=1)[:, None]
-        score = np.empty(len(N))
-        for i, n in enumerate(N):
-            dist, _ = tree.query(P - 2.0 * (P @ n)[:, None] * n + c)
-            score[i] = np.mean(dist**2)
-        best = cand[int(np.argmin(score))]
-        half *= 0.25
-    n = a + best[0] * e1 + best[1] * e2
-    n /= np.linalg.norm(n)
+
+    def normal(uv) -> np.ndarray:
+        n = a + uv[0] * e1 + uv[1] * e2
+        return n / np.linalg.norm(n)
+
+    def score(uv) -> float:
+        n = normal(uv)
+        dist, _ = tree.query(P - 2.0 * (P @ n)[:, None] * n + c, distance_upper_bound=cap)
+        return float(np.mean(np.minimum(dist, cap) ** 2))
+
+    half = np.tan(np.radians(max_tilt_deg))
+    g = np.linspace(-half, half, 5)
+    starts = [np.array([u, v]) for u in g for v in g]
+    best = min(starts, key=score)  # coarse, then Nelder-Mead from the best tilt
+    step = g[1] - g[0]
+    simplex = np.array([best, best + [step, 0.0], best + [0.0, step]])
+    res = minimize(score, best, method="Nelder-Mead", options={"initial_simplex": simplex, "xatol": 1e-5,
+                                                                 "fatol": 0.0, "maxiter": 200})  # fmt: skip
+    uv = res.x if res.fun <= score(best) else best
+    if np.hypot(*uv) > half:
+        uv = uv * half / np.hypot(*uv)
+    n = normal(uv)
     return n, float(n @ c)
 
 

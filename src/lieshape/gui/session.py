@@ -34,7 +34,7 @@ from ..meshes.unwrap import nearest_branch
 from ..registry import DEFAULT_HANDLE_WEIGHTS, HANDLE_WEIGHTS
 from .geodesic import ElementGeodesics, connected_to
 from .picking import grow_rings, surface_of, touching
-from .regions import mirror_elements, symmetry_plane
+from .regions import AXES, mirror_elements, symmetry_plane
 
 WEIGHTS = (DEFAULT_HANDLE_WEIGHTS, *(w for w in HANDLE_WEIGHTS if w != DEFAULT_HANDLE_WEIGHTS))  # default first
 
@@ -135,6 +135,7 @@ class HandleSession:
         self._geodesics: ElementGeodesics | None = None
         self._planes: dict[str, tuple[np.ndarray, float]] = {}
         self.lock = threading.RLock()
+        self._slow_lock = threading.Lock()  # the geodesics and symmetry planes (seconds): not the session's lock
         self.tris, self.owner = surface_of(self.F)
 
     # ------------------------------------------------------------------------------------------ queries
@@ -152,14 +153,17 @@ class HandleSession:
     @property
     def geodesics(self) -> ElementGeodesics:
         """Geodesic distances over the elements (set up on first use)."""
-        with self.lock:
+        with self._slow_lock:
             if self._geodesics is None:
                 self._geodesics = ElementGeodesics(self.V, self.F)
             return self._geodesics
 
+    def symmetry_plane_ready(self, axis: str) -> bool:
+        return axis in self._planes
+
     def symmetry_plane(self, axis: str) -> tuple[np.ndarray, float]:
         """The mesh's symmetry plane (n, d) near the plane through its centroid normal to ``axis`` (cached)."""
-        with self.lock:
+        with self._slow_lock:
             if axis not in self._planes:
                 self._planes[axis] = symmetry_plane(self.V, self.F, axis)
             return self._planes[axis]
@@ -366,11 +370,12 @@ class HandleSession:
     def grow_by(self, distance: float, index: int | None = None) -> int:
         """Grow a handle by every element within geodesic ``distance`` of it (a round band), never onto another
         handle's vertices nor through them; returns how many elements were added."""
+        geodesics = self.geodesics  # (first: not under the session's lock)
         with self.lock:
             k = self._index(index)
             r = self._distance(distance)
             h = self.handles[k]
-            near = self.geodesics.within_set(h.elements, r)
+            near = geodesics.within_set(h.elements, r)
             near = near[~self.blocked(k)[near]]
             grown = connected_to(self.adjacency, near, h.elements)
             added = len(grown) - len(h.elements)
@@ -382,11 +387,12 @@ class HandleSession:
     def shrink_by(self, distance: float, index: int | None = None) -> int:
         """Drop a handle's elements within geodesic ``distance`` of its border; a handle left empty is removed.
         Returns how many were dropped."""
+        geodesics = self.geodesics
         with self.lock:
             k = self._index(index)
             r = self._distance(distance)
             h = self.handles[k]
-            keep = self.geodesics.shrink(h.elements, r)
+            keep = geodesics.shrink(h.elements, r)
             dropped = len(h.elements) - len(keep)
             if dropped:
                 self._push(f"shrink handle {k + 1} by {r:.3g}")
@@ -400,10 +406,12 @@ class HandleSession:
         """Mirror a handle across the mesh's symmetry plane along ``axis``: the mirrored elements join it when they
         touch it (a selection across the plane made symmetric), else they make a new handle of its kind (fixed or
         moving, at rest), selected. Elements touching other handles are left out. Returns the handle's index."""
+        if axis not in AXES:
+            raise LieshapeError(f"symmetry axis: expected one of {', '.join(AXES)}, got {axis!r}")
+        n, d = self.symmetry_plane(axis)
         with self.lock:
             k = self._index(index)
             h = self.handles[k]
-            n, d = self.symmetry_plane(axis)
             mirrored = mirror_elements(self.V, self.F, h.elements, n, d)
             touches = bool(np.isin(self.F[mirrored], self.F[h.elements]).any())
             target = k if touches else None
