@@ -3,7 +3,7 @@ WebGL is slow), each checked on the server's state: the session's element sets, 
 
 On a bar standing along z, seen from the side: a brush click (a round patch of the brush radius, converted from
 pixels at the hit point by the page's camera), a Shift+drag box (the faces seen in it), a plane typed into the
-panel and applied with Enter, a handle mirrored across the symmetry plane, a pivot placed by a click and by typed
+panel and applied with Enter, a Ctrl+drag lasso, a handle mirrored across the symmetry plane, a pivot placed by a click and by typed
 numbers (Enter), a typed angle applied with Enter, Ctrl+Z / Ctrl+Shift+Z, the Redo button and the History list.
 
 Needs Debian's chromium (see tests/_browser.py); LIESHAPE_BROWSER_SHOTS=DIR keeps the screenshots.
@@ -137,15 +137,41 @@ def test_selection_tools_in_chromium(tmp_path):
                 np.testing.assert_array_equal(s.handles[2].elements, below)
                 np.testing.assert_array_equal(below, np.flatnonzero(C[:, 2] < 0.3))
 
+                # --- lasso: Ctrl+drag a quadrilateral on the y = -0.3 side just above the plane's handle
+                target = front & inside & np.isclose(C[:, 1], -0.3) & (C[:, 2] > 0.35) & (C[:, 2] < 0.6)
+                (lx0, ly0), (lx1, ly1) = px[target].min(axis=0) - 8, px[target].max(axis=0) + 8
+                quad = np.array([[lx0, ly0], [lx1, ly0], [lx1, ly1], [lx0, ly1], [lx0, ly0]])
+                path = np.concatenate([np.linspace(a, b, 8, endpoint=False) for a, b in zip(quad[:-1], quad[1:])])
+                lassoed = elements_in_region(cam, V, app.tris, app.owner, lasso=quad[:-1])
+                want = s.free(lassoed, None)  # (before the lasso's handle blocks them)
+                eye = np.array(client.camera.position)
+                page.keyboard.down("Control")
+                page.mouse.move(*path[0])
+                page.mouse.down()
+                for q in path[1:]:
+                    page.mouse.move(*q)
+                page.mouse.up()
+                page.keyboard.up("Control")
+                _wait(lambda: len(s.handles) == 4, "a handle from the lasso")
+                np.testing.assert_allclose(client.camera.position, eye, err_msg="the lasso moved the camera")
+                edge = (np.abs(px[:, 0] - lx0) < 2) | (np.abs(px[:, 0] - lx1) < 2)
+                edge |= (np.abs(px[:, 1] - ly0) < 2) | (np.abs(px[:, 1] - ly1) < 2)
+                odd = np.setxor1d(s.handles[3].elements, want)
+                assert set(odd) <= set(np.flatnonzero(edge)), f"lasso: {len(s.handles[3].elements)} faces, want "\
+                    f"{len(want)}; {deform.lasso.value[:200]} vs {quad.tolist()}"
+                assert len(want) > 5 and len(want) < len(lassoed), "the lasso should meet the plane's handle"
+                assert s.handles[3].fixed and front[s.handles[3].elements].all()
+                _shot(page, "lasso")
+
                 # --- mirror the brush patch across the x symmetry plane: a new fixed handle on the far side
                 _choose(page, "Handle", f"1: {s.handles[0].describe()}")
                 _wait(lambda: s.selected == 0, "handle 1 selected")
                 page.get_by_role("button", name="Mirror handle").click()
-                _wait(lambda: len(s.handles) == 4, "the mirrored handle")
+                _wait(lambda: len(s.handles) == 5, "the mirrored handle")
                 n, d = s.symmetry_plane("x")
                 assert abs(abs(n[0]) - 1) < 1e-6 and abs(d) < 1e-6
-                np.testing.assert_array_equal(s.handles[3].elements, mirror_elements(V, F, patch, n, d))
-                np.testing.assert_allclose(np.sort(C[s.handles[3].elements] * [-1, 1, 1], axis=0),
+                np.testing.assert_array_equal(s.handles[4].elements, mirror_elements(V, F, patch, n, d))
+                np.testing.assert_allclose(np.sort(C[s.handles[4].elements] * [-1, 1, 1], axis=0),
                                            np.sort(C[patch], axis=0), atol=1e-9)  # fmt: skip
 
                 # --- pivot of the moving handle: by a click on the mesh, then typed (Enter)

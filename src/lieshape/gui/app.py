@@ -34,7 +34,7 @@ from .extras import find_transfer
 from .files_tab import FilesTab
 from .guard import guarded_server, needs_token, new_token
 from .interpolate_tab import InterpolateTab
-from .page_keys import enter_script
+from .page_script import page_script
 from .picking import surface_of
 from .session import DeformEngine, HandleSession
 from .transfer_tab import TransferTab
@@ -104,7 +104,8 @@ class GuiApp:
         self.tabs = (self.deform_tab, self.interpolate_tab, self.transfer_tab, self.files_tab)
         self._build_gui()
         keys = {k: v for tab in self.tabs for k, v in getattr(tab, "enter_buttons", {}).items()}
-        self.origin_guard.page_script = enter_script(keys)  # Enter in a field presses its button
+        # Enter in a field presses its button; Ctrl+drag draws a lasso (page_script)
+        self.origin_guard.page_script = page_script(keys, lasso_field=self.deform_tab.lasso_label)
         self._load(np.asarray(V, dtype=float), np.asarray(F, dtype=np.int64), name)
 
     # ------------------------------------------------------------------------------------------ lifecycle

@@ -1,12 +1,11 @@
 """The Deform tab: handles made by clicking the mesh, their motions typed or dragged, the deformed mesh shown.
 
 Selections: a click takes a round brush patch (its radius in pixels, a geodesic distance on the mesh at the hit
-point: :mod:`.geodesic`, :mod:`.screen`) or one element (radius 0); Shift+drag takes the elements seen in a box;
-others come by plane, by mirroring a handle across the mesh's symmetry plane (:mod:`.regions`) and by growing or
+point: :mod:`.geodesic`, :mod:`.screen`) or one element (radius 0); Shift+drag takes the elements seen in a box,
+Ctrl+drag those in a lasso (drawn by the page script, :mod:`.page_script`); others come by plane, by mirroring a handle across the mesh's symmetry plane (:mod:`.regions`) and by growing or
 shrinking a handle by a geodesic distance. What a selection does is the click mode's: a new handle, added to or
 removed from the selected one, the handle selected, its pivot placed. Ctrl+Z / Ctrl+Shift+Z undo and redo (viser
-commands), Enter in a field presses its button (:data:`ENTER_BUTTONS`, a script the page gets from
-:mod:`.guard`).
+commands), Enter in a field presses its button (:data:`ENTER_BUTTONS`, the page script).
 
 The scene of the deformation view: the mesh in parts (the free faces, each handle's faces in its colour) and one
 gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the worker
@@ -16,6 +15,7 @@ changed.
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -74,7 +74,7 @@ class DeformTab(Tab):
         self.gizmo_scale = 1e-3
         self.last_pick: int | None = None
         self.last_brush: tuple | None = None  # (element, hit point, radius) of the last brush click
-        self.last_box: np.ndarray | None = None  # the elements of the last box
+        self.last_region: np.ndarray | None = None  # the elements of the last box or lasso
         self._parts: list = []
         self._gizmos: dict[int, Any] = {}  # viser transform controls
         self._parts_key = None
@@ -82,6 +82,7 @@ class DeformTab(Tab):
         self._syncing = False
         self._dragging = 0
         self.enter_buttons = ENTER_BUTTONS
+        self.lasso_label = "Lasso"
 
     def build(self, gui) -> None:
         self.click_mode = gui.add_dropdown("Click adds", CLICK_MODES, initial_value="new fixed handle")
@@ -104,7 +105,12 @@ class DeformTab(Tab):
             self.mirror_axis = gui.add_dropdown("Symmetry axis", AXES, initial_value="x")
             self.button(gui, "Mirror handle", self._on_mirror)
             self.through = gui.add_checkbox("Box takes hidden faces", False)
-            gui.add_markdown("Shift+drag in the view: a box selection, used as the click mode says.")
+            self.lasso = gui.add_text(self.lasso_label, "")
+            self.lasso.on_update(self.guarded("lasso", self._on_lasso))
+            gui.add_markdown(
+                "Shift+drag in the view: a box; Ctrl+drag: a lasso (its points, as fractions of the view, land in "
+                "the Lasso field). Both take the faces seen there, used as the click mode says."
+            )
         with gui.add_folder("Motion of the selected handle"):
             self.axis_in = gui.add_vector3("Axis", tuple(axis_vector(self.app.up)), step=0.1)
             self.angle_in = gui.add_number("Angle (deg)", 0.0, step=1.0)
@@ -418,16 +424,38 @@ class DeformTab(Tab):
 
     def _on_box(self, event) -> None:
         """Shift+drag: the elements seen in the box (or all in it, hidden ones too), by the click mode."""
+        self._region(event.client, "box", box=(event.screen_min, event.screen_max))
+
+    def _on_lasso(self, event) -> None:
+        """The Lasso field (Ctrl+drag types it): JSON [[x, y], ...] as fractions of the view."""
+        text = (self.lasso.value or "").strip()
+        if self._syncing or not text:
+            return
+        try:
+            points = np.asarray(json.loads(text), dtype=float).reshape(-1, 2)
+        except (ValueError, TypeError):
+            raise LieshapeError("the lasso: expected [[x, y], ...] with x, y fractions of the view") from None
+        self._region(event.client, "lasso", lasso=points)
+
+    def _region(self, client, what: str, box=None, lasso=None) -> None:
+        """The elements seen in a box or lasso given as fractions of the view, by the click mode."""
         app = self.app
         mode = self.click_mode.value
         if mode == "off" or app.current_view != self.view:
             return
-        cam = Camera.of(event.client.camera)
+        cam = self._camera(client)
+        if cam is None:
+            raise LieshapeError(f"the {what} needs the page's camera")
         size = np.array([cam.width, cam.height], dtype=float)
-        box = (np.asarray(event.screen_min) * size, np.asarray(event.screen_max) * size)
-        el = elements_in_region(cam, self.vertices, app.tris, app.owner, box=box, through=bool(self.through.value))
-        self.last_box = el
-        self.apply_selection(el, mode, event.client, "box")
+        if box is not None:
+            box = (np.asarray(box[0]) * size, np.asarray(box[1]) * size)
+        else:
+            lasso = np.asarray(lasso) * size
+        el = elements_in_region(
+            cam, self.vertices, app.tris, app.owner, box=box, lasso=lasso, through=bool(self.through.value)
+        )
+        self.last_region = el
+        self.apply_selection(el, mode, client, what)
         self.changed(gizmos=True)
 
     def _on_handle_pick(self, event) -> None:

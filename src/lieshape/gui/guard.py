@@ -13,7 +13,7 @@ with its own ``process_request`` (the static page) and connection handler. :func
 - Token: with a token every request's path must start with ``/TOKEN`` (the page at ``http://HOST:PORT/TOKEN/``,
   its websocket at ``ws://HOST:PORT/TOKEN``), compared in constant time; the prefix is removed before viser
   serves the file. :func:`needs_token` says when it is required (any host that is not loopback).
-- Page script: :attr:`OriginGuard.page_script` (a ``<script>`` element, e.g. :func:`.page_keys.enter_script`) is
+- Page script: :attr:`OriginGuard.page_script` (a ``<script>`` element: :func:`.page_script.page_script`) is
   added to the served page (``index.html``, before ``</body>``), gzip or not.
 - Errors: a connection whose handler raises (a malformed message: viser's deserialisation fails) and exceptions of
   message-handler tasks on the server's event loop are logged as one line each (``lieshape gui: ...``), not as
