@@ -66,7 +66,9 @@ def test_grow_and_shrink_by_distance_stay_round(plane):
     assert set(np.flatnonzero(e < 0.7 - 2 * H)) <= set(grown) and not set(np.flatnonzero(e > 0.7 + 2 * H)) & set(grown)
     shrunk = g.shrink(disk, 0.2)
     assert set(shrunk) <= set(disk)
-    assert set(np.flatnonzero(e < 0.3 - 2 * H)) <= set(shrunk) and not set(np.flatnonzero(e > 0.3 + 2 * H)) & set(shrunk)
+    assert set(np.flatnonzero(e < 0.3 - 2 * H)) <= set(shrunk) and not set(np.flatnonzero(e > 0.3 + 2 * H)) & set(
+        shrunk
+    )
     everything = np.arange(len(F))
     np.testing.assert_array_equal(g.shrink(everything, 0.5), everything)  # no border: nothing to shrink from
 

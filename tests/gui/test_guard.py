@@ -134,3 +134,24 @@ def test_failing_viser_callback_is_one_line(app, capfd):
     scene_api.print_awaited_callback_error(RuntimeError("kaboom"))
     err = capfd.readouterr().err.strip().splitlines()
     assert err == ["lieshape gui: message handler failed: RuntimeError: kaboom"] * 3
+
+
+@pytest.mark.parametrize("encoding", ["gzip", "identity"])
+def test_page_script_is_served_inside_the_page(encoding):
+    import gzip
+
+    a = _app(token="s3cret-T0ken")
+    try:
+        with urllib.request.urlopen(urllib.request.Request(a.url, headers={"Accept-Encoding": encoding})) as r:
+            body = r.read()
+            assert int(r.headers["Content-Length"]) == len(body)
+            if r.headers.get("Content-Encoding") == "gzip":
+                body = gzip.decompress(body)
+        html = body.decode()
+        assert html.count(a.origin_guard.page_script) == 1
+        assert html.index(a.origin_guard.page_script) < html.rindex("</body>")
+        assert '"Angle (deg)": "Apply motion"' in html and '"Lasso"' in html
+        other = urllib.request.urlopen(a.url + "index.html").read()  # the same page by its file name
+        assert a.origin_guard.page_script.encode() in (gzip.decompress(other) if other[:2] == b"\x1f\x8b" else other)
+    finally:
+        a.stop()

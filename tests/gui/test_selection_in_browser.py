@@ -3,8 +3,9 @@ WebGL is slow), each checked on the server's state: the session's element sets, 
 
 On a bar standing along z, seen from the side: a brush click (a round patch of the brush radius, converted from
 pixels at the hit point by the page's camera), a Shift+drag box (the faces seen in it), a plane typed into the
-panel and applied with Enter, a Ctrl+drag lasso, a handle mirrored across the symmetry plane, a pivot placed by a click and by typed
-numbers (Enter), a typed angle applied with Enter, Ctrl+Z / Ctrl+Shift+Z, the Redo button and the History list.
+panel and applied with Enter, a Ctrl+drag lasso, a handle mirrored across the symmetry plane, a pivot placed by a
+click and by typed numbers (Enter), a typed angle applied with Enter, Ctrl+Z / Ctrl+Shift+Z, the Redo button and
+the History list.
 
 Needs Debian's chromium (see tests/_browser.py); LIESHAPE_BROWSER_SHOTS=DIR keeps the screenshots.
 """
@@ -141,7 +142,8 @@ def test_selection_tools_in_chromium(tmp_path):
                 target = front & inside & np.isclose(C[:, 1], -0.3) & (C[:, 2] > 0.35) & (C[:, 2] < 0.6)
                 (lx0, ly0), (lx1, ly1) = px[target].min(axis=0) - 8, px[target].max(axis=0) + 8
                 quad = np.array([[lx0, ly0], [lx1, ly0], [lx1, ly1], [lx0, ly1], [lx0, ly0]])
-                path = np.concatenate([np.linspace(a, b, 8, endpoint=False) for a, b in zip(quad[:-1], quad[1:])])
+                edges = zip(quad[:-1], quad[1:], strict=True)
+                path = np.concatenate([np.linspace(a, b, 8, endpoint=False) for a, b in edges])
                 lassoed = elements_in_region(cam, V, app.tris, app.owner, lasso=quad[:-1])
                 want = s.free(lassoed, None)  # (before the lasso's handle blocks them)
                 eye = np.array(client.camera.position)
@@ -157,8 +159,10 @@ def test_selection_tools_in_chromium(tmp_path):
                 edge = (np.abs(px[:, 0] - lx0) < 2) | (np.abs(px[:, 0] - lx1) < 2)
                 edge |= (np.abs(px[:, 1] - ly0) < 2) | (np.abs(px[:, 1] - ly1) < 2)
                 odd = np.setxor1d(s.handles[3].elements, want)
-                assert set(odd) <= set(np.flatnonzero(edge)), f"lasso: {len(s.handles[3].elements)} faces, want "\
+                assert set(odd) <= set(np.flatnonzero(edge)), (
+                    f"lasso: {len(s.handles[3].elements)} faces, want "
                     f"{len(want)}; {deform.lasso.value[:200]} vs {quad.tolist()}"
+                )
                 assert len(want) > 5 and len(want) < len(lassoed), "the lasso should meet the plane's handle"
                 assert s.handles[3].fixed and front[s.handles[3].elements].all()
                 _shot(page, "lasso")

@@ -2,10 +2,11 @@
 
 Selections: a click takes a round brush patch (its radius in pixels, a geodesic distance on the mesh at the hit
 point: :mod:`.geodesic`, :mod:`.screen`) or one element (radius 0); Shift+drag takes the elements seen in a box,
-Ctrl+drag those in a lasso (drawn by the page script, :mod:`.page_script`); others come by plane, by mirroring a handle across the mesh's symmetry plane (:mod:`.regions`) and by growing or
-shrinking a handle by a geodesic distance. What a selection does is the click mode's: a new handle, added to or
-removed from the selected one, the handle selected, its pivot placed. Ctrl+Z / Ctrl+Shift+Z undo and redo (viser
-commands), Enter in a field presses its button (:data:`ENTER_BUTTONS`, the page script).
+Ctrl+drag those in a lasso (drawn by the page script, :mod:`.page_script`); others come by plane, by mirroring a
+handle across the mesh's symmetry plane (:mod:`.regions`) and by growing or shrinking a handle by a geodesic
+distance. What a selection does is the click mode's: a new handle, added to or removed from the selected one, the
+handle selected, its pivot placed. Ctrl+Z / Ctrl+Shift+Z undo and redo (viser commands), Enter in a field presses
+its button (:data:`ENTER_BUTTONS`, the page script).
 
 The scene of the deformation view: the mesh in parts (the free faces, each handle's faces in its colour) and one
 gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the worker

@@ -94,6 +94,6 @@ def page_script(enter_buttons: dict[str, str], lasso_field: str | None = None) -
     ``lasso_field``, Ctrl+drag draws a lasso whose points go into that field."""
 
     def js(value) -> str:
-        return json.dumps(value).replace("</", "<\\\\/")
+        return json.dumps(value).replace("</", "<\\/")
 
     return _TEMPLATE % {"buttons": js(dict(enter_buttons)), "lasso": js(lasso_field), "delay": PRESS_DELAY_MS}
