@@ -116,3 +116,15 @@ def test_a_radius_solves_near_the_sources_only_and_agrees(plane):
     e = np.linalg.norm(C - C[f], axis=1)
     differ = np.setxor1d(g.within_point(f, C[f], r), np.flatnonzero(whole <= r))
     assert (np.abs(e[differ] - r) < H).all()
+
+
+def test_tets_near_a_point_agree_with_the_whole_solve():
+    V, T = tet_bar()
+    g = ElementGeodesics(V, T)
+    C = V[T].mean(axis=1)
+    f = int(np.argmin(np.linalg.norm(C - C.mean(axis=0), axis=1)))
+    r = 0.5
+    local, whole = g.from_point(f, C[f], r), g.from_point(f, C[f])
+    near = whole <= r
+    np.testing.assert_allclose(local[near], whole[near], rtol=1e-12)
+    np.testing.assert_array_equal(g.within_point(f, C[f], r), np.flatnonzero(near))
