@@ -127,3 +127,14 @@ def test_mirror_makes_a_new_handle_or_a_symmetric_one():
     assert s.mirror("x") == 0
     el = s.handles[0].elements
     np.testing.assert_allclose(np.sort(C[el] * [-1, 1, 1], axis=0), np.sort(C[el], axis=0), atol=1e-9)
+
+
+def test_a_pivot_at_a_rest_point_puts_the_gizmo_where_it_maps(plane):
+    V, F, C = plane
+    s = HandleSession(V, F)
+    s.add_handle(np.flatnonzero(np.linalg.norm(C - [0.5, 0, 0], axis=1) < 0.2), fixed=False)
+    s.set_motion(axis=[1, 1, 0], angle_deg=70.0, translate=[0.1, -0.2, 0.3])
+    h = s.handles[0]
+    q = np.array([0.4, 0.3, 0.5])  # a point of the shown (posed) space
+    s.set_pivot(h.rest_point(q))
+    np.testing.assert_allclose(s.handles[0].gizmo_pose()[1], q, atol=1e-12)

@@ -314,15 +314,21 @@ class DeformTab(Tab):
         except Exception as exc:  # noqa: BLE001
             self.app.error("click", exc, event.client)
 
-    def _hit(self, origin, direction) -> tuple[int, np.ndarray] | None:
-        """(element, world point) where the ray first meets the shown mesh, or None."""
+    def _hit(self, origin, direction) -> tuple[int, np.ndarray, np.ndarray] | None:
+        """(element, point on the shown mesh, the same point on the rest mesh) where the ray first meets the shown
+        mesh, or None. The rest point has the hit's barycentric coordinates in the rest triangle."""
         o = np.asarray(origin, dtype=float).reshape(3)
         d = np.asarray(direction, dtype=float).reshape(3)
-        t = ray_hits(self.vertices, self.app.tris, o, d)
+        X, tris = self.vertices, self.app.tris
+        t = ray_hits(X, tris, o, d)
         if t.size == 0 or not np.isfinite(t.min()):
             return None
         k = int(np.argmin(t))
-        return int(self.app.owner[k]), o + t[k] * d
+        q = o + t[k] * d
+        a, b, c = X[tris[k]]
+        uv = np.linalg.lstsq(np.column_stack([b - a, c - a]), q - a, rcond=None)[0]
+        rest = self.app.V[tris[k]].T @ np.array([1.0 - uv.sum(), uv[0], uv[1]])
+        return int(self.app.owner[k]), q, rest
 
     def _camera(self, client) -> Camera | None:
         if client is None:
@@ -344,10 +350,11 @@ class DeformTab(Tab):
         self.last_pick = None if hit is None else hit[0]
         if hit is None:
             return None
-        el, point = hit
+        el, point, rest = hit
         s = app.session
-        if mode == "set pivot":
-            s.set_pivot(point, index=s.selected_index())
+        if mode == "set pivot":  # where the click is on the shown mesh: the gizmo goes there
+            k = s.selected_index()
+            s.set_pivot(s.handles[k].rest_point(point), index=k)
             app.say("pivot placed", "at " + ", ".join(f"{x:.4g}" for x in point), "blue", client)
             self.changed(gizmos=True)
             return el
@@ -355,10 +362,10 @@ class DeformTab(Tab):
         radius_px = float(self.brush.value)
         if cam is None or radius_px <= 0:
             self._one(el, mode, client)
-        else:
+        else:  # the patch on the rest mesh about the rest point of the hit
             radius = cam.world_radius(radius_px, point)
-            self.last_brush = (el, point, radius)
-            self.apply_selection(s.geodesics.within_point(el, point, radius), mode, client, "brush", seed=el)
+            self.last_brush = (el, rest, radius)
+            self.apply_selection(s.geodesics.within_point(el, rest, radius), mode, client, "brush", seed=el)
         self.changed(gizmos=True)
         return el
 

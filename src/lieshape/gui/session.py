@@ -81,6 +81,11 @@ class HandleSpec:
         """The 4x4 map of the handle (identity when fixed)."""
         return np.eye(4) if self.fixed else self.motion().matrix(1.0)
 
+    def rest_point(self, point) -> np.ndarray:
+        """The point the handle's map takes to ``point`` (a pivot there puts the gizmo at ``point``)."""
+        T = self.matrix()
+        return np.linalg.solve(T[:3, :3], np.asarray(point, dtype=float).reshape(3) - T[:3, 3])
+
     def gizmo_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """(wxyz, position) of a transform gizmo at rest at ``center`` with the world axes: the handle's map."""
         if self.fixed:
