@@ -104,3 +104,17 @@ def test_lasso_field_plane_mirror_and_history(app):
     assert len(s.handles) == 1 and deform.history.options[-1] == "3: mirror handle 1 across y (undone)"
     deform._on_redo(None)
     assert len(s.handles) == 2
+
+
+def test_a_brush_click_on_a_handle_in_a_new_mode_selects_it(app):
+    V, F, deform, s = app.V, app.F, app.deform_tab, app.session
+    C = V[F].mean(axis=1)
+    client = _client()
+    side = np.isclose(C[:, 0], 0.3)
+    deform.brush.value = 20.0
+    faces = [int(np.flatnonzero(side)[np.argmin(np.abs(C[side, 2] - z) + np.abs(C[side, 1]))]) for z in (0.5, 1.5)]
+    for f in faces:
+        deform.click(*_ray(client, C[f]), client)
+    assert len(s.handles) == 2 and s.selected == 1 and len(s.handles[0].elements) > 5
+    deform.click(*_ray(client, C[faces[0]] + [0, 0, 0.03]), client)  # inside handle 1's patch
+    assert len(s.handles) == 2 and s.selected == 0

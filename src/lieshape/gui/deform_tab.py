@@ -360,7 +360,7 @@ class DeformTab(Tab):
             return el
         cam = self._camera(client)
         radius_px = float(self.brush.value)
-        if cam is None or radius_px <= 0:
+        if cam is None or radius_px <= 0 or (mode.startswith("new") and s.handle_of(el) is not None):
             self._one(el, mode, client)
         else:  # the patch on the rest mesh about the rest point of the hit
             radius = cam.world_radius(radius_px, point)
@@ -370,7 +370,8 @@ class DeformTab(Tab):
         return el
 
     def _one(self, el: int, mode: str, client) -> None:
-        """A click taking one element (brush radius 0): clicking the selected handle's element toggles it."""
+        """A click taking one element (brush radius 0, or a click on a handle in a "new" mode: it selects it);
+        clicking the selected handle's element toggles it."""
         app, s = self.app, self.app.session
         k = s.handle_of(el)
         if mode == "select handle" or (k is not None and mode.startswith("new")):
