@@ -99,8 +99,10 @@ def test_lasso_field_plane_mirror_and_history(app):
     assert np.linalg.norm(got[:, None] - C[target][None], axis=2).min(axis=1).max() < 0.05
     assert deform.history.value == "3: mirror handle 1 across y"
     assert deform.history.options[0] == "0: start" and len(deform.history.options) == 4
-    deform.history.value = "1: add handle 1"
-    deform._on_history(None)
+    assert app.wait_idle(60)  # (a refresh rewrites the list)
+    deform.history.value = "1: add handle 1"  # as the page sets it, then its callback with the page's client
+    assert len(s.handles) == 3, "a value set by the server must not move in the history"
+    deform._on_history(SimpleNamespace(client=client))
     assert len(s.handles) == 1 and deform.history.options[-1] == "3: mirror handle 1 across y (undone)"
     deform._on_redo(None)
     assert len(s.handles) == 2

@@ -438,7 +438,7 @@ class DeformTab(Tab):
     def _on_lasso(self, event) -> None:
         """The Lasso field (Ctrl+drag types it): JSON [[x, y], ...] as fractions of the view."""
         text = (self.lasso.value or "").strip()
-        if self._syncing or not text:
+        if getattr(event, "client", None) is None or not text:  # set by the server, or empty
             return
         try:
             points = np.asarray(json.loads(text), dtype=float).reshape(-1, 2)
@@ -523,7 +523,7 @@ class DeformTab(Tab):
         self.changed(gizmos=True)
 
     def _on_history(self, event) -> None:
-        if self._syncing:
+        if getattr(event, "client", None) is None:  # the panel's own update (viser calls back at once, no client)
             return
         step = int(str(self.history.value).split(":", 1)[0])
         self.app.session.go_to(step)
