@@ -320,6 +320,7 @@ class DeformTab(Tab):
         o = np.asarray(origin, dtype=float).reshape(3)
         d = np.asarray(direction, dtype=float).reshape(3)
         X, tris = self.vertices, self.app.tris
+        assert X is not None  # set by reset() when a mesh opens
         t = ray_hits(X, tris, o, d)
         if t.size == 0 or not np.isfinite(t.min()):
             return None
