@@ -16,6 +16,7 @@ from pathlib import Path
 
 BENCHMARKS = {
     "affine": ("affine", "bench_affine"),
+    "bbw": ("bbw", "bench_bbw"),
     "deform": ("deform", "bench_deform"),
     "interpolate": ("interpolate", "bench_interpolate"),
     "interpolate-accuracy": ("interpolate_accuracy", "bench_interpolate_accuracy"),

@@ -12,11 +12,17 @@ def register(sub) -> None:
     p = sub.add_parser(
         "bench",
         help="run a benchmark: " + ", ".join(_names()),
-        epilog=examples("lieshape bench affine --json", "lieshape bench deform --n 20000"),
+        epilog=examples(
+            "lieshape bench affine --json", "lieshape bench deform --n 20000", "lieshape bench bbw --handles 20"
+        ),
     )
     p.add_argument("name", help="benchmark name: " + ", ".join(_names()))
     p.add_argument("--json", action="store_true", help="print one JSON object of the figures")
     p.add_argument("--n", type=count(1), default=None, help="problem size (benchmark-specific default)")
+    p.add_argument("--handles", type=count(2), default=None, help="bbw: the number of handles (default 12)")
+    p.add_argument(
+        "--mesh", default=None, help="bbw: dragon (20k faces, default), armadillo (86k) or horse-camel (107 markers)"
+    )
     p.set_defaults(func=cmd_bench)
 
 
@@ -34,7 +40,10 @@ def cmd_bench(args) -> int:
     from ..io.progress import stage
 
     stage(f"benchmark {args.name}")
-    figures = benchmark(args.name)(n=args.n)
+    extra = {key: v for key in ("handles", "mesh") if (v := getattr(args, key)) is not None}
+    if extra and args.name != "bbw":
+        raise LieshapeError(f"--{next(iter(extra))} is an option of the bbw benchmark only")
+    figures = benchmark(args.name)(n=args.n, **extra)
     if args.json:
         print(json.dumps(figures))
     else:

@@ -37,6 +37,10 @@ solvers), ``kkt`` (their check), ``cache``.
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+from collections.abc import Iterator
+
 import numpy as np
 
 from ...errors import LieshapeError
@@ -50,7 +54,7 @@ from .primal import solve_primal
 from .problem import CLEANUP_TOL, REFINE_ABOVE, Problem, clean, row_error, tolerance, unit_rows
 from .reference import REFERENCE_SOLVERS, solve_reference
 
-__all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy"]
+__all__ = ["CLEANUP_TOL", "SOLVERS", "bbw_dual", "biharmonic_dual", "biharmonic_energy", "solve_stats"]
 
 SOLVERS = ("active-set", "dual-active-set", "primal-active-set", *REFERENCE_SOLVERS)
 _DUAL_MAX_HANDLES = 8  # "active-set": more handles than this go to the primal solver (the crossover of their costs)
@@ -59,6 +63,20 @@ _DUAL_MAX_ENTRIES = 16000  # "active-set": a dual working set beyond this (its d
 _DUAL_MAX_ROW_ERROR = 1e-7  # "active-set": plain solves whose rows sum to 1 only to worse than this (8e-7 on the
 # bar of 1000 x 1 x 1 segments, 8e-6 at 410k faces) go to the primal solver, whose solves are refined (the dual's
 # Green's functions are not)
+_STATS: contextvars.ContextVar[dict | None] = contextvars.ContextVar("bbw_stats", default=None)
+
+
+@contextlib.contextmanager
+def solve_stats() -> Iterator[dict]:
+    """A dict that the weights solved inside the block fill (for benchmarks): ``solver`` (the one that ran),
+    ``iterations`` (its solves) and ``kkt`` (``Qff, B, X, A``, what :func:`.kkt.check_kkt` checked), of the last
+    solve; empty where the unbounded optimum was feasible."""
+    stats: dict = {}
+    token = _STATS.set(stats)
+    try:
+        yield stats
+    finally:
+        _STATS.reset(token)
 
 
 def biharmonic_dual(V, F, handles, *, cache_dir=None) -> np.ndarray:
@@ -145,7 +163,14 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
     if Xu.min() >= -tol:
         return P.assemble(clean(Xu, tol))  # the unbounded optimum is feasible, hence optimal
     X = None
-    with status(f"BBW weights ({P.m} elements, {P.k} handles)", unit=" solves") as tick:
+    stats = _STATS.get()
+    with status(f"BBW weights ({P.m} elements, {P.k} handles)", unit=" solves") as shown:
+        solves = [0]
+
+        def tick(text: str = "") -> None:
+            solves[0] += 1
+            shown(text)
+
         if solver == "dual-active-set":
             try:
                 X, A = solve_active_set(P.Qff, P.B, green=green, X0=X0, max_entries=max_entries, log=tick)
@@ -154,5 +179,8 @@ def _bbw(V, F, handles, solver: str) -> np.ndarray:
                 X = None
         if X is None:
             X, A = solve_primal(P.Qff, P.B, X0, log=tick, gradient=P.gradient if refine else None)
+            solver = "primal-active-set"
+    if stats is not None:
+        stats.update(solver=solver, iterations=solves[0], kkt=(P.Qff, P.B, X, A))
     check_kkt(P.Qff, P.B, X, A, tol=max(KKT_TOL, tol))
     return P.assemble(clean(X, tol))
