@@ -64,6 +64,35 @@ class SparseSolver:
         return x
 
 
+def _cvxopt():
+    try:
+        import cvxopt
+        import cvxopt.amd
+        import cvxopt.cholmod
+    except ImportError:  # pragma: no cover - cvxopt is a dependency
+        raise LieshapeError("sparse Cholesky in AMD order needs cvxopt (pip install cvxopt)") from None
+    return cvxopt
+
+
+def _lower(K: sp.spmatrix, cvxopt):
+    """K's lower triangle as cvxopt takes it fastest: column-sorted triplets of that triangle alone."""
+    L = sp.tril(K, format="csc")
+    L.sort_indices()
+    T = L.tocoo()  # column-major, rows sorted
+    return cvxopt.spmatrix(
+        cvxopt.matrix(np.asarray(T.data, dtype=np.float64)),
+        cvxopt.matrix(np.asarray(T.row, dtype=np.int64)),
+        cvxopt.matrix(np.asarray(T.col, dtype=np.int64)),
+        T.shape,
+    )
+
+
+def amd_order(K: sp.spmatrix) -> np.ndarray:
+    """The AMD order (int64) of symmetric K's pattern (cvxopt's AMD, the one :func:`cholmod_factor` uses)."""
+    cvxopt = _cvxopt()
+    return np.asarray(cvxopt.amd.order(_lower(K, cvxopt)), dtype=np.int64).ravel()
+
+
 def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
     """CHOLMOD's supernodal Cholesky (cvxopt) of symmetric positive definite K in the order ``perm`` (AMD's when
     None), used exactly as given: by default CHOLMOD also tries its own AMD and keeps whichever fills less, which
@@ -72,21 +101,8 @@ def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
 
     CHOLMOD reads K's lower triangle; it is handed over as column-sorted triplets of that triangle alone (cvxopt
     takes those in several times faster than unsorted triplets of both triangles)."""
-    try:
-        import cvxopt
-        import cvxopt.amd
-        import cvxopt.cholmod
-    except ImportError:  # pragma: no cover - cvxopt is a dependency
-        raise LieshapeError("sparse Cholesky in AMD order needs cvxopt (pip install cvxopt)") from None
-    L = sp.tril(K, format="csc")
-    L.sort_indices()
-    T = L.tocoo()  # column-major, rows sorted
-    A = cvxopt.spmatrix(
-        cvxopt.matrix(np.asarray(T.data, dtype=np.float64)),
-        cvxopt.matrix(np.asarray(T.row, dtype=np.int64)),
-        cvxopt.matrix(np.asarray(T.col, dtype=np.int64)),
-        T.shape,
-    )
+    cvxopt = _cvxopt()
+    A = _lower(K, cvxopt)
     saved = dict(cvxopt.cholmod.options)
     cvxopt.cholmod.options.update({"supernodal": 2, "postorder": postorder, "nmethods": 1})
     try:
@@ -104,12 +120,12 @@ def cholmod_factor(K: sp.spmatrix, perm=None, *, postorder: bool = True):
 
 
 class AmdCholesky:
-    """Factor K (n x n, symmetric positive definite) by CHOLMOD's supernodal Cholesky in AMD order (cvxopt);
-    ``solve(B)``. For a matrix solved once or twice (see the module docstring)."""
+    """Factor K (n x n, symmetric positive definite) by CHOLMOD's supernodal Cholesky in AMD order (cvxopt), or in
+    the order ``perm`` where given; ``solve(B)``. For a matrix solved once or twice (see the module docstring)."""
 
-    def __init__(self, K: sp.spmatrix):
+    def __init__(self, K: sp.spmatrix, perm=None):
         self.n = K.shape[0]
-        self._F, _, self._cvxopt = cholmod_factor(K)
+        self._F, _, self._cvxopt = cholmod_factor(K, perm)
 
     def solve(self, B: np.ndarray) -> np.ndarray:
         B = np.asarray(B, dtype=np.float64)

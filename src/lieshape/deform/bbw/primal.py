@@ -35,11 +35,12 @@ from __future__ import annotations
 
 import hashlib
 
+import numba as nb
 import numpy as np
 import scipy.sparse as sp
 
 from ...errors import NumericalError
-from ...linalg.cholesky import AmdCholesky
+from ...linalg.cholesky import AmdCholesky, amd_order
 
 __all__ = ["solve_primal"]
 
@@ -63,7 +64,13 @@ def start_support(X0: np.ndarray) -> np.ndarray:
 
 
 def reduced_system(Qff: sp.csr_matrix, B: np.ndarray, S: np.ndarray, ref: np.ndarray):
-    """Reduced Hessian H, right-hand side, and the map back: x_S = c_S + N y on the support entries (rows_e, cols_e)."""
+    """Reduced Hessian H (its lower triangle, CSC), right-hand side, and the map back: x_S = c_S + N y on the
+    support entries (rows_e, cols_e).
+
+    With ``r = ref(i)``, ``H_{(i,j),(i',j')} = Q_ii' (d_jj' - d_jr' - d_rj' + d_rr')`` (``N^T blockdiag_j(Q_SjSj) N``
+    entry by entry: each of y's entries moves its own x and, negated, its row's reference), assembled in one pass
+    over Q's stencil (:func:`_lower_hessian`); ``g = N^T (K_S c_S + b_S)``, where ``K_S c_S`` is ``Qff R`` on the
+    support (R: each row's reference column, 1)."""
     n, k = B.shape
     cols_e, rows_e = np.nonzero(S.T)  # support entries, column-major
     ns = len(rows_e)
@@ -78,29 +85,93 @@ def reduced_system(Qff: sp.csr_matrix, B: np.ndarray, S: np.ndarray, ref: np.nda
         (np.concatenate([np.ones(nv), -np.ones(nv)]), (np.concatenate([ve, refe]), np.concatenate([vids, vids]))),
         shape=(ns, nv),
     )
-    starts = np.searchsorted(cols_e, np.arange(k + 1))
-    blocks = []
-    for c in range(k):
-        idx = rows_e[starts[c] : starts[c + 1]]
-        blocks.append(Qff[idx][:, idx])
-    KS = sp.block_diag(blocks, format="csr")
+    vrow = rows_e[ve]
+    by_elem = np.argsort(vrow, kind="stable")  # each element's variables
+    vptr = np.searchsorted(vrow[by_elem], np.arange(n + 1))
+    Q = Qff.tocsr()
+    indptr, indices, data = _lower_hessian(
+        Q.indptr.astype(np.int64), Q.indices.astype(np.int64), Q.data, vptr, by_elem, ref.astype(np.int64), cols_e[ve]
+    )
+    H = sp.csc_matrix((data, indices, indptr), shape=(nv, nv))
+    R = np.zeros((n, k))
+    R[np.arange(n), ref] = 1.0
+    Wg = np.asarray(Q @ R) + B  # K_S c_S + b_S on every support entry
+    g = Wg[rows_e[ve], cols_e[ve]] - Wg[rows_e[ve], ref[rows_e[ve]]]
     cS = (~isvar).astype(float)
-    bS = B[rows_e, cols_e]
-    H = (N.T @ KS @ N).tocsr()
-    g = N.T @ (KS @ cS + bS)
     return H, g, N, cS, rows_e, cols_e
 
 
-def face_optimum(Qff, B, S, ref, gradient=None) -> np.ndarray:
+@nb.njit(cache=True)
+def _lower_hessian(indptr, indices, data, vptr, vars_, ref, vcol):
+    """The lower triangle of the reduced Hessian (see :func:`reduced_system`) as CSC arrays (rows unsorted): column
+    ``c`` (a variable of element ``i'`` in column ``vcol[c]``) holds the variables ``v >= c`` of the elements in Q's
+    stencil of ``i'``; ``vars_[vptr[i]:vptr[i + 1]]`` are element i's variables."""
+    n = vptr.shape[0] - 1
+    nv = vcol.shape[0]
+    counts = np.zeros(nv + 1, dtype=np.int64)
+    for ip in range(n):
+        rp = ref[ip]
+        for a in range(vptr[ip], vptr[ip + 1]):
+            c = vars_[a]
+            jp = vcol[c]
+            m = 0
+            for t in range(indptr[ip], indptr[ip + 1]):
+                i = indices[t]
+                r = ref[i]
+                for b in range(vptr[i], vptr[i + 1]):
+                    v = vars_[b]
+                    j = vcol[v]
+                    if v >= c and (j == jp) - (j == rp) - (r == jp) + (r == rp) != 0:
+                        m += 1
+            counts[c + 1] = m
+    ptr = np.cumsum(counts)
+    rows = np.empty(ptr[-1], dtype=np.int64)
+    vals = np.empty(ptr[-1])
+    for ip in range(n):
+        rp = ref[ip]
+        for a in range(vptr[ip], vptr[ip + 1]):
+            c = vars_[a]
+            jp = vcol[c]
+            p = ptr[c]
+            for t in range(indptr[ip], indptr[ip + 1]):
+                i = indices[t]
+                r = ref[i]
+                for b in range(vptr[i], vptr[i + 1]):
+                    v = vars_[b]
+                    j = vcol[v]
+                    coef = (j == jp) - (j == rp) - (r == jp) + (r == rp)
+                    if v >= c and coef != 0:
+                        rows[p] = v
+                        vals[p] = data[t] * coef
+                        p += 1
+    return ptr, rows, vals
+
+
+def element_rank(Qff: sp.csr_matrix) -> np.ndarray:
+    """Each element's position in an AMD order of Q's stencil: the reduced Hessians' variables are factored in this
+    order, element by element (one ordering for every iteration, where AMD of each H costs as much as its symbolic
+    analysis and fills more)."""
+    perm = amd_order(Qff)
+    rank = np.empty_like(perm)
+    rank[perm] = np.arange(len(perm))
+    return rank
+
+
+def face_optimum(Qff, B, S, ref, gradient=None, rank=None) -> np.ndarray:
     """The minimiser with x = 0 off S and rows summing to one; with ``gradient`` (X -> ``Qff X + B`` computed more
-    accurately: :meth:`.problem.Problem.gradient`) refined by one step of it."""
+    accurately: :meth:`.problem.Problem.gradient`) refined by one step of it. ``rank``: :func:`element_rank` (the
+    factor's order; AMD of H where None)."""
     n, k = B.shape
     H, g, N, cS, rows_e, cols_e = reduced_system(Qff, B, S, ref)
     X = np.zeros((n, k))
     if not H.shape[0]:
         X[rows_e, cols_e] = cS
         return X
-    factor = AmdCholesky(H)  # factored once: AMD's cheaper order
+    perm = None
+    if rank is not None:
+        var = cols_e != ref[rows_e]
+        perm = np.lexsort((cols_e[var], rank[rows_e[var]]))
+    factor = AmdCholesky(H, perm)  # factored once
     y = factor.solve(-g)
     X[rows_e, cols_e] = cS + N @ y
     if gradient is not None:
@@ -130,12 +201,13 @@ def solve_primal(
     ref = np.argmax(np.where(S, X, -np.inf), axis=1)
     seen: set[bytes] = set()
     rows = np.arange(n)
+    rank = element_rank(Qff)
     for it in range(MAX_ITER):
         key = hashlib.sha1(np.packbits(S).tobytes()).digest()
         if key in seen:
             raise NumericalError("bbw primal active-set solver cycled; try solver='dual-active-set' or 'clarabel'")
         seen.add(key)
-        X = face_optimum(Qff, B, S, ref, gradient)
+        X = face_optimum(Qff, B, S, ref, gradient, rank)
         A = multipliers(Qff, B, S, X, gradient)
         neg_x = S & (X < -DROP_TOL)
         scale = max(float(np.abs(A).max()), 1e-300)
