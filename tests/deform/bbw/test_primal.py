@@ -43,3 +43,25 @@ def test_primal_start_support_is_bounded():
     S = pmod.start_support(X0)
     assert S.sum() <= pmod.START_MEAN_SUPPORT * 50
     assert S[np.arange(50), X0.argmax(axis=1)].all()
+
+
+def test_reduced_hessian_is_the_null_space_product():
+    """The entry-by-entry assembly equals N^T blockdiag_j(Q_SjSj) N formed by scipy, on a random support."""
+    import scipy.sparse as sp
+
+    from _bbw import single_face_markers
+    from lieshape.deform.bbw.problem import Problem
+
+    V, F = MESHES["cylinder"]()
+    P = Problem(V, F, single_face_markers(F, 7))
+    rng = np.random.default_rng(3)
+    S = rng.random(P.B.shape) < 0.4
+    ref = rng.integers(0, 7, len(S))
+    S[np.arange(len(S)), ref] = True
+    H, g, N, cS, rows_e, cols_e = pmod.reduced_system(P.Qff, P.B, S, ref)
+    starts = np.searchsorted(cols_e, np.arange(8))
+    KS = sp.block_diag([P.Qff[rows_e[a:b]][:, rows_e[a:b]] for a, b in zip(starts[:-1], starts[1:])], format="csr")
+    H_ref = N.T @ KS @ N
+    assert abs(sp.tril(H_ref) - H).max() <= 1e-14 * abs(H_ref).max()
+    assert sp.triu(H, 1).nnz == 0
+    np.testing.assert_allclose(g, N.T @ (KS @ cS + P.B[rows_e, cols_e]), rtol=0, atol=1e-14 * np.abs(g).max())
