@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from _bbw import MESHES, single_face_markers
 from lieshape.bench.bbw import patch_handles, vertex_handles
 from lieshape.cli.main import main

@@ -60,7 +60,8 @@ def test_reduced_hessian_is_the_null_space_product():
     S[np.arange(len(S)), ref] = True
     H, g, N, cS, rows_e, cols_e = pmod.reduced_system(P.Qff, P.B, S, ref)
     starts = np.searchsorted(cols_e, np.arange(8))
-    KS = sp.block_diag([P.Qff[rows_e[a:b]][:, rows_e[a:b]] for a, b in zip(starts[:-1], starts[1:])], format="csr")
+    cuts = zip(starts[:-1], starts[1:], strict=True)
+    KS = sp.block_diag([P.Qff[rows_e[a:b]][:, rows_e[a:b]] for a, b in cuts], format="csr")
     H_ref = N.T @ KS @ N
     assert abs(sp.tril(H_ref) - H).max() <= 1e-14 * abs(H_ref).max()
     assert sp.triu(H, 1).nnz == 0
