@@ -9,9 +9,10 @@ Each element ``i`` keeps one reference column ``r(i)`` in ``S`` whose entry is e
 ``x_i r(i) = 1 - sum_{j != r(i)} x_ij``, so the free entries ``y`` enter through a sparse null-space basis ``N``
 (``x = c + N y``) and the reduced Hessian ``H = N^T blockdiag_j(Q_SjSj) N`` is sparse and positive definite (a
 2-ring stencil per column, coupled element-wise through the reference). One sparse Cholesky of ``H`` per
-iteration (:class:`lieshape.linalg.cholesky.AmdCholesky`: a matrix factored once and solved once); elements whose
-support is a single column (``x_i = e_j``) and the zero entries cost nothing. An iteration's cost is that
-factorisation, whose size is the number of positive entries.
+iteration (:class:`lieshape.linalg.cholesky.AmdCholesky`: a matrix factored once and solved once), assembled entry
+by entry (:func:`reduced_system`) and factored in one element-level order computed once (:func:`element_rank`);
+elements whose support is a single column (``x_i = e_j``) and the zero entries cost nothing. An iteration's cost
+is that factorisation, whose size is the number of support entries.
 
 Multipliers: with ``G = Q X + B``, ``lambda_i = -mean_{j in S_i} G_ij`` (stationarity on the support) and
 ``alpha_ij = G_ij + lambda_i`` off the support. KKT: ``x >= 0`` on S, ``alpha >= 0`` off S.
