@@ -48,3 +48,12 @@ def test_solve_stats_hold_what_the_check_passed():
 def test_handles_option_is_refused_by_other_benchmarks(capsys):
     assert main(["bench", "affine", "--handles", "8"]) == 2
     assert "bbw benchmark only" in capsys.readouterr().err
+
+
+def test_peer_runs_libigl_in_a_child_process():
+    from lieshape.bench.bbw import run_peer
+
+    V, F = MESHES["bar"]()
+    b, bc = vertex_handles(F, patch_handles(V, F, 2, size=2))
+    cpu, wall, timed_out = run_peer(V, F, b, bc)
+    assert not timed_out and 0.0 < cpu and 0.0 < wall

@@ -89,6 +89,7 @@ def _peer(V, F, b, bc, queue) -> None:
 def run_peer(V, F, b, bc, limit: float = PEER_LIMIT_S) -> tuple[float, float, bool]:
     """libigl's ``igl.bbw`` in a child process: (CPU s, wall s, timed out), stopped after ``limit`` seconds."""
     import multiprocessing as mp
+    import queue
 
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
@@ -96,13 +97,18 @@ def run_peer(V, F, b, bc, limit: float = PEER_LIMIT_S) -> tuple[float, float, bo
     t = time.perf_counter()
     p.start()
     try:
-        cpu, wall, _ = q.get(timeout=limit)
-        p.join()
-        return cpu, wall, False
-    except Exception:  # queue.Empty: over the limit
-        p.kill()
-        p.join()
+        while time.perf_counter() - t < limit:
+            try:
+                cpu, wall, _ = q.get(timeout=1.0)
+                return cpu, wall, False
+            except queue.Empty:
+                if not p.is_alive() and q.empty():
+                    raise LieshapeError(f"libigl's bbw failed (exit code {p.exitcode})") from None
         return limit, time.perf_counter() - t, True
+    finally:
+        if p.is_alive():
+            p.kill()
+        p.join()
 
 
 def bench_bbw(n: int | None = None, handles: int | None = None, mesh: str = "dragon", peer: bool = True) -> dict:
