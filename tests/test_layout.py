@@ -35,12 +35,12 @@ RANKS = {
     "deform": 6,
     "transfer": 7,  # marker correspondence uses deform's weights
     "gui": 8,
-    "bench": 8,
     "batch": 8,  # Dask jobs over transfer; imports dask and zarr inside functions only
     "render": 8,
-    "compare": 9,  # reports over bench's scenarios and render's pictures
-    "lieshape": 10,
-    "cli": 11,
+    "bench": 9,  # ``bench gui`` times the browser app
+    "compare": 10,  # reports over bench's scenarios and render's pictures
+    "lieshape": 11,
+    "cli": 12,
 }
 
 

@@ -20,6 +20,7 @@ __all__ = [
     "AFFINE_INTERPOLATION",
     "DEFAULT_HANDLE_WEIGHTS",
     "DEFORMATION",
+    "HANDLE_COLORS",
     "HANDLE_WEIGHTS",
     "MESH_INTERPOLATION",
     "RECONSTRUCTION",
@@ -139,6 +140,10 @@ HANDLE_WEIGHTS = Registry(
 #: The handle weights of ``lieshape deform``, ``Deformer`` and the browser app when none are named (one default for
 #: all: a handle set posed in the app deforms the same way on the command line).
 DEFAULT_HANDLE_WEIGHTS = HANDLE_WEIGHTS.check("bbw")
+
+#: Handle k's colour wherever handles are drawn (``lieshape render`` / ``--preview``, the browser app, the demo page),
+#: so that one handle looks alike in each; handle k uses entry k modulo the length.
+HANDLE_COLORS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#e377c2", "#8c564b", "#bcbd22", "#ff7f0e")
 
 TRANSFER = Registry(
     "deformation transfer",

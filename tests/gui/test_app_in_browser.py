@@ -20,6 +20,8 @@ import pytest
 
 from _browser import need_browser
 from lieshape.gui.headless import CHROMIUM, CHROMIUM_ARGS, free_port, launch, open_app, wait_for  # noqa: F401 (shared)
+from lieshape.gui.headless import choose as _choose
+from lieshape.gui.headless import row_inputs as _row_inputs
 
 pytestmark = pytest.mark.slow  # the app driven in headless Chromium
 
@@ -75,17 +77,6 @@ def _settle(page, app, frames: int = 2):
         frames,
     )
     page.wait_for_timeout(700)
-
-
-def _row_inputs(page, label: str):
-    """The inputs in the panel row of a label (viser's text inputs are not linked to their labels)."""
-    row = f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class, 'mantine-Flex-root')][1]"
-    return page.locator(row).locator("input")
-
-
-def _choose(page, label: str, option: str):
-    _row_inputs(page, label).first.click()
-    page.get_by_role("option", name=option, exact=True).click()
 
 
 def _visible_faces(V, F, camera):

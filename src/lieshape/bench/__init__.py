@@ -17,6 +17,7 @@ from pathlib import Path
 BENCHMARKS = {
     "affine": ("affine", "bench_affine"),
     "deform": ("deform", "bench_deform"),
+    "gui": ("gui", "bench_gui"),
     "interpolate": ("interpolate", "bench_interpolate"),
     "interpolate-accuracy": ("interpolate_accuracy", "bench_interpolate_accuracy"),
     "interpolate-keys": ("interpolate_keys", "bench_interpolate_keys"),

@@ -82,6 +82,7 @@ class GuiApp:
         self.server, self.origin_guard = guarded_server(host, port, token, verbose)
         self.up = guess_up(V, F).up if up is None else parse_up(up)
         self.server.scene.set_up_direction(self.up)
+        self._light_scene()
         self.weights = weights
         self.scene_lock = threading.RLock()
         self._handlers = 0  # GUI callbacks running now (wait_idle waits for them: they submit the jobs)
@@ -242,6 +243,16 @@ class GuiApp:
             with group.add_tab(tab.title):
                 tab.build(gui)
 
+    def _light_scene(self) -> None:
+        """Lights that cost the browser little: no environment map (viser's default one keeps the page nearly
+        transparent until its image is decoded, half a minute in software WebGL) and no shadows (each would draw
+        the mesh again per frame), a hemisphere light for the fill the map gave."""
+        scene = self.server.scene
+        scene.configure_environment_map(None)
+        scene.configure_default_lights(True, cast_shadow=False)
+        scene.add_light_hemisphere("/lights/fill", sky_color=(255, 255, 255), ground_color=(120, 120, 130),
+                                   intensity=1.4)  # fmt: skip
+
     @property
     def current_view(self) -> str:
         return self.view.value
@@ -265,10 +276,13 @@ class GuiApp:
             self.tris, self.owner = surface_of(F)
             lo, hi = V.min(axis=0), V.max(axis=0)
             self.diag = float(np.linalg.norm(hi - lo)) or 1.0
+            self.set_busy(True, f"⏳ sending the mesh ({len(self.tris)} triangles)…")
             for tab in self.tabs:
                 tab.reset()
             self._look()
         self.show_view("deformation")
+        self.server.flush()  # the geometry goes out before the status line says "ready"
+        self.set_busy(False)
         self.update_status()
 
     def _look(self) -> None:

@@ -1,9 +1,10 @@
 """The Deform tab: handles made by clicking the mesh, their motions typed or dragged, the deformed mesh shown.
 
-The scene of the deformation view: the mesh in parts (the free faces, each handle's faces in its colour) and one
-gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the worker
-alone computes the vertices (:meth:`DeformTab.refresh`) and updates the parts, rebuilding them when the handle set
-changed.
+The scene of the deformation view: the mesh in parts of one colour each (:class:`.drawing.PartedMesh`; the
+colours by the "Colours" choice: handles, the selected handle's weights or the area distortion, :mod:`.colours`)
+and one gizmo per moving handle. Callbacks change the session and ask the deformation worker for a refresh; the
+worker alone computes the vertices (:meth:`DeformTab.refresh`) and moves the parts, making them anew only when the
+colour levels change (a new handle set or selection, another colour mode, the area distortion of a settled pose).
 """
 
 from __future__ import annotations
@@ -14,20 +15,14 @@ import numpy as np
 
 from ..errors import LieshapeError
 from ..io.up_axis import axis_vector
+from . import colours
+from .drawing import PartedMesh, surface_side
 from .picking import pick_element
 from .session import WEIGHTS
 from .tab import Tab
 
 CLICK_MODES = ("new fixed handle", "new moving handle", "add to selected handle", "select handle", "off")
-FREE_COLOR = (150, 170, 200)
-FIXED_COLOR, FIXED_SELECTED = (200, 60, 60), (255, 120, 120)
-MOVING_COLOR, MOVING_SELECTED = (225, 140, 30), (255, 215, 60)
-
-
-def _colors(spec, selected: bool):
-    if spec.fixed:
-        return FIXED_SELECTED if selected else FIXED_COLOR
-    return MOVING_SELECTED if selected else MOVING_COLOR
+COLOUR_MODES = ("handles", "weights of the selected handle", "area distortion")
 
 
 class DeformTab(Tab):
@@ -42,12 +37,14 @@ class DeformTab(Tab):
         self.vertices: np.ndarray | None = None
         self.gizmo_scale = 1e-3
         self.last_pick: int | None = None
-        self._parts: list = []
+        self.mesh = PartedMesh(app.server, "/deform/mesh", self._on_mesh_click)
         self._gizmos: dict[int, Any] = {}  # viser transform controls
         self._parts_key = None
         self._gizmo_key = None
         self._syncing = False
         self._dragging = 0
+        self._weights_for = None  # the handle set and weights whose weights were last shown
+        self._side = "double"  # which sides of the triangles the browser draws (drawing.surface_side)
 
     def build(self, gui) -> None:
         self.click_mode = gui.add_dropdown("Click adds", CLICK_MODES, initial_value="new fixed handle")
@@ -71,6 +68,16 @@ class DeformTab(Tab):
             "Click the mesh to add handles (handles keep one ring apart). Drag a moving handle's gizmo, or type a "
             "motion: any angle, 540° twists one and a half turns."
         )
+        self._build_colours(gui)
+
+    def _build_colours(self, gui) -> None:
+        self.colour_pick = gui.add_dropdown("Colours", COLOUR_MODES, initial_value=COLOUR_MODES[0])
+        self.colour_pick.on_update(self.guarded("colours", lambda e: self.request_refresh()))
+        self.legend = gui.add_html("")
+
+    @property
+    def _parts(self) -> list:
+        return self.mesh.parts
 
     # ------------------------------------------------------------------------------------------ scene
 
@@ -78,49 +85,88 @@ class DeformTab(Tab):
         app = self.app
         self.vertices = app.V.copy()
         self._parts_key = self._gizmo_key = None
+        self.mesh.remove()  # another mesh: its levels say nothing about these triangles
+        self._side = surface_side(app.V, app.tris)
         self.gizmo_scale = max(0.15 * app.diag, 1e-3)
         self._rebuild_scene(app.session.snapshot(), app.session.structure_key())
         self._sync_panel()
 
     def set_visible(self, shown: bool) -> None:
-        for part, _ in self._parts:
-            part.visible = shown
+        self.mesh.set_visible(shown)
         for g in self._gizmos.values():
             g.visible = shown
 
-    def _rebuild_scene(self, handles, key) -> None:
-        """Mesh parts (free faces, each handle's faces) and one gizmo per moving handle."""
+    def _levels(self, handles, selected: int | None, X: np.ndarray, settled: bool):
+        """The colour level of each drawn triangle and the levels' colours, by the colour mode, with the legend's
+        text; None: keep the levels shown (the area distortion while a drag is in flight)."""
         app = self.app
-        scene = app.server.scene
+        mode = self.colour_pick.value if hasattr(self, "colour_pick") else COLOUR_MODES[0]
+        if mode == "area distortion":
+            if not settled and self.mesh.level is not None:
+                return None
+            levels = colours.distortion_levels(app.V, X, app.tris)
+            return levels, self._legend_ramp(
+                levels[1], f"deformed / rest area: 1/{colours.AREA_SPAN:g}", "1", f"{colours.AREA_SPAN:g}"
+            )
+        handle_levels = colours.handle_levels(app.owner, len(app.F), [h.elements for h in handles], selected)
+        legend = self._legend_handles(handles, selected)
+        if mode.startswith("weights") and selected is not None and selected < len(handles):
+            key = app.engine.key(handles, app.engine.weights)
+            if key != self._weights_for:
+                app.set_busy(True, f"⏳ computing {app.engine.weights} weights for {len(handles)} handles…")
+            W = app.engine.deformer(handles).W
+            self._weights_for = key
+            levels = colours.weight_levels(W[:, selected], app.owner)
+            return levels, self._legend_ramp(levels[1], f"weight of handle {selected + 1}: 0", "½", "1")
+        if mode.startswith("weights"):
+            legend = "<small>No handle selected: its weights show once one is.</small><br>" + legend
+        return handle_levels, legend
+
+    @staticmethod
+    def _legend_handles(handles, selected) -> str:
+        free = f"{colours.swatch(colours.FREE_COLOR)} free"
+        rows = [
+            f"{colours.swatch(colours.handle_rgb(k, k == selected))} {k + 1}: {'fixed' if h.fixed else 'moving'}"
+            + (" (selected, lighter)" if k == selected else "")
+            for k, h in enumerate(handles)
+        ]
+        return "<small>" + " · ".join([free, *rows]) + "</small>"
+
+    @staticmethod
+    def _legend_ramp(level_colors, low: str, mid: str, high: str) -> str:
+        bar = "".join(colours.swatch(c) for c in level_colors)
+        return f"<small>{low} {bar} {high} (middle: {mid})</small>"
+
+    def _show_mesh(self, handles, selected, X: np.ndarray, settled: bool = True) -> None:
+        """Move the parts to X, or make them anew when the colour levels changed (under the scene lock)."""
+        app = self.app
+        try:
+            found = self._levels(handles, selected, X, settled)
+        finally:
+            app.set_busy(False)
+        if found is None or self.mesh.same_levels(*found[0]):
+            if found is not None and found[1] != self.legend.content:
+                self.legend.content = found[1]
+            self.mesh.move(X)
+            return
+        (level, cols), legend = found
+        n = len(app.tris)
+        app.set_busy(True, f"⏳ sending the mesh ({n} triangles)…")
+        try:
+            self.mesh.show(X, app.tris, level, cols, visible=app.current_view == self.view, side=self._side)
+            self.legend.content = legend
+            app.server.flush()
+        finally:
+            app.set_busy(False)
+
+    def _rebuild_scene(self, handles, key) -> None:
+        """The mesh's parts and one gizmo per moving handle."""
+        app = self.app
         shown = app.current_view == self.view
         with app.server.atomic():
-            for part, _ in self._parts:
-                part.remove()
-            self._parts = []
-            group = np.full(len(app.F), -1)
-            for k, h in enumerate(handles):
-                group[h.elements] = k
-            tri_group = group[app.owner]
             X = self.vertices
             assert X is not None  # set by reset() when a mesh opens, before any scene is built
-            selected = key[1]
-            for k in range(-1, len(handles)):
-                fi = np.flatnonzero(tri_group == k)
-                if fi.size == 0:
-                    continue
-                vid, local = np.unique(app.tris[fi], return_inverse=True)
-                color = FREE_COLOR if k < 0 else _colors(handles[k], k == selected)
-                part = scene.add_mesh_simple(
-                    f"/deform/part_{k + 1}",
-                    X[vid],
-                    local.reshape(-1, 3),
-                    color=color,
-                    flat_shading=False,
-                    side="double",
-                    visible=shown,
-                )
-                part.on_click(self._on_mesh_click)
-                self._parts.append((part, vid))
+            self._show_mesh(handles, key[1], X, settled=not self._dragging)
             gkey = key[0]
             if gkey != self._gizmo_key:
                 for g in self._gizmos.values():
@@ -199,9 +245,7 @@ class DeformTab(Tab):
                 self._rebuild_scene(handles, key)
                 self._sync_panel()
             else:
-                with app.server.atomic():
-                    for part, vid in self._parts:
-                        part.vertices = X[vid].astype(np.float32)
+                self._show_mesh(handles, key[1], X, settled=not self._dragging)
         app.update_status()
 
     def _sync_panel(self) -> None:

@@ -65,3 +65,15 @@ def open_app(ctx, app, width: int, height: int, timeout: float, error=AssertionE
     wait_for(lambda: (camera.image_width, camera.image_height) == (width, height), f"a {width}x{height} canvas",
              timeout, error)  # fmt: skip
     return page, clients[0]
+
+
+def row_inputs(page, label: str):
+    """The inputs in the panel row of a label (viser's text inputs are not linked to their labels)."""
+    row = f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class, 'mantine-Flex-root')][1]"
+    return page.locator(row).locator("input")
+
+
+def choose(page, label: str, option: str) -> None:
+    """Pick ``option`` in the panel's dropdown labelled ``label``."""
+    row_inputs(page, label).first.click()
+    page.get_by_role("option", name=option, exact=True).click()
