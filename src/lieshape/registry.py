@@ -21,6 +21,7 @@ __all__ = [
     "DEFAULT_HANDLE_WEIGHTS",
     "DEFORMATION",
     "HANDLE_COLORS",
+    "MESH_COLOR",
     "HANDLE_WEIGHTS",
     "MESH_INTERPOLATION",
     "RECONSTRUCTION",
@@ -144,6 +145,8 @@ DEFAULT_HANDLE_WEIGHTS = HANDLE_WEIGHTS.check("bbw")
 #: Handle k's colour wherever handles are drawn (``lieshape render`` / ``--preview``, the browser app, the demo page),
 #: so that one handle looks alike in each; handle k uses entry k modulo the length.
 HANDLE_COLORS = ("#d62728", "#1f77b4", "#2ca02c", "#9467bd", "#17becf", "#e377c2", "#8c564b", "#bcbd22", "#ff7f0e")
+#: The colour of a mesh's faces that belong to no handle, in renders and the app.
+MESH_COLOR = "#d9c6a5"
 
 TRANSFER = Registry(
     "deformation transfer",

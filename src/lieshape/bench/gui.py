@@ -274,7 +274,7 @@ def measure_case(p, V, F, fixed, moving, steps: int, profile: Path) -> dict:
                 refresh()
                 sent.append(_now_ms())
 
-            app.deform_tab.refresh = counted_refresh
+            vars(app.deform_tab)["refresh"] = counted_refresh  # what the refresh requests call from now on
             counter.on = True
             t_start = _now_ms()
             base = s.snapshot()[k].angle_deg
@@ -286,7 +286,7 @@ def measure_case(p, V, F, fixed, moving, steps: int, profile: Path) -> dict:
             t_last = _now_ms()
             out["stream_release_ms"] = screen.settled_at(t_last, "the streamed drag")
             counter.on = False
-            app.deform_tab.refresh = refresh
+            del vars(app.deform_tab)["refresh"]
             frames = [f for f in screen.frames() if f[0] > t_start and f[4] > TOLERANCE]
             out["stream_poses"] = n_stream
             out["stream_refreshes"] = len(sent)

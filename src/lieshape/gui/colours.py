@@ -6,7 +6,7 @@ each level its RGB colour. A pose change then moves the parts' vertices only; th
 handle set, the shown handle or (area distortion) a settled pose.
 
 - Handles: handle k in ``registry.HANDLE_COLORS[k]`` (the colours of ``lieshape render`` and the demo page),
-  the selected one lighter; free triangles in :data:`FREE_COLOR`.
+  the selected one lighter; free triangles in ``registry.MESH_COLOR`` (:data:`FREE_COLOR`), as in renders.
 - Weights: the weight w in [0, 1] of the selected handle (``Deformer.W``: one per element and handle), in
   ``WEIGHT_LEVELS`` equal steps of a sequential ramp (dark blue 0 to yellow 1).
 - Area distortion: the ratio r = deformed / rest area per triangle on a log scale, diverging: blue where the
@@ -17,9 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..registry import HANDLE_COLORS
+from ..registry import HANDLE_COLORS, MESH_COLOR
 
-FREE_COLOR = (150, 170, 200)
 WEIGHT_LEVELS = 10
 AREA_LEVELS = 9
 AREA_SPAN = 4.0
@@ -33,6 +32,9 @@ def hex_rgb(color: str) -> tuple[int, int, int]:
     """``"#d62728"`` -> (214, 39, 40)."""
     c = color.lstrip("#")
     return int(c[0:2], 16), int(c[2:4], 16), int(c[4:6], 16)
+
+
+FREE_COLOR = hex_rgb(MESH_COLOR)  # faces of no handle, as in renders
 
 
 def handle_rgb(k: int, selected: bool = False) -> tuple[int, int, int]:

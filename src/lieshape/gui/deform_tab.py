@@ -43,7 +43,7 @@ class DeformTab(Tab):
         self._gizmo_key = None
         self._syncing = False
         self._dragging = 0
-        self._weights_for = None  # the handle set and weights whose weights were last shown
+        self._weights_for: tuple | None = None  # the handle set and weights whose weights were last shown
         self._side = "double"  # which sides of the triangles the browser draws (drawing.surface_side)
 
     def build(self, gui) -> None:

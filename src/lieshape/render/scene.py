@@ -20,13 +20,13 @@ import numpy as np
 from ..errors import LieshapeError
 from ..io.progress import progress, stage
 from ..io.up_axis import parse_up, rotate
-from ..registry import HANDLE_COLORS
+from ..registry import HANDLE_COLORS, MESH_COLOR
 from . import offscreen
 from .surface import check_mesh, surface
 from .writers import output_format, write_frames
 
 LAYOUTS = ("row", "grid")
-BASE_COLOR = "#d9c6a5"
+BASE_COLOR = MESH_COLOR
 PANEL = (640, 520)  # default pixels per panel
 VIEW_ANGLE = 30.0  # vertical field of view, degrees
 BAR_WEIGHT = 0.25  # width of the colour-bar column, in panels
