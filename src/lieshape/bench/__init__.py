@@ -18,6 +18,7 @@ BENCHMARKS = {
     "affine": ("affine", "bench_affine"),
     "bbw": ("bbw", "bench_bbw"),
     "deform": ("deform", "bench_deform"),
+    "gui": ("gui", "bench_gui"),
     "interpolate": ("interpolate", "bench_interpolate"),
     "interpolate-accuracy": ("interpolate_accuracy", "bench_interpolate_accuracy"),
     "interpolate-keys": ("interpolate_keys", "bench_interpolate_keys"),
