@@ -19,6 +19,7 @@ from .errors import LieshapeError
 __all__ = [
     "AFFINE_INTERPOLATION",
     "DEFAULT_HANDLE_WEIGHTS",
+    "DEFAULT_MESH_INTERPOLATION",
     "DEFORMATION",
     "HANDLE_WEIGHTS",
     "MESH_INTERPOLATION",
@@ -97,6 +98,8 @@ MESH_INTERPOLATION = Registry(
     "mesh interpolation",
     "method",
     {
+        "lie-adaptive": "lie-winding where the elements' paths fit together, linear corners where they do not "
+        "(folds, crumples); the default",
         "lie-winding": "multi-turn twists and large bends: windings unwrapped over the dual graph (beyond the thesis)",
         "lie-spline": "C1 spline through K >= 2 keyframes in M^n (sec. 2.4.1); with two keys the lie-winding path",
         "lie": "the geodesic of M^n (Alg. 5), principal log per element",
@@ -107,6 +110,10 @@ MESH_INTERPOLATION = Registry(
         "lie-bodies": "Lie bodies (Freifeld & Black 2012): no element translations, centroid blended linearly",
     },
 )
+
+#: The in-between method of ``lieshape interpolate``, ``meshes.methods.interpolation``, the batch job and the browser
+#: app when none is named.
+DEFAULT_MESH_INTERPOLATION = MESH_INTERPOLATION.check("lie-adaptive")
 
 RECONSTRUCTION = Registry(
     "reconstruction",

@@ -55,7 +55,7 @@ def test_every_subcommand_has_an_example_that_parses(name, parser):
 def test_defaults_are_shown():
     helps = {name: p.format_help() for name, p in LEAVES}
     assert "(default: 0 1, or the first and last keyframe times)" in " ".join(helps["lieshape interpolate"].split())
-    assert "(default lie-winding)" in " ".join(helps["lieshape interpolate"].split())
+    assert "(default lie-adaptive)" in " ".join(helps["lieshape interpolate"].split())
     assert "(default: 8080)" in " ".join(helps["lieshape gui"].split()) or "default 8080" in helps["lieshape gui"]
     for name, text in helps.items():
         assert "(default: None)" not in text and "(default: False)" not in text, name

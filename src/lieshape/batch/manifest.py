@@ -270,7 +270,7 @@ class InterpolateJob(Job):
 
     Manifest::
 
-        {"method": "lie-winding", "reconstruct": "poisson", "frames": 16,   # or "t": [0, 0.25, 0.5, 1.5]
+        {"method": "lie-adaptive", "reconstruct": "poisson", "frames": 16,   # or "t": [0, 0.25, 0.5, 1.5]
          "pairs": [{"name": "twist", "from": "a.obj", "to": "b.obj"}],
          "sequences": [{"name": "walk", "meshes": "walk/*.obj"},            # walk-0000: mesh 0 to 1, ...
                        {"name": "run", "meshes": "run/*.obj", "spline": true, "times": [0, 1, 3]}]}
@@ -292,14 +292,14 @@ class InterpolateJob(Job):
 def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "manifest") -> InterpolateJob:
     """The interpolation job of a manifest's parsed content; relative paths are taken from ``base``."""
     from ..io.sequences import sequence_paths
-    from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
+    from ..registry import DEFAULT_MESH_INTERPOLATION, MESH_INTERPOLATION, RECONSTRUCTION
 
     _check_fields(
         data,
         name,
         {"method", "reconstruct", "frames", "t", "block", "dtype", "repair", "pairs", "sequences", "outputs"},
     )
-    method = MESH_INTERPOLATION.check(_field(data, "method", str, name, "lie-winding"))
+    method = MESH_INTERPOLATION.check(_field(data, "method", str, name, DEFAULT_MESH_INTERPOLATION))
     reconstruct = RECONSTRUCTION.check(_field(data, "reconstruct", str, name, "poisson"))
     block, dtype, repair = _common(data, name)
     if "t" in data:
@@ -331,7 +331,7 @@ def parse_interpolate_manifest(data, *, base: Path = Path("."), name: str = "man
         if len(paths) < 2:
             raise LieshapeError(f"{where}: a sequence needs two meshes or more, found {len(paths)}")
         if spline:
-            if method not in ("lie-winding", "lie-spline"):
+            if method not in (DEFAULT_MESH_INTERPOLATION, "lie-winding", "lie-spline"):
                 raise LieshapeError(f"{where}: a spline is a lie-spline: the job's method is {method}")
             times = None
             if "times" in item:

@@ -14,7 +14,7 @@ from ..io.budget import check_memory, sequence_export_bytes
 from ..io.frames import write_frames
 from ..io.meshes import SURFACE_FORMATS, VOLUME_FORMATS, read_mesh
 from ..io.progress import stage
-from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
+from ..registry import DEFAULT_MESH_INTERPOLATION, MESH_INTERPOLATION, RECONSTRUCTION
 from .options import add_method_option, add_up_option, count, examples, resolve_up, say_up_notes, time_value
 from .outputs import sequence_outputs
 
@@ -39,7 +39,7 @@ def register(sub) -> None:
     p.add_argument("--times", type=float, nargs="+", help="the keyframes' times (default 0, 1, ...); --t, --frames "
                    "and --range (default: the first to the last) are on this time scale")  # fmt: skip
     _times(p)
-    add_method_option(p, "--method", MESH_INTERPOLATION, "lie-winding")
+    add_method_option(p, "--method", MESH_INTERPOLATION, DEFAULT_MESH_INTERPOLATION)
     add_method_option(p, "--reconstruct", RECONSTRUCTION, "poisson")
     _outputs(p)
     p.set_defaults(func=cmd_interpolate, outputs=sequence_outputs)
@@ -276,7 +276,7 @@ def cmd_interpolate(args) -> int:
     from ..meshes.spline import MeshSpline
 
     paths = [args.source, args.target, *args.more]
-    if len(paths) > 2 and args.method not in ("lie-winding", "lie-spline"):
+    if len(paths) > 2 and args.method not in (DEFAULT_MESH_INTERPOLATION, "lie-winding", "lie-spline"):
         raise LieshapeError(f"--method {args.method}: more than two keyframes are interpolated by lie-spline only")
     key_times = None if args.times is None else check_times(args.times, len(paths)).tolist()
     if args.range is None and (key_times is not None or len(paths) > 2):  # --frames: the first to the last key

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
-from ..registry import MESH_INTERPOLATION, TRANSFER
+from ..registry import DEFAULT_MESH_INTERPOLATION, MESH_INTERPOLATION, TRANSFER
 
 INTERPOLATION_METHODS = MESH_INTERPOLATION.names  # the Interpolation tab's dropdown
 TRANSFER_NAMES = ("transfer", "deformation_transfer", "transfer_deformation")
@@ -105,7 +105,7 @@ def read_pair(path, F, name: str):
 class Interpolator:
     """A path t -> vertices between two meshes of one connectivity (``meshes.methods.interpolation``)."""
 
-    def __init__(self, V0, V1, F, method: str = "lie-winding"):
+    def __init__(self, V0, V1, F, method: str = DEFAULT_MESH_INTERPOLATION):
         from ..meshes.base import check_pair
         from ..meshes.methods import interpolation
 

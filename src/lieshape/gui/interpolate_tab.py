@@ -8,6 +8,7 @@ import threading
 import time
 
 from ..errors import LieshapeError
+from ..registry import DEFAULT_MESH_INTERPOLATION
 from .extras import INTERPOLATION_METHODS, Interpolator, read_pair
 from .tab import ResultTab
 
@@ -26,7 +27,7 @@ class InterpolateTab(ResultTab):
         gui.add_markdown("Two meshes of one connectivity; empty fields: the rest mesh and the current pose.")
         self.mesh_a = gui.add_text("Mesh A", "")
         self.mesh_b = gui.add_text("Mesh B", "")
-        self.method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value="lie-winding")
+        self.method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value=DEFAULT_MESH_INTERPOLATION)
         self.button(gui, "Prepare", self._on_prepare)
         self.t_slider = gui.add_slider("t", -0.5, 1.5, 0.01, 0.5)
         self.t_slider.on_update(self.guarded("t", lambda e: self._request_frame()))

@@ -19,7 +19,8 @@ from collections.abc import Callable
 from functools import partial
 from typing import Any
 
-from ..registry import MESH_INTERPOLATION, RECONSTRUCTION
+from ..registry import DEFAULT_MESH_INTERPOLATION, MESH_INTERPOLATION, RECONSTRUCTION
+from .adaptive import AdaptiveInterpolation
 from .interpolate import METHODS as MESH_INTERPOLATION_METHODS
 from .interpolate import MeshInterpolation
 from .segmented import SegmentedInterpolation, recommended
@@ -29,6 +30,8 @@ from .winding import WindingInterpolation
 __all__ = ["BUILDERS", "interpolation"]
 
 BUILDERS: dict[str, Callable[..., Any]] = {
+    # lie-winding where the element paths fit together, linear corners where they do not
+    "lie-adaptive": AdaptiveInterpolation,
     # Alg. 6 with the rotation test, lie-unwrap pieces and chained stitching
     "lie-segmented": recommended,
     # Alg. 6 as published
@@ -41,7 +44,7 @@ BUILDERS: dict[str, Callable[..., Any]] = {
 }
 
 
-def interpolation(V0, V1, F, method: str = "lie-winding", reconstruct: str = "poisson"):
+def interpolation(V0, V1, F, method: str = DEFAULT_MESH_INTERPOLATION, reconstruct: str = "poisson"):
     """The path object of ``method`` (any name of ``registry.MESH_INTERPOLATION``) from (V0, F) to (V1, F), with
     reconstruction ``reconstruct``; called with t it returns the vertices (n, 3) at t, for any real t."""
     MESH_INTERPOLATION.check(method)

@@ -14,10 +14,24 @@ from .bar import bar
 from .bend import bend
 from .boundary_faces import boundary_faces
 from .capsule import capsule
+from .collapse import collapse
 from .cylinder import cylinder
 from .helix import helix
+from .icosphere import icosphere
 from .spiky_plane import spiky_plane
 from .tet_bar import tet_bar
 from .twist import twist
 
-__all__ = ["bar", "bend", "boundary_faces", "capsule", "cylinder", "helix", "spiky_plane", "tet_bar", "twist"]
+__all__ = [
+    "bar",
+    "bend",
+    "boundary_faces",
+    "capsule",
+    "collapse",
+    "cylinder",
+    "helix",
+    "icosphere",
+    "spiky_plane",
+    "tet_bar",
+    "twist",
+]
