@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 from lieshape import shapes
 from lieshape.errors import LieshapeError
 from lieshape.groups import SE3
-from lieshape.meshes.adaptive import AdaptiveInterpolation, linear_weights, smoothstep, unfit_share
+from lieshape.meshes.adaptive import AdaptiveInterpolation, linear_weights, smoothstep, unfit_share, whole_components
 from lieshape.meshes.methods import interpolation
 from lieshape.registry import DEFAULT_MESH_INTERPOLATION
 
@@ -118,3 +118,13 @@ def test_least_squares_reconstruction_is_refused():
     V, F = shapes.bar(segments=(6, 2, 2))
     with pytest.raises(LieshapeError, match="poisson only"):
         interpolation(V, shapes.twist(V, 1.0), F, "lie-adaptive", "ls")
+
+
+def test_a_component_leaning_linear_goes_linear_as_a_whole():
+    # two components of 10 elements each (chains): the first 9 of 10 lean linear, the second 3 of 10
+    chain = sp.diags([np.ones(9), np.ones(9)], [-1, 1], shape=(10, 10))
+    A = sp.block_diag([chain, chain]).tocsr()
+    w = np.array([1.0] * 8 + [0.6, 0.0] + [1.0] * 3 + [0.0] * 7)
+    out = whole_components(w, A)
+    assert out[:10].tolist() == [1.0] * 10
+    np.testing.assert_array_equal(out[10:], w[10:])

@@ -16,7 +16,9 @@ in between. The same for the element's swing (``WindingInterpolation.w_swing``: 
 component's dominant one, ~0 on twists and bends, which turn about one axis) between the radians ``SWING``: a turn
 about a varying axis is a constant-speed rotation's guess that linear blending beats on real motion (a galloping
 leg). The larger of the two weights counts, widened by one ring of the dual graph (a fold spoils the elements on
-both sides):
+both sides). Where nearly all of a connected component leans linear (``LINEAR_SHARE``: a crumple), the few elements
+whose paths fit are islands whose turns only disturb the linear solution around them, and the whole component
+takes the linear corners:
 
     corners_i(t) = C_i(t) + w_i (L_i(t) - C_i(t)),
 
@@ -30,6 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
 
 from ..errors import LieshapeError
 from .base import check_time, finite_result
@@ -38,6 +41,7 @@ from .winding import WindingInterpolation
 
 UNFIT = (0.1, 0.5)  # rho below the first: the Lie corners; above the second: the linear corners (smoothstep between)
 RINGS = 1  # the linear weights widened by this many rings of the dual graph
+LINEAR_SHARE = 0.9  # a component with at least this share of elements leaning linear goes linear as a whole
 SWING = (0.05, 0.2)  # radians of swing (turn off the dominant axis): the Lie corners below, linear ones above
 
 
@@ -78,6 +82,14 @@ def linear_weights(
     return w
 
 
+def whole_components(weights: np.ndarray, adjacency: sp.csr_matrix, share: float = LINEAR_SHARE) -> np.ndarray:
+    """The weights, with every connected component in which at least ``share`` of the elements lean linear
+    (weight > 1/2) made wholly linear (weight 1)."""
+    n, labels = connected_components(adjacency, directed=False)
+    leaning = np.bincount(labels, weights=(weights > 0.5).astype(float), minlength=n) / np.bincount(labels, minlength=n)
+    return np.where(leaning[labels] >= share, 1.0, weights)
+
+
 class AdaptiveInterpolation:
     """Vertices at any t along the ``lie-adaptive`` path from (V0, F) to (V1, F); see the module docstring.
 
@@ -96,7 +108,10 @@ class AdaptiveInterpolation:
         own = self.lie.corners(0.5)
         self.rho = unfit_share(own, self._linear(0.5), self.lie._solve(own)[self.F])
         self.swing = np.linalg.norm(self.lie.w_swing, axis=1)
-        self.weights = linear_weights(self.rho, dual_graph(self.F), floor=smoothstep(self.swing, SWING))
+        adjacency = dual_graph(self.F)
+        self.weights = whole_components(
+            linear_weights(self.rho, adjacency, floor=smoothstep(self.swing, SWING)), adjacency
+        )
 
     def _linear(self, t: float) -> np.ndarray:
         return ((1.0 - t) * self.V0 + t * self.V1)[self.F]
