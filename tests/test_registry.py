@@ -35,7 +35,8 @@ CLI_OPTIONS = {
     (("transfer",), "weights"): HANDLE_WEIGHTS,
     (("gui",), "weights"): HANDLE_WEIGHTS,
 }
-POISSON_ONLY = {"lie-adaptive", "lie-winding", "lie-spline", "lie-bodies"}  # two-mesh methods that refuse the least squares
+# two-mesh methods that refuse the least squares
+POISSON_ONLY = {"lie-adaptive", "lie-winding", "lie-spline", "lie-bodies"}
 
 
 def _subcommands(parser, path=()):

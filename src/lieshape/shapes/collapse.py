@@ -20,6 +20,7 @@ import os
 import tempfile
 import zipfile
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -62,7 +63,9 @@ def _volume(x: np.ndarray, F: np.ndarray) -> float:
     return float(np.einsum("ij,ij->", X[:, 0], np.cross(X[:, 1], X[:, 2]))) / 6.0
 
 
-def _distance_pass(x, pairs, rest, stiffness, degree, out):
+def _distance_pass(
+    x: np.ndarray, pairs: np.ndarray, rest: np.ndarray, stiffness: float, degree: np.ndarray, out: np.ndarray
+) -> None:
     """Averaged Jacobi corrections of |x_a - x_b| towards ``rest`` for all pairs, added to ``out``."""
     d = x[pairs[:, 1]] - x[pairs[:, 0]]
     length = np.sqrt(np.einsum("ij,ij->i", d, d))
@@ -130,7 +133,7 @@ def simulate(
     return out, F
 
 
-def collapse(cache: bool = True, **options) -> tuple[np.ndarray, np.ndarray]:
+def collapse(cache: bool = True, **options: Any) -> tuple[np.ndarray, np.ndarray]:
     """Frames (frames, n, 3) and faces (m, 3) of :func:`simulate` (same options), read from the cache when it has
     them, else simulated and stored there (written to a temporary file, then renamed).
 
