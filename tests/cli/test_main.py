@@ -59,7 +59,7 @@ def test_frames_are_counted_with_an_eta(twisted_bar, capsys):
             "always"]  # fmt: skip
     assert main(argv) == 0
     err = capsys.readouterr().err
-    assert "setting up lie-winding interpolation" in err
+    assert "setting up lie-adaptive interpolation" in err
     assert "interpolate: 100%" in err and "4/4" in err and "<00:00" in err
 
 
