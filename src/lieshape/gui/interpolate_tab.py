@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import LieshapeError
+from ..registry import DEFAULT_MESH_INTERPOLATION
 from .dialogs import confirm_overwrite
 from .exports import (
     FRAMES_DOWNLOADS,
@@ -54,7 +55,7 @@ class InterpolateTab(ResultTab):
         self.button(gui, "Add rest mesh as key", self._on_add_rest)
         self.button(gui, "Remove last key", self._on_remove_key)
         self.times_in = gui.add_text("Key times", "")
-        self.method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value="lie-winding")
+        self.method = gui.add_dropdown("Method", INTERPOLATION_METHODS, initial_value=DEFAULT_MESH_INTERPOLATION)
         self.button(gui, "Prepare", self._on_prepare)
         self.t_slider = gui.add_slider("t", -0.5, 1.5, 0.01, 0.5)
         self.t_slider.on_update(self.guarded("t", lambda e: self._request_frame()))
