@@ -260,6 +260,19 @@ def test_fast_rigid_and_general_kernels_agree(kind):
         d._fast.rhs(_motion_sets(d.group.dim)["tangent"][1].tangent[None].repeat(3, 0), values, "rigid")
 
 
+@pytest.mark.parametrize("kind", ["tri", "tet"])
+@pytest.mark.parametrize("case", ["rigid", "tangent"])
+def test_fast_update_gives_the_same_bits_at_any_thread_count(kind, case):
+    from _threads import same_bits_at_1_and_more_threads
+
+    V, F, d = _three_handle_bar(kind)
+    motions = _motion_sets(d.group.dim)[case]
+    dk = d._fast_dk(motions, 1.0)
+    values = d._handle_values(motions, 1.0, None, dk)
+    kernels = ("rigid", "general") if case == "rigid" else ("general",)
+    same_bits_at_1_and_more_threads(lambda: (*(d._fast.rhs(dk, values, k) for k in kernels), d.update(motions)))
+
+
 def test_fast_rotation_coefficients_match_libm():
     pytest.importorskip("numba")
     from lieshape.deform import _fast_update as fu

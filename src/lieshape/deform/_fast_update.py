@@ -29,8 +29,9 @@ from __future__ import annotations
 import math
 import threading
 
+import numba
 import numpy as np
-from numba import njit
+from numba import get_thread_id, njit, prange
 
 from ..elements.canonical import default_canonical
 from ..groups.kernel_cache import guard
@@ -45,6 +46,7 @@ from ..groups.kernels import (
     so3_matrix,
 )
 from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
+from ..meshes.coloring import color_elements
 from ..meshes.reconstruct import _gradient_blocks
 
 _CHUNK = 512
@@ -83,7 +85,10 @@ class FastUpdate:
         fmap[rec.free] = np.arange(len(rec.free))
         fi = fmap[F]
         act = np.flatnonzero((fi >= 0).any(axis=1))  # elements with a free vertex
-        self._act, self._fi = act, np.ascontiguousarray(fi[act])
+        # grouped by colour (``meshes.coloring``): the elements of a colour scatter into distinct rows, in parallel
+        order, bounds = color_elements(fi[act], len(rec.free))
+        act = act[order]
+        self._act, self._fi, self._bounds = act, np.ascontiguousarray(fi[act]), bounds
         self._base, self._V, self._F, self._W = base, V, F, W
         self._C = np.ascontiguousarray(default_canonical(kv).C, dtype=float)
         Q = self._blocks()
@@ -92,16 +97,21 @@ class FastUpdate:
         M = Q[:, :, 1:] @ np.swapaxes(np.linalg.inv(np.triu(As)) @ self._C, 1, 2)  # (na, kv, kv - 1)
         N = M @ E[act, : kv - 1, :3]  # (na, kv, 3): the rest contribution of each corner
         na, k = len(act), W.shape[1]
-        nch = -(-na // _CHUNK)
-        pad = nch * _CHUNK - na  # padded elements: N = 0, W = 0, no free corner
+        # each colour padded to whole chunks (padded elements: N = 0, W = 0, no free corner)
+        counts = np.diff(bounds)
+        self._chunks = np.r_[0, np.cumsum(-(-counts // _CHUNK))].astype(np.int64)  # first chunk of each colour
+        nch = int(self._chunks[-1])
+        slot = np.repeat(self._chunks[:-1] * _CHUNK - bounds[:-1], counts) + np.arange(na)
 
         def chunked(X):  # (na, r) -> flat [chunk][r][_CHUNK]
-            Xp = np.concatenate([X, np.zeros((pad, X.shape[1]))])
+            Xp = np.zeros((nch * _CHUNK, X.shape[1]))
+            Xp[slot] = X
             return np.ascontiguousarray(Xp.reshape(nch, _CHUNK, X.shape[1]).transpose(0, 2, 1)).ravel()
 
         self._Nc = chunked(N.reshape(na, 3 * kv))
         self._Wc = chunked(W[act])
-        self._fc = np.ascontiguousarray(np.concatenate([self._fi, np.full((pad, kv), -1)]), dtype=np.int32)
+        self._fc = np.full((nch * _CHUNK, kv), -1, dtype=np.int32)
+        self._fc[slot] = self._fi
         self._wmax = np.abs(W[act]).max(axis=0) if na else np.zeros(k)
         self._geo = None
         # constrained columns of K_fp in constrained order: rhs -= K_fc @ values (unreferenced pinned vertices are 0)
@@ -116,8 +126,9 @@ class FastUpdate:
         self.n = n
         # scratch, reused by every call (under the lock: one update at a time per deformer)
         self._lock = threading.Lock()
-        self._buf = np.empty(6 * _CHUNK)  # w, then the rotation coefficients, per chunk
-        self._out = np.empty(3 * kv * _CHUNK)  # the corners' contributions, per chunk
+        threads = numba.config.NUMBA_NUM_THREADS  # per thread (``numba.get_thread_id``), per chunk:
+        self._buf = np.empty((threads, 6 * _CHUNK))  # w, then the rotation coefficients
+        self._out = np.empty((threads, 3 * kv * _CHUNK))  # the corners' contributions
         self._b = np.empty((len(rec.free), 3))
         self._xf = np.empty((len(rec.free), 3))
 
@@ -165,9 +176,10 @@ class FastUpdate:
             libm = (
                 float(self._wmax @ np.linalg.norm(dk[:, :3], axis=1)) > 2 * POLYNOMIAL_MAX_HALF_ANGLE
             )  # bounds every |w_i|
-            _rigid_rhs(self._Nc, self._Wc, dk, self._fc, libm, self._b, self._buf, self._out)
+            _rigid_rhs(self._Nc, self._Wc, dk, self._fc, self._chunks, libm, self._b, self._buf, self._out)
         elif kernel == "general":
-            (_tet_rhs if self.tet else _tri_rhs)(self._general_tables(), self._fi, dk, shear, self._C, self._b)
+            kern = _tet_rhs if self.tet else _tri_rhs
+            kern(self._general_tables(), self._fi, dk, shear, self._C, self._bounds, self._b)
         else:
             raise ValueError(f"unknown kernel {kernel!r}")
         _sub_csr(*self._Kc, values, self._b)
@@ -184,10 +196,10 @@ class FastUpdate:
         return x
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _sub_csr(indptr, indices, data, values, b):
     """b -= K @ values for a CSR K (rows of b), each row's sum formed first as scipy does."""
-    for r in range(b.shape[0]):
+    for r in prange(b.shape[0]):
         s0 = 0.0
         s1 = 0.0
         s2 = 0.0
@@ -202,9 +214,9 @@ def _sub_csr(indptr, indices, data, values, b):
         b[r, 2] -= s2
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _assemble(fmap, cmap, xf, values, x):
-    for v in range(x.shape[0]):
+    for v in prange(x.shape[0]):
         f = fmap[v]
         if f >= 0:
             x[v, 0], x[v, 1], x[v, 2] = xf[f, 0], xf[f, 1], xf[f, 2]
@@ -243,59 +255,68 @@ def _rot_coeffs_libm(buf):
         buf[5 * CH + j] = 1.0 - b * theta * theta
 
 
-@njit(cache=True, error_model="numpy")
-def _rigid_rhs(Nc, Wc, dk, fc, libm, b, buf, out):
+@njit(cache=True, parallel=True, error_model="numpy")
+def _rigid_rhs(Nc, Wc, dk, fc, chunks, libm, b, bufs, outs):
     """b = sum over the active elements i and their free corners a of N_ia R_exp(w_i), w_i = sum_h W_ih d_h[:3].
 
     Chunked layout (``_CHUNK`` elements, padded): Nc[(c * 3 kv + 3 a + x) CH + j] = N_ia[x] and
     Wc[(c k + h) CH + j] = W_ih for element i = c CH + j; fc (elements, kv) the free index of each corner or -1.
-    Per chunk: blend, rotation coefficients and contributions in vectorised loops (constant row offsets in 1-D
-    buffers, so the vectoriser needs no runtime alias checks among them), then the scatter."""
+    Colour by colour (chunks[q]:chunks[q + 1], ``meshes.coloring``), its chunks in parallel, each with its
+    thread's scratch rows of ``bufs`` and ``outs`` (``_rigid_chunk``)."""
+    b[:] = 0.0
+    for q in range(chunks.shape[0] - 1):
+        for c in prange(chunks[q], chunks[q + 1]):
+            t = get_thread_id()
+            _rigid_chunk(Nc, Wc, dk, fc, c, libm, b, bufs[t], outs[t])
+
+
+@njit(cache=True, error_model="numpy")
+def _rigid_chunk(Nc, Wc, dk, fc, c, libm, b, buf, out):
+    """Chunk c of ``_rigid_rhs``: blend, rotation coefficients and contributions in vectorised loops (constant row
+    offsets in 1-D buffers, so the vectoriser needs no runtime alias checks among them), then the scatter."""
     CH = _CHUNK
     kv = fc.shape[1]
     k = dk.shape[0]
     R = 3 * kv
-    b[:] = 0.0
-    for c in range(fc.shape[0] // CH):
+    for j in range(CH):
+        buf[j] = 0.0
+        buf[CH + j] = 0.0
+        buf[2 * CH + j] = 0.0
+    for h in range(k):
+        d0, d1, d2 = dk[h, 0], dk[h, 1], dk[h, 2]
+        o = (c * k + h) * CH
         for j in range(CH):
-            buf[j] = 0.0
-            buf[CH + j] = 0.0
-            buf[2 * CH + j] = 0.0
-        for h in range(k):
-            d0, d1, d2 = dk[h, 0], dk[h, 1], dk[h, 2]
-            o = (c * k + h) * CH
-            for j in range(CH):
-                wt = Wc[o + j]
-                buf[j] += wt * d0
-                buf[CH + j] += wt * d1
-                buf[2 * CH + j] += wt * d2
-        if libm:
-            _rot_coeffs_libm(buf)
-        else:
-            _rot_coeffs(buf)
-        o = c * R * CH
-        for j in range(CH):
-            w0, w1, w2 = buf[j], buf[CH + j], buf[2 * CH + j]
-            e00, e01, e02, e10, e11, e12, e20, e21, e22 = so3_matrix(
-                w0, w1, w2, buf[3 * CH + j], buf[4 * CH + j], buf[5 * CH + j]
-            )
-            for a in range(3):  # corner a: N_a @ R_exp
-                n0, n1, n2 = Nc[o + 3 * a * CH + j], Nc[o + (3 * a + 1) * CH + j], Nc[o + (3 * a + 2) * CH + j]
-                out[3 * a * CH + j] = n0 * e00 + n1 * e10 + n2 * e20
-                out[(3 * a + 1) * CH + j] = n0 * e01 + n1 * e11 + n2 * e21
-                out[(3 * a + 2) * CH + j] = n0 * e02 + n1 * e12 + n2 * e22
-            if kv == 4:  # loop-invariant: unswitched
-                n0, n1, n2 = Nc[o + 9 * CH + j], Nc[o + 10 * CH + j], Nc[o + 11 * CH + j]
-                out[9 * CH + j] = n0 * e00 + n1 * e10 + n2 * e20
-                out[10 * CH + j] = n0 * e01 + n1 * e11 + n2 * e21
-                out[11 * CH + j] = n0 * e02 + n1 * e12 + n2 * e22
-        for j in range(CH):
-            for a in range(kv):
-                r = fc[c * CH + j, a]
-                if r >= 0:
-                    b[r, 0] += out[3 * a * CH + j]
-                    b[r, 1] += out[(3 * a + 1) * CH + j]
-                    b[r, 2] += out[(3 * a + 2) * CH + j]
+            wt = Wc[o + j]
+            buf[j] += wt * d0
+            buf[CH + j] += wt * d1
+            buf[2 * CH + j] += wt * d2
+    if libm:
+        _rot_coeffs_libm(buf)
+    else:
+        _rot_coeffs(buf)
+    o = c * R * CH
+    for j in range(CH):
+        w0, w1, w2 = buf[j], buf[CH + j], buf[2 * CH + j]
+        e00, e01, e02, e10, e11, e12, e20, e21, e22 = so3_matrix(
+            w0, w1, w2, buf[3 * CH + j], buf[4 * CH + j], buf[5 * CH + j]
+        )
+        for a in range(3):  # corner a: N_a @ R_exp
+            n0, n1, n2 = Nc[o + 3 * a * CH + j], Nc[o + (3 * a + 1) * CH + j], Nc[o + (3 * a + 2) * CH + j]
+            out[3 * a * CH + j] = n0 * e00 + n1 * e10 + n2 * e20
+            out[(3 * a + 1) * CH + j] = n0 * e01 + n1 * e11 + n2 * e21
+            out[(3 * a + 2) * CH + j] = n0 * e02 + n1 * e12 + n2 * e22
+        if kv == 4:  # loop-invariant: unswitched
+            n0, n1, n2 = Nc[o + 9 * CH + j], Nc[o + 10 * CH + j], Nc[o + 11 * CH + j]
+            out[9 * CH + j] = n0 * e00 + n1 * e10 + n2 * e20
+            out[10 * CH + j] = n0 * e01 + n1 * e11 + n2 * e21
+            out[11 * CH + j] = n0 * e02 + n1 * e12 + n2 * e22
+    for j in range(CH):
+        for a in range(kv):
+            r = fc[c * CH + j, a]
+            if r >= 0:
+                b[r, 0] += out[3 * a * CH + j]
+                b[r, 1] += out[(3 * a + 1) * CH + j]
+                b[r, 2] += out[(3 * a + 2) * CH + j]
 
 
 @njit(cache=True, inline="always")
@@ -340,64 +361,80 @@ def _rotation_rows(geo, i, w0, w1, w2, rows):
     return r00, r01, r02, r10, r11, r12, r20, r21, r22
 
 
-@njit(cache=True)
-def _tri_rhs(geo, fi, dk, shear, C, b):
-    """The general kernel for triangles: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(3)``)."""
-    c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
+@njit(cache=True, parallel=True)
+def _tri_rhs(geo, fi, dk, shear, C, bounds, b):
+    """The general kernel for triangles: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(3)``),
+    colour by colour (``bounds``), the elements of a colour in parallel."""
     b[:] = 0.0
-    for i in range(geo.shape[0]):
-        w0, w1, w2, x1, x2, x3, _, _, _ = _blend(geo, i, _TRI_W, dk, shear, 3)
-        r00, r01, r02, r10, r11, r12, _, _, _ = _rotation_rows(geo, i, w0, w1, w2, 2)
-        if shear:
-            y01, y11 = shear_tri_exp(x1, x2)
-            sc = geo[i, _TRI_SCALE] * math.exp(x3)
-        else:  # exp(0) = 1 exactly: the same numbers as the branch above with zero tangents
-            y01, y11 = 0.0, 1.0
-            sc = geo[i, _TRI_SCALE]
-        A = _TRI_SHEAR
-        k00, k01, k11 = shear_compose_tri(geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], y01, y11)
-        f0, f1, f2, g0, g1, g2 = edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12)
-        for a in range(3):
-            r = fi[i, a]
-            if r >= 0:
-                q1, q2 = geo[i, _TRI_Q + 2 * a], geo[i, _TRI_Q + 2 * a + 1]
-                b[r, 0] += q1 * f0 + q2 * g0
-                b[r, 1] += q1 * f1 + q2 * g1
-                b[r, 2] += q1 * f2 + q2 * g2
+    for q in range(bounds.shape[0] - 1):
+        for i in prange(bounds[q], bounds[q + 1]):
+            _tri_element(geo, fi, dk, shear, C, i, b)
 
 
 @njit(cache=True)
-def _tet_rhs(geo, fi, dk, shear, C, b):
-    """The general kernel for tets: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(4)``)."""
+def _tri_element(geo, fi, dk, shear, C, i, b):
+    """Element i of ``_tri_rhs``."""
+    c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
+    w0, w1, w2, x1, x2, x3, _, _, _ = _blend(geo, i, _TRI_W, dk, shear, 3)
+    r00, r01, r02, r10, r11, r12, _, _, _ = _rotation_rows(geo, i, w0, w1, w2, 2)
+    if shear:
+        y01, y11 = shear_tri_exp(x1, x2)
+        sc = geo[i, _TRI_SCALE] * math.exp(x3)
+    else:  # exp(0) = 1 exactly: the same numbers as the branch above with zero tangents
+        y01, y11 = 0.0, 1.0
+        sc = geo[i, _TRI_SCALE]
+    A = _TRI_SHEAR
+    k00, k01, k11 = shear_compose_tri(geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], y01, y11)
+    f0, f1, f2, g0, g1, g2 = edges_tri(k00, k01, k11, sc, c00, c01, c10, c11, r00, r01, r02, r10, r11, r12)
+    for a in range(3):
+        r = fi[i, a]
+        if r >= 0:
+            q1, q2 = geo[i, _TRI_Q + 2 * a], geo[i, _TRI_Q + 2 * a + 1]
+            b[r, 0] += q1 * f0 + q2 * g0
+            b[r, 1] += q1 * f1 + q2 * g1
+            b[r, 2] += q1 * f2 + q2 * g2
+
+
+@njit(cache=True, parallel=True)
+def _tet_rhs(geo, fi, dk, shear, C, bounds, b):
+    """The general kernel for tets: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(4)``), colour
+    by colour (``bounds``), the elements of a colour in parallel."""
+    b[:] = 0.0
+    for q in range(bounds.shape[0] - 1):
+        for i in prange(bounds[q], bounds[q + 1]):
+            _tet_element(geo, fi, dk, shear, C, i, b)
+
+
+@njit(cache=True)
+def _tet_element(geo, fi, dk, shear, C, i, b):
+    """Element i of ``_tet_rhs``."""
     c00, c01, c02 = C[0, 0], C[0, 1], C[0, 2]
     c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
     c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
-    b[:] = 0.0
-    for i in range(geo.shape[0]):
-        w0, w1, w2, x1, x2, x3, x4, x5, x6 = _blend(geo, i, _TET_W, dk, shear, 6)
-        r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_rows(geo, i, w0, w1, w2, 3)
-        if shear:
-            y01, y11, y02, y12, y22 = shear_exp(x1, x2, x3, x4, x5)
-            sc = geo[i, _TET_SCALE] * math.exp(x6)
-        else:  # exp(0) = 1 exactly: the same numbers as the branch above with zero tangents
-            y01, y11, y02, y12, y22 = 0.0, 1.0, 0.0, 0.0, 1.0
-            sc = geo[i, _TET_SCALE]
-        A = _TET_SHEAR
-        k00, k01, k02, k11, k12, k22 = shear_compose_tet(
-            geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], geo[i, A + 4], geo[i, A + 5],
-            geo[i, A + 6], geo[i, A + 7], geo[i, A + 8], y01, y11, y02, y12, y22,
-        )  # fmt: skip
-        f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
-            k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
-            r00, r01, r02, r10, r11, r12, r20, r21, r22,
-        )  # fmt: skip
-        for a in range(4):
-            r = fi[i, a]
-            if r >= 0:
-                q1, q2, q3 = geo[i, _TET_Q + 3 * a], geo[i, _TET_Q + 3 * a + 1], geo[i, _TET_Q + 3 * a + 2]
-                b[r, 0] += q1 * f0 + q2 * g0 + q3 * h0
-                b[r, 1] += q1 * f1 + q2 * g1 + q3 * h1
-                b[r, 2] += q1 * f2 + q2 * g2 + q3 * h2
+    w0, w1, w2, x1, x2, x3, x4, x5, x6 = _blend(geo, i, _TET_W, dk, shear, 6)
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = _rotation_rows(geo, i, w0, w1, w2, 3)
+    if shear:
+        y01, y11, y02, y12, y22 = shear_exp(x1, x2, x3, x4, x5)
+        sc = geo[i, _TET_SCALE] * math.exp(x6)
+    else:  # exp(0) = 1 exactly: the same numbers as the branch above with zero tangents
+        y01, y11, y02, y12, y22 = 0.0, 1.0, 0.0, 0.0, 1.0
+        sc = geo[i, _TET_SCALE]
+    A = _TET_SHEAR
+    k00, k01, k02, k11, k12, k22 = shear_compose_tet(
+        geo[i, A], geo[i, A + 1], geo[i, A + 2], geo[i, A + 3], geo[i, A + 4], geo[i, A + 5],
+        geo[i, A + 6], geo[i, A + 7], geo[i, A + 8], y01, y11, y02, y12, y22,
+    )  # fmt: skip
+    f0, f1, f2, g0, g1, g2, h0, h1, h2 = edges_tet(
+        k00, k01, k02, k11, k12, k22, sc, c00, c01, c02, c10, c11, c12, c20, c21, c22,
+        r00, r01, r02, r10, r11, r12, r20, r21, r22,
+    )  # fmt: skip
+    for a in range(4):
+        r = fi[i, a]
+        if r >= 0:
+            q1, q2, q3 = geo[i, _TET_Q + 3 * a], geo[i, _TET_Q + 3 * a + 1], geo[i, _TET_Q + 3 * a + 2]
+            b[r, 0] += q1 * f0 + q2 * g0 + q3 * h0
+            b[r, 1] += q1 * f1 + q2 * g1 + q3 * h1
+            b[r, 2] += q1 * f2 + q2 * g2 + q3 * h2
 
 
 guard(__name__)
