@@ -252,6 +252,16 @@ def test_fast_frames_match_interpolation(kind, method):
     assert _deviation(frames.corners(0.5), interp.tangent.corners(0.5)) < TOL
 
 
+@pytest.mark.parametrize("kind", ["tri", "tet"])
+def test_fast_frames_give_the_same_bits_at_any_thread_count(kind):
+    from _threads import same_bits_at_1_and_more_threads
+
+    V, F = shapes.bar(segments=(40, 5, 5)) if kind == "tri" else shapes.tet_bar(segments=(12, 3, 3))
+    V, F = _two_components(V, F)
+    frames = ff.FastFrames.of(MeshInterpolation(V, shapes.bend(shapes.twist(V, 2.5), 1.2), F))
+    same_bits_at_1_and_more_threads(lambda: (frames(0.4), frames.corners(0.7)))
+
+
 def test_fast_frames_zero_weights_fallback():
     """Elements turning so far that their placement weight underflows to 0 in one component: the quirk of
     PoissonReconstructor.__call__ (fall back to all corners with weight 1) is reproduced."""

@@ -150,6 +150,19 @@ def test_fused_kernel_matches_the_numpy_reference(maker):
         )
 
 
+@pytest.mark.parametrize("maker", [shapes.bar, shapes.tet_bar])
+def test_fused_frame_gives_the_same_bits_at_any_thread_count(maker):
+    from _threads import same_bits_at_1_and_more_threads
+
+    V, F = maker(segments=(40, 5, 5)) if maker is shapes.bar else maker(segments=(40, 3, 3))
+    V1 = shapes.bend(shapes.twist(V, 3 * np.pi), 0.5 * np.pi)
+    shift = np.array([0.0, 3.0, 0.0])  # two components to place
+    V2, V12, F2 = np.vstack([V, V + shift]), np.vstack([V1, V1 + shift]), np.vstack([F, F + len(V)])
+    path = WindingInterpolation(V2, V12, F2)
+    assert path._fused and len(F2) > 2 * 1024  # several chunks of the kernel
+    same_bits_at_1_and_more_threads(lambda: (path(0.3), path.corners(1.25)))
+
+
 @pytest.mark.data("meshes/armadillo-86k.obj")
 def test_real_mesh_twisted_one_and_a_half_turns():
     # the armadillo (86k faces) twisted by 3 pi about its vertical axis: its faces have every orientation, so the

@@ -9,13 +9,16 @@ quaternions, the straight stretch (1 - t) I + t U, the chord correction, and the
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..groups.kernel_cache import guard
 from ..groups.kernels import quaternion_about, quaternion_exp, quaternion_matrix, quaternion_multiply, se3_exp, sin_cos1
 
 
-@njit(cache=True)
+_CHUNK = 1024  # elements per parallel task; the placement sums are per chunk, then added in chunk order
+
+
+@njit(cache=True, parallel=True)
 def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, xi, c0, placed, out, weights,
                     labels, placement):  # fmt: skip
     """Corners (m, k, 3) of every element at t into ``out`` (see ``WindingInterpolation.corners``), and per
@@ -24,12 +27,31 @@ def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, x
     ``rate`` and ``r_centre`` (cheaper than reading them: the loop is memory-bound); elements not ``placed``
     keep their rest centroid, which the Poisson right-hand side does not see. ``offsets`` (m, k - 1, 3) are the
     first corners' offsets e_v from the centroid and ``stretched`` their images U e_v (the last corner's are
-    minus their sums): (1 - t) e_v + t U e_v is the straight stretch, with less to read than U and e."""
-    m, k = offsets.shape[0], offsets.shape[1] + 1
+    minus their sums): (1 - t) e_v + t U e_v is the straight stretch, with less to read than U and e.
+    Chunks of ``_CHUNK`` elements in parallel, each with its own placement sums, added in chunk order: the same
+    bits at any thread count."""
+    m = offsets.shape[0]
+    chunks = (m + _CHUNK - 1) // _CHUNK
+    partial = np.zeros((chunks, placement.shape[0], 3))
+    for c in prange(chunks):
+        _winding_chunk(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, xi, c0, placed, out, weights,
+                       labels, partial[c], c * _CHUNK, min(m, (c + 1) * _CHUNK))  # fmt: skip
     placement[:] = 0.0
+    for c in range(chunks):
+        for j in range(placement.shape[0]):
+            for a in range(3):
+                placement[j, a] += partial[c, j, a]
+    return out
+
+
+@njit(cache=True)
+def _winding_chunk(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, xi, c0, placed, out, weights,
+                   labels, placement, lo, hi):  # fmt: skip
+    """Elements lo..hi-1 of ``winding_corners``, their placement sums added to ``placement``."""
+    k = offsets.shape[1] + 1
     o, y, se, su = np.empty(3), np.empty((k, 3)), np.empty(3), np.empty(3)
     s = 1.0 - t
-    for i in range(m):
+    for i in range(lo, hi):
         a0, a1, a2 = axis[i, 0], axis[i, 1], axis[i, 2]
         # R = R_a(t Phi) exp(t w): the product of two unit quaternions, then its matrix
         ax, ay, az, aw = quaternion_about(t * Phi[i], a0, a1, a2)
@@ -94,7 +116,6 @@ def winding_corners(t, Phi, axis, w_swing, stretched, offsets, rate, r_centre, x
             placement[j, 0] += w * s0
             placement[j, 1] += w * s1
             placement[j, 2] += w * s2
-    return out
 
 
 @njit(cache=True)

@@ -21,7 +21,7 @@ boolean gathers over all corners every frame); its output equals ``MeshInterpola
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from ..elements.canonical import Canonical, default_canonical
 from ..errors import LieshapeError
@@ -156,19 +156,21 @@ class FastPoisson:
             raise LieshapeError("FastPoisson needs an unconstrained PoissonReconstructor")
         self.reconstructor = reconstructor
         self.placement = reconstructor.placement(weights)  # computed once: the weights do not change per frame
+        R = reconstructor.R[reconstructor.free].tocsr()  # the free rows of R: the right-hand side, row by row
+        R.sort_indices()
+        self._R = (R.indptr.astype(np.int64), R.indices.astype(np.int64), R.data.astype(float))
 
     def __call__(self, corners: np.ndarray, corner_sums=None) -> np.ndarray:
         """Corners (m, k, 3) -> vertices (n, 3). ``corner_sums`` (one row per entry of ``placement``): each free
         component's weighted corner sum ``cw @ corners``, when the caller has it already (a kernel that sums while
         it writes the corners)."""
         rec = self.reconstructor
-        P = corners.reshape(-1, 3)
+        P = np.ascontiguousarray(corners, dtype=float).reshape(-1, 3)
         x = np.zeros((rec.n, 3))
-        rhs = rec.R @ P
-        # the pinned vertices are 0 (no constraints), so K_fp @ x_pinned vanishes; row gathers and scatters by
-        # index in compiled loops (numpy's fancy indexing of (n, 3) rows is slower)
+        # the pinned vertices are 0 (no constraints), so K_fp @ x_pinned vanishes: b = R_free @ P, each row in
+        # parallel (its sum in index order, whatever the thread count), and the solution scattered by index
         b = np.empty((len(rec.free), 3))
-        _take_rows(rhs, rec.free, b)
+        _csr_rows(*self._R, P, b)
         _put_rows(rec.solve_free(b), rec.free, x)
         for j, (members, cw, vw, total) in enumerate(self.placement):
             summed = cw @ P if corner_sums is None else corner_sums[j]
@@ -177,23 +179,32 @@ class FastPoisson:
         return x
 
 
-@njit(cache=True)
-def _take_rows(src, idx, dst):
-    for j in range(idx.shape[0]):
-        r = idx[j]
-        dst[j, 0], dst[j, 1], dst[j, 2] = src[r, 0], src[r, 1], src[r, 2]
+@njit(cache=True, parallel=True)
+def _csr_rows(indptr, indices, data, P, b):
+    """b = K @ P for a CSR K, rows in parallel, each row's sum in its index order (as scipy forms it)."""
+    for r in prange(b.shape[0]):
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        for j in range(indptr[r], indptr[r + 1]):
+            c = indices[j]
+            v = data[j]
+            s0 += v * P[c, 0]
+            s1 += v * P[c, 1]
+            s2 += v * P[c, 2]
+        b[r, 0], b[r, 1], b[r, 2] = s0, s1, s2
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _put_rows(src, idx, dst):
-    for j in range(idx.shape[0]):
+    for j in prange(idx.shape[0]):
         r = idx[j]
         dst[r, 0], dst[r, 1], dst[r, 2] = src[j, 0], src[j, 1], src[j, 2]
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _shift_rows(dst, idx, s0, s1, s2):
-    for j in range(idx.shape[0]):
+    for j in prange(idx.shape[0]):
         r = idx[j]
         dst[r, 0] += s0
         dst[r, 1] += s1
@@ -213,12 +224,12 @@ def _rigid_at(E, D, i, t):
     )  # fmt: skip
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _tri_kernel(E, A, s, D, t, C, out):
     """Triangles: corners u0 = -R^T d, u0 + R^T[:, :2] V_m of E_i exp(t D_i) (ShearTri tangent D_i[6:8]), with
     V_m = exp(-t (X + sigma I)) (A s)_i^-1 C: the scaled shear's inverse as one exponential."""
     c00, c01, c10, c11 = C[0, 0], C[0, 1], C[1, 0], C[1, 1]
-    for i in range(E.shape[0]):
+    for i in prange(E.shape[0]):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
         w00, w01, w11 = scaled_shear_exp_tri(-t * D[i, 6], -t * D[i, 7], -t * D[i, 8])
         b00, b01, b10, b11 = decode_tri(A[i, 0, 0], A[i, 0, 1], A[i, 1, 1], s[i], c00, c01, c10, c11)
@@ -230,14 +241,14 @@ def _tri_kernel(E, A, s, D, t, C, out):
         out[i, 2, 0], out[i, 2, 1], out[i, 2, 2] = p0 + g0, p1 + g1, p2 + g2
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def _tet_kernel(E, A, s, D, t, C, out):
     """Tetrahedra: corners u0 = -R^T d, u0 + R^T V_m of E_i exp(t D_i) (ShearTet tangent D_i[6:11]), with
     V_m = exp(-t (X + sigma I)) (A s)_i^-1 C."""
     c00, c01, c02 = C[0, 0], C[0, 1], C[0, 2]
     c10, c11, c12 = C[1, 0], C[1, 1], C[1, 2]
     c20, c21, c22 = C[2, 0], C[2, 1], C[2, 2]
-    for i in range(E.shape[0]):
+    for i in prange(E.shape[0]):
         r00, r01, r02, r10, r11, r12, r20, r21, r22, d0, d1, d2 = _rigid_at(E, D, i, t)
         w00, w01, w02, w11, w12, w22 = scaled_shear_exp_tet(
             -t * D[i, 6], -t * D[i, 7], -t * D[i, 8], -t * D[i, 9], -t * D[i, 10], -t * D[i, 11]
