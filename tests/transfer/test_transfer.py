@@ -366,6 +366,33 @@ def test_marker_transfer_with_alignment_follows_a_turned_target():
     assert err(aligned) < 0.012 < err(plain)
 
 
+def _nearest_centroid_correspondence(VP, FP, VQ, FQ):
+    """One source face per target face: the one with the nearest centroid (a single-face correspondence)."""
+    j = cdist(VQ[FQ].mean(axis=1), VP[FP].mean(axis=1)).argmin(axis=1)
+    M = sp.csr_matrix((np.ones(len(FQ)), (np.arange(len(FQ)), j)), shape=(len(FQ), len(FP)))
+    pairs = np.arange(0, len(FQ), max(len(FQ) // 10, 1))  # marker pairs for align=True: target faces, their sources
+    return Correspondence(M, source_points=VP[FP[j[pairs]]].mean(axis=1), target_points=VQ[FQ[pairs]].mean(axis=1))
+
+
+@pytest.mark.parametrize("kind", ["tri", "tet"])
+@pytest.mark.parametrize("align", [False, True])
+def test_single_face_kernel_matches_the_numpy_corners(kind, align):
+    from _threads import same_bits_at_1_and_more_threads
+
+    if kind == "tri":
+        (VP, FP), (VQ, FQ) = shapes.cylinder(rings=20, sectors=12), shapes.cylinder(rings=40, sectors=24)
+    else:
+        (VP, FP), (VQ, FQ) = shapes.tet_bar(segments=(8, 2, 2)), shapes.tet_bar(segments=(16, 3, 3))
+    VQ = 1.3 * VQ @ so3_exp(np.array([0.1, -0.2, 0.3])).T + 0.2  # another size and stance
+    C = _nearest_centroid_correspondence(VP, FP, VQ, FQ)
+    assert C.is_single
+    tr = make_transfer("lie", VP, FP, VQ, FQ, correspondence=C, align=align)
+    pose = shapes.bend(shapes.twist(VP, 1.5), 1.0)
+    reference = tr._general_corners_reference(pose)
+    assert np.abs(tr.corners(pose) - reference).max() <= 1e-12 * diag(VQ)
+    same_bits_at_1_and_more_threads(lambda: (tr.corners(pose).copy(), tr(pose)))
+
+
 def test_averaged_correspondence_stays_close():
     Vc, Fc, Vf, Ff, mk = _cylinders()
     C = marker_correspondence(Vc, Fc, Vf, Ff, mk, weights="biharmonic", neighbours=4)

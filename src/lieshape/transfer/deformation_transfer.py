@@ -50,6 +50,7 @@ from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch
 from ..registry import TRANSFER
 from .correspondence import Correspondence, references, size_ratio
+from ._marker_kernel import single_face_corners
 from .frame_relative import FrameRelative
 
 __all__ = ["METHODS", "DeformationTransfer", "fit_similarity"]
@@ -120,6 +121,7 @@ class DeformationTransfer:
         self._cQ0 = Q0.mean(axis=1)
         R, self._sigma = self._alignment()
         self._Rg = R
+        self._kernel_tables = None  # the fused kernel's, on first use
         self._F0inv = np.linalg.inv(edge_frames(P0))
         EQ = np.swapaxes(Q0[:, 1:] - Q0[:, :1], 1, 2)[self._i]  # (nnz, 3, d) target rest edges
         self._RtE = R.T @ EQ  # R^T E_Q0
@@ -143,6 +145,26 @@ class DeformationTransfer:
         return R, scale
 
     def _general_corners(self, V1: np.ndarray) -> np.ndarray:
+        """The transferred corners for a correspondence: one source face per target face and ``lie`` by the fused
+        kernel (``_marker_kernel``), the others by ``_general_corners_reference``."""
+        if not (self._single and self.method == "lie"):
+            return self._general_corners_reference(V1)
+        if self._kernel_tables is None:
+            self._kernel_tables = (
+                np.ascontiguousarray(self.FP, dtype=np.int64),
+                np.ascontiguousarray(self._j, dtype=np.int64),
+                np.ascontiguousarray(self._B, dtype=float),
+                np.ascontiguousarray(self._Rg, dtype=float),
+                float(self._sigma),
+                np.ascontiguousarray(self._cP0, dtype=float),
+                np.ascontiguousarray(self._cQ0[self._i], dtype=float),
+            )
+            self._general_out = np.empty((len(self.FQ), self.FQ.shape[1], 3))
+        V1 = np.ascontiguousarray(V1, dtype=float)
+        return single_face_corners(V1, *self._kernel_tables, self._general_out)
+
+    def _general_corners_reference(self, V1: np.ndarray) -> np.ndarray:
+        """The transferred corners in numpy (module docstring), for every correspondence and method."""
         P1 = V1[self.FP]
         F1 = edge_frames(P1)  # (m_P, 3, 3)
         R = self._Rg
