@@ -3,8 +3,14 @@
 ``BENCHMARKS`` maps each name to its module and function; a benchmark's module (and numba, meshes, ...) is
 imported only when it runs, so listing the names costs nothing at CLI start-up. Every benchmark's figures start
 with the machine they were measured on (:func:`machine`): the CPU model, the cores this process may use and the
-threads the timed code runs with (figures from different CPUs are not comparable; ratios measured in one run are),
-and end with the process's peak memory (``peak_rss_mb``).
+thread count of the ``*_threads_*`` figures (figures from different CPUs are not comparable; ratios measured in one
+run are), and end with the process's peak memory (``peak_rss_mb``).
+
+Threads: every figure is timed with one thread (BLAS and numba's prange limited around the whole run), so that it
+compares with the single-threaded peers (libigl's ARAP, the scipy loops); the per-frame figures of the parallel
+paths (deform update, interpolation frame, transfer per pose) are timed a second time with ``threads`` threads
+(default: every core this process may use; ``lieshape bench NAME --threads N``), interleaved with the 1-thread runs,
+as ``*_threads_ms`` next to the 1-thread ``*_ms`` and the peer's time from the same run.
 """
 
 from __future__ import annotations
@@ -30,11 +36,15 @@ def benchmark(name: str):
     module, function = BENCHMARKS[name]
     run = getattr(import_module(f"{__name__}.{module}"), function)
 
-    def with_machine(*args, **kwargs) -> dict:
+    def with_machine(*args, threads: int | None = None, **kwargs) -> dict:
+        from inspect import signature
+
         from .affine import _single_thread
 
-        header = machine()
-        with _single_thread():  # the "threads" figure, for every benchmark
+        header = machine(threads)
+        if "threads" in signature(run).parameters:
+            kwargs["threads"] = header["threads"]
+        with _single_thread():  # every figure but the *_threads_* ones
             figures = run(*args, **kwargs)
         return {**header, **figures, "peak_rss_mb": peak_rss_mb()}
 
@@ -62,15 +72,20 @@ def cpu_model() -> str:
     return platform.processor() or platform.machine() or "unknown"
 
 
-def machine() -> dict:
-    """``cpu``, ``cores`` (those this process may run on), and ``threads``: the benchmarks time one thread (BLAS
-    limited by threadpoolctl around each run, no numba ``prange``); ``blas_threads_default``: what BLAS would use
-    without the limit."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+def cores() -> int:
+    """The cores this process may run on."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def machine(threads: int | None = None) -> dict:
+    """``cpu``, ``cores`` (those this process may run on), ``threads``: the thread count of the ``*_threads_*``
+    figures (``threads``, default ``cores``; every other figure is timed with one); ``blas_threads_default``: what
+    BLAS would use without a limit."""
+    n = cores()
     try:
         from threadpoolctl import threadpool_info
 
         blas = max((int(p.get("num_threads", 1)) for p in threadpool_info()), default=1)
     except ImportError:  # pragma: no cover
         blas = 1
-    return {"cpu": cpu_model(), "cores": cores, "threads": 1, "blas_threads_default": blas}
+    return {"cpu": cpu_model(), "cores": n, "threads": threads or n, "blas_threads_default": blas}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 import numpy as np
@@ -9,15 +10,28 @@ import numpy as np
 from ..affine.sampling import random_affine_maps
 
 
-def _single_thread():
+@contextlib.contextmanager
+def _threads(n: int):
+    """The code inside runs with n threads: BLAS (threadpoolctl) and numba's prange."""
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(n, numba.config.NUMBA_NUM_THREADS)))
     try:
         from threadpoolctl import threadpool_limits
-
-        return threadpool_limits(1)
     except ImportError:  # pragma: no cover
-        import contextlib
+        limits: contextlib.AbstractContextManager = contextlib.nullcontext()
+    else:
+        limits = threadpool_limits(n)
+    try:
+        with limits:
+            yield
+    finally:
+        numba.set_num_threads(before)
 
-        return contextlib.nullcontext()
+
+def _single_thread():
+    return _threads(1)
 
 
 def _best_of(fn, repeats: int) -> float:
@@ -27,6 +41,18 @@ def _best_of(fn, repeats: int) -> float:
         fn()
         best = min(best, time.perf_counter() - t0)
     return best
+
+
+def _best_at(fn, repeats: int, threads: int) -> tuple[float, float]:
+    """Best of ``repeats`` runs of fn at 1 thread and at ``threads``, interleaved (one run of each per round, so
+    a change in the machine's load hits both alike); (seconds at 1, seconds at ``threads``)."""
+    one = many = np.inf
+    for _ in range(repeats):
+        with _threads(1):
+            one = min(one, _best_of(fn, 1))
+        with _threads(threads):
+            many = min(many, _best_of(fn, 1))
+    return one, many
 
 
 def bench_affine(n: int | None = None) -> dict:

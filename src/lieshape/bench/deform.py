@@ -2,7 +2,7 @@
 
 Cases: the 86k-face armadillo (../shared/data/meshes/armadillo-86k.obj) with 3 handles (both feet fixed, the head
 turned 180 degrees about the vertical axis), and a 100k-face bar (bundled) with two end handles, the top twisted by
-540 degrees. One core (threadpoolctl). Setup is listed in parts: weights, encoding + Poisson factorisation and
+540 degrees. One thread (threadpoolctl, numba), and the update also at ``threads`` (``*_threads_*``). Setup is listed in parts: weights, encoding + Poisson factorisation and
 the fused kernel's tables. ``update_ms`` is the real-time path (``Deformer.update``), ``update_reference_ms``
 the generic one it replaces (``Deformer.update_reference``: per-element tangents, ``corners_at``,
 ``PoissonReconstructor``). Weights with 5 handles, on their own: ``five_handle_cases``.
@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import shapes
 from ..registry import HANDLE_WEIGHTS
-from .affine import _best_of, _single_thread
+from .affine import _best_at, _best_of, _single_thread
 
 
 def armadillo_case():
@@ -51,7 +51,7 @@ def five_handle_cases():
         yield "armadillo_5handles", V, F, [left, right, head, *hands]
 
 
-def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
+def bench_deform(n: int | None = None, weights: str = "bbw", threads: int = 1) -> dict:
     from ..deform.arap import ArapDeformer
     from ..deform.deformer import Deformer
     from ..deform.handles import handle_targets
@@ -74,7 +74,8 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             d = Deformer(V, F, handles, weights=W)
             out[f"{name}_setup_deformer_s"] = time.perf_counter() - t0
             d.update(motions)  # warm (numba cache load)
-            out[f"{name}_update_ms"] = 1e3 * _best_of(lambda d=d, m=motions: d.update(m), n)
+            one, many = _best_at(lambda d=d, m=motions: d.update(m), n, threads)
+            out[f"{name}_update_ms"], out[f"{name}_update_threads_ms"] = 1e3 * one, 1e3 * many
             d.update_reference(motions)
             ref = 1e3 * _best_of(lambda d=d, m=motions: d.update_reference(m), 3)
             out[f"{name}_update_reference_ms"] = ref  # the generic path (corners_at + PoissonReconstructor)
@@ -85,6 +86,9 @@ def bench_deform(n: int | None = None, weights: str = "bbw") -> dict:
             out[f"{name}_arap_precompute_s"] = time.perf_counter() - t0
             out[f"{name}_arap_iteration_ms"] = 1e3 * _best_of(lambda a=arap, P=P: a.update(P), 3)
             out[f"{name}_update_vs_arap_iteration"] = out[f"{name}_arap_iteration_ms"] / out[f"{name}_update_ms"]
+            out[f"{name}_update_threads_vs_arap_iteration"] = (
+                out[f"{name}_arap_iteration_ms"] / out[f"{name}_update_threads_ms"]
+            )
         for name, V, F, handles in five_handle_cases():  # the weights on their own
             t0 = time.perf_counter()
             solve(V, F, handles)

@@ -13,7 +13,8 @@ Figures per case (prefix ``armadillo_`` / ``horse_``; ``*_winding_*`` for ``lie-
 its setup, frame, kernel and error): the setup of ``MeshInterpolation`` (total, and its parts:
 ordering, encoding both meshes + log, the Poisson operators + factorisation) and the extra setup of ``FastFrames``;
 the per-frame time of the numpy path (``MeshInterpolation.__call__``: ``tangent.at``, ``decode``, the
-reconstructor) and of the fused path (``FastFrames``: kernel corners, ``R @ P``, the factored solve, placement),
+reconstructor) and of the fused path (``FastFrames``: kernel corners, ``R_free @ P``, the factored solve,
+placement; also at ``threads`` threads, ``frame_threads_ms``),
 plus the fused corners fed to the unmodified reconstructor; the agreement of the two paths and the error against
 the truth, both relative to the mesh's bounding-box diagonal. Times are the best of ``n`` frames (default 10).
 """
@@ -27,7 +28,7 @@ import numpy as np
 
 from ..io.data import data_dir
 from ..io.meshes import read_mesh
-from .affine import _best_of, _single_thread
+from .affine import _best_at, _best_of, _single_thread
 
 
 def _diag(V: np.ndarray) -> float:
@@ -73,7 +74,7 @@ def _time_setup(V0, V1, F, repeats: int) -> dict:
     return out
 
 
-def _time_frames(interp, t: float, n: int) -> dict:
+def _time_frames(interp, t: float, n: int, threads: int) -> dict:
     """Per-frame times (ms) of the numpy path and of FastFrames, by piece."""
     from ..elements import decode
     from ..meshes import fast_frames
@@ -98,10 +99,11 @@ def _time_frames(interp, t: float, n: int) -> dict:
     buf = np.empty_like(corners)
     P = buf.reshape(-1, 3)
     fast_frames.corners_at(frames._base, frames._D, t, out=buf)
-    out["frame_ms"] = ms * _best_of(lambda: frames(t), n)
+    one, many = _best_at(lambda: frames(t), n, threads)
+    out["frame_ms"], out["frame_threads_ms"] = ms * one, ms * many
     out["corners_ms"] = ms * _best_of(lambda: fast_frames.corners_at(frames._base, frames._D, t, out=buf), n)
-    out["rhs_ms"] = ms * _best_of(lambda: rec.R @ P, n)
-    b = np.ascontiguousarray((rec.R @ P)[rec.free])
+    b = np.empty((len(rec.free), 3))
+    out["rhs_ms"] = ms * _best_of(lambda: fast_frames._csr_rows(*frames._solve._R, P, b), n)
     out["solve_ms"] = ms * _best_of(lambda: rec.solve_free(b), n)
     out["gather_scatter_place_ms"] = max(out["frame_ms"] - out["corners_ms"] - out["rhs_ms"] - out["solve_ms"], 0.0)
     out["kernel_then_reconstruct_ms"] = ms * _best_of(
@@ -116,7 +118,7 @@ def _time_frames(interp, t: float, n: int) -> dict:
     return out, reference, size
 
 
-def bench_interpolate(n: int | None = None) -> dict:
+def bench_interpolate(n: int | None = None, threads: int = 1) -> dict:
     """Setup and per-frame time of Lie interpolation + Poisson reconstruction at 86k and 17k faces, one core."""
     from ..meshes import fast_frames
     from ..meshes.interpolate import MeshInterpolation
@@ -140,16 +142,16 @@ def bench_interpolate(n: int | None = None) -> dict:
             for key, value in _time_setup(V0, V1, F, repeats=2).items():
                 figures[f"{name}_{key}"] = value
             interp = MeshInterpolation(V0, V1, F)
-            frame, reference, size = _time_frames(interp, 0.5, n)
+            frame, reference, size = _time_frames(interp, 0.5, n, threads)
             for key, value in frame.items():
                 figures[f"{name}_{key}"] = value
             figures[f"{name}_error_vs_truth"] = float(np.abs(reference - truth).max() / size)
-            for key, value in _time_winding(V0, V1, F, truth, n).items():
+            for key, value in _time_winding(V0, V1, F, truth, n, threads).items():
                 figures[f"{name}_winding_{key}"] = value
     return figures
 
 
-def _time_winding(V0, V1, F, truth, n: int) -> dict:
+def _time_winding(V0, V1, F, truth, n: int, threads: int) -> dict:
     """``lie-winding`` (the CLI's default): setup, per-frame time (fused kernel + FastPoisson), the kernel alone,
     and the error against the truth at t = 0.5."""
     from ..meshes.winding import WindingInterpolation
@@ -158,7 +160,8 @@ def _time_winding(V0, V1, F, truth, n: int) -> dict:
     path = WindingInterpolation(V0, V1, F)
     out = {"setup_s": time.perf_counter() - t0}
     path(0.5)  # numba cache load
-    out["frame_ms"] = 1e3 * _best_of(lambda: path(0.5), n)
+    one, many = _best_at(lambda: path(0.5), n, threads)
+    out["frame_ms"], out["frame_threads_ms"] = 1e3 * one, 1e3 * many
     out["corners_ms"] = 1e3 * _best_of(lambda: path.corners(0.5), n)
     X = path(0.5)
     out["error_vs_truth"] = float(np.abs(X - truth).max() / _diag(X))

@@ -1,6 +1,6 @@
 """``lieshape bench transfer``: setup and per-pose times of deformation transfer, Lie (ours) next to Sumner's.
 
-Cases, one core (threadpoolctl):
+Cases, one thread (threadpoolctl, numba), and per pose also at ``threads`` (``*_threads_ms_per_pose``):
 
 - ``horse_camel``: the horse gallop (48 poses, 16.8k faces) onto the camel (43.8k faces, a different mesh) through
   Sumner's 107 markers (../shared/data/sumner). Setup parts: marker weights on both dual graphs (unconstrained
@@ -19,7 +19,7 @@ import numpy as np
 from .. import shapes
 from ..io.data import data_dir
 from ..registry import TRANSFER
-from .affine import _single_thread
+from .affine import _single_thread, _threads
 
 METHODS = TRANSFER.subset("lie", "sumner")
 
@@ -30,6 +30,17 @@ def _per_pose(tr, poses) -> float:
     for P in poses:
         tr(P)
     return (time.perf_counter() - t0) / len(poses)
+
+
+def _per_pose_at(tr, poses, threads: int, rounds: int = 2) -> tuple[float, float]:
+    """``_per_pose`` at 1 thread and at ``threads``, interleaved, the best of ``rounds`` each."""
+    one = many = np.inf
+    for _ in range(rounds):
+        with _threads(1):
+            one = min(one, _per_pose(tr, poses))
+        with _threads(threads):
+            many = min(many, _per_pose(tr, poses))
+    return one, many
 
 
 def horse_camel_case():
@@ -60,7 +71,7 @@ def registered_case(n_faces: int):
     return V, F, Q, F, poses
 
 
-def bench_transfer(n: int | None = None) -> dict:
+def bench_transfer(n: int | None = None, threads: int = 1) -> dict:
     from ..deform.weights import biharmonic_dual
     from ..transfer import make_transfer, match_weights
     from ..transfer.correspondence import Correspondence
@@ -86,12 +97,19 @@ def bench_transfer(n: int | None = None) -> dict:
                 t0 = time.perf_counter()
                 tr = make_transfer(method, VP0, FP, VQ0, FQ, correspondence=corr)
                 out[f"horse_camel_{method}_setup_s"] = time.perf_counter() - t0
-                out[f"horse_camel_{method}_ms_per_pose"] = 1e3 * _per_pose(tr, poses)
+                one, many = _per_pose_at(tr, poses, threads)
+                out[f"horse_camel_{method}_ms_per_pose"] = 1e3 * one
+                out[f"horse_camel_{method}_threads_ms_per_pose"] = 1e3 * many
+            sumner = out["horse_camel_sumner_ms_per_pose"]  # the peer at one thread
+            out["horse_camel_sumner_vs_lie_per_pose"] = sumner / out["horse_camel_lie_ms_per_pose"]
+            out["horse_camel_sumner_vs_lie_threads_per_pose"] = sumner / out["horse_camel_lie_threads_ms_per_pose"]
         V, F, Q, FQ, poses = registered_case(n or 100_000)
         out["registered_faces"] = len(F)
         for method in METHODS:
             t0 = time.perf_counter()
             tr = make_transfer(method, V, F, Q, FQ)
             out[f"registered_{method}_setup_s"] = time.perf_counter() - t0
-            out[f"registered_{method}_ms_per_pose"] = 1e3 * _per_pose(tr, poses)
+            one, many = _per_pose_at(tr, poses, threads)
+            out[f"registered_{method}_ms_per_pose"] = 1e3 * one
+            out[f"registered_{method}_threads_ms_per_pose"] = 1e3 * many
     return out

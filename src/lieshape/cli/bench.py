@@ -17,6 +17,12 @@ def register(sub) -> None:
     p.add_argument("name", help="benchmark name: " + ", ".join(_names()))
     p.add_argument("--json", action="store_true", help="print one JSON object of the figures")
     p.add_argument("--n", type=count(1), default=None, help="problem size (benchmark-specific default)")
+    p.add_argument(
+        "--threads",
+        type=count(1),
+        default=None,
+        help="threads of the *_threads_* figures, timed next to the 1-thread ones (default: every core)",
+    )
     p.set_defaults(func=cmd_bench)
 
 
@@ -34,7 +40,7 @@ def cmd_bench(args) -> int:
     from ..io.progress import stage
 
     stage(f"benchmark {args.name}")
-    figures = benchmark(args.name)(n=args.n)
+    figures = benchmark(args.name)(n=args.n, threads=args.threads)
     if args.json:
         print(json.dumps(figures))
     else:
