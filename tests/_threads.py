@@ -34,5 +34,6 @@ def same_bits_at_1_and_more_threads(fn):
     for n in range(2, most + 1):
         with numba_threads(n):
             many = fn()
-        for a, b in zip(one if isinstance(one, tuple) else (one,), many if isinstance(many, tuple) else (many,), strict=True):
+        ones, manys = (x if isinstance(x, tuple) else (x,) for x in (one, many))
+        for a, b in zip(ones, manys, strict=True):
             np.testing.assert_array_equal(np.asarray(a), np.asarray(b))

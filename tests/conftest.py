@@ -21,6 +21,18 @@ def pytest_runtest_setup(item):
             pytest.skip(what)
 
 
+@pytest.fixture(autouse=True, scope="session")
+def one_numba_thread_per_worker():
+    """Under pytest-xdist every worker runs numba's parallel kernels with one thread (the workers already use
+    every core; more threads than cores make each parallel loop wait for descheduled threads). The tests of the
+    parallel paths set their thread counts themselves (``_threads``)."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        import numba
+
+        numba.set_num_threads(1)
+    yield
+
+
 @pytest.fixture(autouse=True)
 def every_glb_is_valid(request):
     """After each test that uses tmp_path: validate every .glb left under it (errors fail the test at teardown)."""

@@ -208,8 +208,11 @@ def group_reference(d: Deformer, motions, t: float = 1.0) -> np.ndarray:
     return PoissonReconstructor(d.V, d.F, constrained)(corners, target[constrained])
 
 
-def _three_handle_bar(kind):
-    V, F = shapes.bar(segments=(30, 4, 4)) if kind == "tri" else shapes.tet_bar(segments=(16, 3, 3))
+def _three_handle_bar(kind, fine=False):
+    if fine:  # colours of more than one chunk (_fast_update._CHUNK): the kernels' parallel loops
+        V, F = shapes.bar(segments=(200, 6, 6)) if kind == "tri" else shapes.tet_bar(segments=(80, 6, 6))
+    else:
+        V, F = shapes.bar(segments=(30, 4, 4)) if kind == "tri" else shapes.tet_bar(segments=(16, 3, 3))
     z = V[F].mean(axis=1)[:, 2]
     handles = [np.flatnonzero(z < 0.15), np.flatnonzero(np.abs(z - 2.0) < 0.1), np.flatnonzero(z > 3.85)]
     return V, F, Deformer(V, F, handles, weights="biharmonic")
@@ -264,8 +267,10 @@ def test_fast_rigid_and_general_kernels_agree(kind):
 @pytest.mark.parametrize("case", ["rigid", "tangent"])
 def test_fast_update_gives_the_same_bits_at_any_thread_count(kind, case):
     from _threads import same_bits_at_1_and_more_threads
+    from lieshape.deform._fast_update import _CHUNK
 
-    V, F, d = _three_handle_bar(kind)
+    V, F, d = _three_handle_bar(kind, fine=True)
+    assert np.diff(d._fast._bounds).max() > _CHUNK and np.diff(d._fast._chunks).max() >= 2
     motions = _motion_sets(d.group.dim)[case]
     dk = d._fast_dk(motions, 1.0)
     values = d._handle_values(motions, 1.0, None, dk)

@@ -2,10 +2,11 @@
 
 Cases: the 86k-face armadillo (../shared/data/meshes/armadillo-86k.obj) with 3 handles (both feet fixed, the head
 turned 180 degrees about the vertical axis), and a 100k-face bar (bundled) with two end handles, the top twisted by
-540 degrees. One thread (threadpoolctl, numba), and the update also at ``threads`` (``*_threads_*``). Setup is listed in parts: weights, encoding + Poisson factorisation and
-the fused kernel's tables. ``update_ms`` is the real-time path (``Deformer.update``), ``update_reference_ms``
-the generic one it replaces (``Deformer.update_reference``: per-element tangents, ``corners_at``,
-``PoissonReconstructor``). Weights with 5 handles, on their own: ``five_handle_cases``.
+540 degrees. One thread (threadpoolctl, numba), and the update also at ``threads`` (``*_threads_*``). Setup is
+listed in parts: weights, encoding + Poisson factorisation and the fused kernel's tables. ``update_ms`` is the
+real-time path (``Deformer.update``), ``update_reference_ms`` the generic one it replaces
+(``Deformer.update_reference``: per-element tangents, ``corners_at``, ``PoissonReconstructor``). Weights with 5
+handles, on their own: ``five_handle_cases``.
 """
 
 from __future__ import annotations

@@ -22,6 +22,11 @@ libm's ``so3_coefficients``. ``general`` kernel (any d): per element, the scalar
 ``groups.kernels`` (the helpers ``fast_frames`` uses), then Q_i[:, 1:] @ edges. Both equal the reference to
 rounding: the edges are formed directly rather than as differences of absolute corners (which is, if anything,
 more accurate), the blend and the products are summed in another order than BLAS and scipy's CSR product.
+
+Both cores: the active elements are grouped by colour (``meshes.coloring``: no two elements of a colour share a
+free vertex), the colours run one after another and the chunks (elements) of a colour in parallel (``prange``), so
+no two threads add into one row and every row's sum is formed in colour order: 1 and n threads give the same bits.
+The solve stays cholespy's (one thread: it holds the GIL, so the x / y / z columns cannot be split over threads).
 """
 
 from __future__ import annotations
@@ -214,9 +219,9 @@ def _sub_csr(indptr, indices, data, values, b):
         b[r, 2] -= s2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _assemble(fmap, cmap, xf, values, x):
-    for v in prange(x.shape[0]):
+    for v in range(x.shape[0]):
         f = fmap[v]
         if f >= 0:
             x[v, 0], x[v, 1], x[v, 2] = xf[f, 0], xf[f, 1], xf[f, 2]
@@ -263,8 +268,12 @@ def _rigid_rhs(Nc, Wc, dk, fc, chunks, libm, b, bufs, outs):
     Wc[(c k + h) CH + j] = W_ih for element i = c CH + j; fc (elements, kv) the free index of each corner or -1.
     Colour by colour (chunks[q]:chunks[q + 1], ``meshes.coloring``), its chunks in parallel, each with its
     thread's scratch rows of ``bufs`` and ``outs`` (``_rigid_chunk``)."""
-    b[:] = 0.0
+    for r in range(b.shape[0]):  # serial loops: a parallel region costs a fork and a join
+        b[r, 0], b[r, 1], b[r, 2] = 0.0, 0.0, 0.0
     for q in range(chunks.shape[0] - 1):
+        if chunks[q + 1] - chunks[q] == 1:  # a colour of one chunk runs on this thread
+            _rigid_chunk(Nc, Wc, dk, fc, chunks[q], libm, b, bufs[0], outs[0])
+            continue
         for c in prange(chunks[q], chunks[q + 1]):
             t = get_thread_id()
             _rigid_chunk(Nc, Wc, dk, fc, c, libm, b, bufs[t], outs[t])
@@ -365,8 +374,13 @@ def _rotation_rows(geo, i, w0, w1, w2, rows):
 def _tri_rhs(geo, fi, dk, shear, C, bounds, b):
     """The general kernel for triangles: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(3)``),
     colour by colour (``bounds``), the elements of a colour in parallel."""
-    b[:] = 0.0
+    for r in range(b.shape[0]):
+        b[r, 0], b[r, 1], b[r, 2] = 0.0, 0.0, 0.0
     for q in range(bounds.shape[0] - 1):
+        if bounds[q + 1] - bounds[q] <= _CHUNK:  # a small colour runs on this thread
+            for i in range(bounds[q], bounds[q + 1]):
+                _tri_element(geo, fi, dk, shear, C, i, b)
+            continue
         for i in prange(bounds[q], bounds[q + 1]):
             _tri_element(geo, fi, dk, shear, C, i, b)
 
@@ -399,8 +413,13 @@ def _tri_element(geo, fi, dk, shear, C, i, b):
 def _tet_rhs(geo, fi, dk, shear, C, bounds, b):
     """The general kernel for tets: b[free corner] += Q_i[a, 1:] @ edges_i (table rows: ``_columns(4)``), colour
     by colour (``bounds``), the elements of a colour in parallel."""
-    b[:] = 0.0
+    for r in range(b.shape[0]):
+        b[r, 0], b[r, 1], b[r, 2] = 0.0, 0.0, 0.0
     for q in range(bounds.shape[0] - 1):
+        if bounds[q + 1] - bounds[q] <= _CHUNK:  # a small colour runs on this thread
+            for i in range(bounds[q], bounds[q + 1]):
+                _tet_element(geo, fi, dk, shear, C, i, b)
+            continue
         for i in prange(bounds[q], bounds[q + 1]):
             _tet_element(geo, fi, dk, shear, C, i, b)
 

@@ -14,7 +14,6 @@ from numba import njit, prange
 from ..groups.kernel_cache import guard
 from ..groups.kernels import quaternion_about, quaternion_exp, quaternion_matrix, quaternion_multiply, se3_exp, sin_cos1
 
-
 _CHUNK = 1024  # elements per parallel task; the placement sums are per chunk, then added in chunk order
 
 

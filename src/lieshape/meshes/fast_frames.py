@@ -195,16 +195,16 @@ def _csr_rows(indptr, indices, data, P, b):
         b[r, 0], b[r, 1], b[r, 2] = s0, s1, s2
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _put_rows(src, idx, dst):
-    for j in prange(idx.shape[0]):
+    for j in range(idx.shape[0]):
         r = idx[j]
         dst[r, 0], dst[r, 1], dst[r, 2] = src[j, 0], src[j, 1], src[j, 2]
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _shift_rows(dst, idx, s0, s1, s2):
-    for j in prange(idx.shape[0]):
+    for j in range(idx.shape[0]):
         r = idx[j]
         dst[r, 0] += s0
         dst[r, 1] += s1

@@ -49,8 +49,8 @@ from ..meshes.fast_frames import FastPoisson
 from ..meshes.reconstruct import PoissonReconstructor
 from ..meshes.unwrap import nearest_branch
 from ..registry import TRANSFER
-from .correspondence import Correspondence, references, size_ratio
 from ._marker_kernel import single_face_corners
+from .correspondence import Correspondence, references, size_ratio
 from .frame_relative import FrameRelative
 
 __all__ = ["METHODS", "DeformationTransfer", "fit_similarity"]
