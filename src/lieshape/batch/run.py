@@ -239,6 +239,9 @@ def compute_block(obj, loaded, call, store: str, name: str, tag: str, start: int
     into the store; returns (digest, failures, timings: seconds in ``call`` ("kernel"), rebuilding ``obj``'s
     factorisations on this worker ("setup", once a worker), converting, writing and hashing ("write"), and the
     worker's address)."""
+    import numba
+
+    numba.set_num_threads(1)  # one worker per core, one thread each: the parallel kernels stay on this thread
     t0 = time.perf_counter()
     factor_solvers(obj)
     setup = time.perf_counter() - t0
