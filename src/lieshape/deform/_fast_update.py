@@ -50,6 +50,7 @@ from ..groups.kernels import (
     so3_exp,
     so3_matrix,
 )
+from ..groups.parallel import LAUNCH
 from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
 from ..meshes.coloring import color_elements
 from ..meshes.reconstruct import _gradient_blocks
@@ -181,13 +182,16 @@ class FastUpdate:
             libm = (
                 float(self._wmax @ np.linalg.norm(dk[:, :3], axis=1)) > 2 * POLYNOMIAL_MAX_HALF_ANGLE
             )  # bounds every |w_i|
-            _rigid_rhs(self._Nc, self._Wc, dk, self._fc, self._chunks, libm, self._b, self._buf, self._out)
+            with LAUNCH:
+                _rigid_rhs(self._Nc, self._Wc, dk, self._fc, self._chunks, libm, self._b, self._buf, self._out)
         elif kernel == "general":
-            kern = _tet_rhs if self.tet else _tri_rhs
-            kern(self._general_tables(), self._fi, dk, shear, self._C, self._bounds, self._b)
+            kern, tables = (_tet_rhs if self.tet else _tri_rhs), self._general_tables()
+            with LAUNCH:
+                kern(tables, self._fi, dk, shear, self._C, self._bounds, self._b)
         else:
             raise ValueError(f"unknown kernel {kernel!r}")
-        _sub_csr(*self._Kc, values, self._b)
+        with LAUNCH:
+            _sub_csr(*self._Kc, values, self._b)
         return self._b
 
     def __call__(self, dk: np.ndarray, values: np.ndarray, kernel: str | None = None) -> np.ndarray:

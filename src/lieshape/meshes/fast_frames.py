@@ -38,6 +38,7 @@ from ..groups.kernels import (
     upper_times_tet,
     upper_times_tri,
 )
+from ..groups.parallel import LAUNCH
 from ..groups.shear_kernels import scaled_shear_exp_tet, scaled_shear_exp_tri
 from .base import check_time, finite_result, reconstruct_at
 from .encoding import MeshTangent
@@ -85,7 +86,8 @@ def corners_at(base: Element, D: np.ndarray, t: float, canonical_C=None, out: np
     if out is None:
         out = np.empty((m, k, 3))
     t = check_time(t)
-    (_tri_kernel if k == 3 else _tet_kernel)(E, A, s, D, t, C, out)
+    with LAUNCH:
+        (_tri_kernel if k == 3 else _tet_kernel)(E, A, s, D, t, C, out)
     return finite_result(out, t, "element corners", "a smaller |t| or tangent")
 
 
@@ -170,7 +172,8 @@ class FastPoisson:
         # the pinned vertices are 0 (no constraints), so K_fp @ x_pinned vanishes: b = R_free @ P, each row in
         # parallel (its sum in index order, whatever the thread count), and the solution scattered by index
         b = np.empty((len(rec.free), 3))
-        _csr_rows(*self._R, P, b)
+        with LAUNCH:
+            _csr_rows(*self._R, P, b)
         _put_rows(rec.solve_free(b), rec.free, x)
         for j, (members, cw, vw, total) in enumerate(self.placement):
             summed = cw @ P if corner_sums is None else corner_sums[j]

@@ -52,6 +52,7 @@ from ..elements.edge_frames import edge_frames
 from ..elements.frames import degenerate_kind
 from ..errors import DegenerateElementError, LieshapeError
 from ..groups import SE3
+from ..groups.parallel import LAUNCH
 from ..groups.quaternions import quaternion_matrix, quaternion_multiply, shortest_arc, trace_form
 from ..groups.se3 import polar_decomposition, so3_exp, so3_log
 from ..groups.vectors import cross
@@ -393,7 +394,9 @@ class WindingInterpolation:
         return True
 
     def _kernel(self, t: float, out: np.ndarray) -> np.ndarray:
-        return winding_corners(float(t), *self._kernel_args, out, self.translation_weights, self._labels, self._sums)
+        args = (*self._kernel_args, out, self.translation_weights, self._labels, self._sums)
+        with LAUNCH:
+            return winding_corners(float(t), *args)
 
     @staticmethod
     def _stillest(turning: np.ndarray, labels: np.ndarray, n: int, along: np.ndarray) -> list[int]:

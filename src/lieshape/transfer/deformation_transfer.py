@@ -43,6 +43,7 @@ import scipy.sparse as sp
 from ..elements import decode, encode, group_of
 from ..elements.edge_frames import edge_frames
 from ..errors import LieshapeError
+from ..groups.parallel import LAUNCH
 from ..groups.se3 import nearest_rotation
 from ..meshes.dual_laplacian import element_measures
 from ..meshes.fast_frames import FastPoisson
@@ -161,7 +162,8 @@ class DeformationTransfer:
             )
             self._general_out = np.empty((len(self.FQ), self.FQ.shape[1], 3))
         V1 = np.ascontiguousarray(V1, dtype=float)
-        return single_face_corners(V1, *self._kernel_tables, self._general_out)
+        with LAUNCH:
+            return single_face_corners(V1, *self._kernel_tables, self._general_out)
 
     def _general_corners_reference(self, V1: np.ndarray) -> np.ndarray:
         """The transferred corners in numpy (module docstring), for every correspondence and method."""
