@@ -23,6 +23,12 @@ def register(sub) -> None:
     p.add_argument(
         "--mesh", default=None, help="bbw: dragon (20k faces, default), armadillo (86k) or horse-camel (107 markers)"
     )
+    p.add_argument(
+        "--threads",
+        type=count(1),
+        default=None,
+        help="threads of the *_threads_* figures, timed next to the 1-thread ones (default: every core)",
+    )
     p.set_defaults(func=cmd_bench)
 
 
@@ -43,7 +49,7 @@ def cmd_bench(args) -> int:
     extra = {key: v for key in ("handles", "mesh") if (v := getattr(args, key)) is not None}
     if extra and args.name != "bbw":
         raise LieshapeError(f"--{next(iter(extra))} is an option of the bbw benchmark only")
-    figures = benchmark(args.name)(n=args.n, **extra)
+    figures = benchmark(args.name)(n=args.n, threads=args.threads, **extra)
     if args.json:
         print(json.dumps(figures))
     else:
