@@ -103,7 +103,7 @@ def _time_frames(interp, t: float, n: int, threads: int) -> dict:
     out["frame_ms"], out["frame_threads_ms"] = ms * one, ms * many
     out["corners_ms"] = ms * _best_of(lambda: fast_frames.corners_at(frames._base, frames._D, t, out=buf), n)
     b = np.empty((len(rec.free), 3))
-    out["rhs_ms"] = ms * _best_of(lambda: fast_frames._csr_rows(*frames._solve._R, P, b), n)
+    out["rhs_ms"] = ms * _best_of(lambda: fast_frames.csr_rows(*frames._solve._R, P, b), n)
     out["solve_ms"] = ms * _best_of(lambda: rec.solve_free(b), n)
     out["gather_scatter_place_ms"] = max(out["frame_ms"] - out["corners_ms"] - out["rhs_ms"] - out["solve_ms"], 0.0)
     out["kernel_then_reconstruct_ms"] = ms * _best_of(

@@ -53,6 +53,7 @@ from ..groups.kernels import (
 from ..groups.parallel import LAUNCH
 from ..groups.shear_kernels import shear_compose_tet, shear_compose_tri, shear_exp, shear_tri_exp
 from ..meshes.coloring import color_elements
+from ..meshes.fast_frames import csr_rows
 from ..meshes.reconstruct import _gradient_blocks
 
 _CHUNK = 512
@@ -191,7 +192,7 @@ class FastUpdate:
         else:
             raise ValueError(f"unknown kernel {kernel!r}")
         with LAUNCH:
-            _sub_csr(*self._Kc, values, self._b)
+            csr_rows(*self._Kc, values, self._b, True)
         return self._b
 
     def __call__(self, dk: np.ndarray, values: np.ndarray, kernel: str | None = None) -> np.ndarray:
@@ -203,24 +204,6 @@ class FastUpdate:
             x = np.empty((self.n, 3))
             _assemble(self._fmap, self._cmap, xf, values, x)
         return x
-
-
-@njit(cache=True, parallel=True)
-def _sub_csr(indptr, indices, data, values, b):
-    """b -= K @ values for a CSR K (rows of b), each row's sum formed first as scipy does."""
-    for r in prange(b.shape[0]):
-        s0 = 0.0
-        s1 = 0.0
-        s2 = 0.0
-        for j in range(indptr[r], indptr[r + 1]):
-            c = indices[j]
-            v = data[j]
-            s0 += v * values[c, 0]
-            s1 += v * values[c, 1]
-            s2 += v * values[c, 2]
-        b[r, 0] -= s0
-        b[r, 1] -= s1
-        b[r, 2] -= s2
 
 
 @njit(cache=True)

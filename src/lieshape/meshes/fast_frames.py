@@ -173,7 +173,7 @@ class FastPoisson:
         # parallel (its sum in index order, whatever the thread count), and the solution scattered by index
         b = np.empty((len(rec.free), 3))
         with LAUNCH:
-            _csr_rows(*self._R, P, b)
+            csr_rows(*self._R, P, b)
         _put_rows(rec.solve_free(b), rec.free, x)
         for j, (members, cw, vw, total) in enumerate(self.placement):
             summed = cw @ P if corner_sums is None else corner_sums[j]
@@ -183,8 +183,9 @@ class FastPoisson:
 
 
 @njit(cache=True, parallel=True)
-def _csr_rows(indptr, indices, data, P, b):
-    """b = K @ P for a CSR K, rows in parallel, each row's sum in its index order (as scipy forms it)."""
+def csr_rows(indptr, indices, data, P, b, subtract=False):
+    """b = K @ P (``subtract``: b -= K @ P) for a CSR K and P (·, 3), rows in parallel, each row's sum formed first,
+    in its index order (as scipy forms it): the right-hand sides of the Poisson frames and of the deform update."""
     for r in prange(b.shape[0]):
         s0 = 0.0
         s1 = 0.0
@@ -195,7 +196,12 @@ def _csr_rows(indptr, indices, data, P, b):
             s0 += v * P[c, 0]
             s1 += v * P[c, 1]
             s2 += v * P[c, 2]
-        b[r, 0], b[r, 1], b[r, 2] = s0, s1, s2
+        if subtract:
+            b[r, 0] -= s0
+            b[r, 1] -= s1
+            b[r, 2] -= s2
+        else:
+            b[r, 0], b[r, 1], b[r, 2] = s0, s1, s2
 
 
 @njit(cache=True)
