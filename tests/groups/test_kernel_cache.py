@@ -91,6 +91,8 @@ def test_every_kernel_module_depends_on_the_group_kernels():
     for module in (fast, _fast_update, _winding_kernel, fast_frames):
         names = [m.__name__ for m in kernel_cache.dependencies(module)]
         expected = {module.__name__, "lieshape.groups.kernels"} | (set() if module is _winding_kernel else shear)
+        if module is _fast_update:  # it calls fast_frames' CSR row kernel (a numba function among its globals)
+            expected.add("lieshape.meshes.fast_frames")
         assert names == sorted(expected)
         if not os.environ.get("NUMBA_CACHE_DIR"):
             assert kernel_cache.cache_dir(module) == Path(module.__file__).parent / "__pycache__"
