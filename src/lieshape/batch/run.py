@@ -542,7 +542,8 @@ def _run_units(root, store: str, units: list[Unit], n_frames: int, block: int, d
                     if name not in failed_units:
                         failed_units.add(name)
                         summary.failures.append({"item": name, "error": _message(result[1])})
-                elif future.status == "finished":
+                elif future.status == "finished" or (future.status == "lost" and isinstance(result, tuple)):
+                    # "lost": done and its result gathered, then the worker holding it died (the result is in hand)
                     mark, errors, times = result
                     summary.kernel_seconds += times["kernel"]
                     summary.setup_seconds += times["setup"]
