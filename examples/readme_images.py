@@ -20,6 +20,7 @@ Run: .venv/bin/python examples/readme_images.py [--out docs/images] [--demo demo
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import subprocess
@@ -102,6 +103,27 @@ def _close_notifications(page, texts=("Software WebGL rendering detected",)) -> 
                 pass
 
 
+@contextlib.contextmanager
+def app_page(app, width: int, height: int):
+    """The app open in headless Chromium, its status line "ready" and the browser's notices closed: yields (page,
+    the page's viser client, a temporary folder); the browser closes and the app stops afterwards."""
+    from playwright.sync_api import sync_playwright
+
+    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
+        try:
+            with sync_playwright() as p:
+                ctx = _browser(p, Path(tmp) / "profile", width, height)
+                try:
+                    page, client = open_app(ctx, app, width, height, TIMEOUT, error=SystemExit)
+                    _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
+                    _close_notifications(page)
+                    yield page, client, tmp
+                finally:
+                    ctx.close()
+        finally:
+            app.stop()
+
+
 def bar_handles(V, F, angle_deg: float = 540.0) -> dict:
     """A fixed band at the bottom of the bar, the top band turned ``angle_deg`` about the bar's axis."""
     z = V[F].mean(axis=1)[:, 2]
@@ -119,42 +141,25 @@ def bar_handles(V, F, angle_deg: float = 540.0) -> dict:
 
 
 def gui_image(out: Path, width: int = 1280, height: int = 800) -> Path:
-    from playwright.sync_api import sync_playwright
-
     from lieshape.cli.gui import default_mesh
     from lieshape.gui.app import GuiApp
 
     V, F, name = default_mesh()
     say(f"gui: {name}, {len(F)} faces, top handle twisted 540 degrees")
     app = GuiApp(V, F, name=name, port=free_port())
-    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
+    with app_page(app, width, height) as (page, _, tmp):
         hpath = Path(tmp) / "handles.json"
         hpath.write_text(json.dumps(bar_handles(V, F)))
-        try:
-            app.load_handles_file(hpath)
-            if not app.wait_idle(TIMEOUT):
-                raise SystemExit("readme_images: the gui's workers did not finish")
-            with sync_playwright() as p:
-                ctx = _browser(p, Path(tmp) / "profile", width, height)
-                try:
-                    page, _ = open_app(ctx, app, width, height, TIMEOUT, error=SystemExit)
-                    _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
-                    if not app.wait_idle(TIMEOUT):
-                        raise SystemExit("readme_images: the gui's workers did not finish")
-                    _close_notifications(page)
-                    _settle(page, ms=2500)
-                    png = page.screenshot()
-                finally:
-                    ctx.close()
-        finally:
-            app.stop()
+        app.load_handles_file(hpath)
+        if not app.wait_idle(TIMEOUT):
+            raise SystemExit("readme_images: the gui's workers did not finish")
+        _settle(page, ms=2500)
+        png = page.screenshot()
     return save_png(png, out / "gui.png")
 
 
 def gui_transfer_images(out: Path, width: int = 1280, height: int = 800) -> list[Path]:
     """horse-01 -> camel through ``horse_camel.cons`` in the Transfer tab, then the overwrite question."""
-    from playwright.sync_api import sync_playwright
-
     from lieshape.gui.app import GuiApp
     from lieshape.io.data import data_dir
     from lieshape.io.meshes import read_mesh
@@ -165,54 +170,43 @@ def gui_transfer_images(out: Path, width: int = 1280, height: int = 800) -> list
     app = GuiApp(V, F, name="camel_ref.obj", port=free_port())
     tab = app.transfer_tab
     pngs = []
-    with tempfile.TemporaryDirectory(prefix="lieshape-readme-") as tmp:
-        try:
-            with sync_playwright() as p:
-                ctx = _browser(p, Path(tmp) / "profile", width, height)
-                try:
-                    page, client = open_app(ctx, app, width, height, TIMEOUT, error=SystemExit)
-                    _wait(lambda: page.get_by_text("ready").count() > 0, "the status line")
-                    _close_notifications(page)
-                    page.get_by_role("tab", name="Transfer").click()
-                    for label, value in [("Source rest mesh", d / "horse-poses" / "horse_ref.obj"),
-                                         ("Source pose mesh", d / "horse-poses" / "horse-03.obj"),
-                                         ("Markers file", d / "horse_camel.cons")]:  # fmt: skip
-                        row = f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class, "
-                        box = page.locator(row + "'mantine-Flex-root')][1]").locator("input").first
-                        box.fill(str(value))
-                        box.press("Tab")
-                    _wait(lambda: tab.markers_path.value.endswith(".cons"), "the markers field")
-                    say("gui transfer: horse-03 -> camel through horse_camel.cons (the first pose sets up)")
-                    page.get_by_role("button", name="Transfer", exact=True).click()
-                    _wait(lambda: tab.source_node is not None, "the transfer", 900)
-                    if not app.wait_idle(TIMEOUT):
-                        raise SystemExit("readme_images: the gui's workers did not finish")
-                    X, S = tab.result, np.asarray(tab.source[0]) + np.asarray(tab.source_node.position)
-                    both = np.vstack([X, S])
-                    lo, hi = both.min(axis=0), both.max(axis=0)
-                    up = axis_vector(app.up)
-                    across = np.zeros(3)
-                    across[1 if abs(up[0]) > 0.9 else 0] = 1.0  # the axis the source is offset along
-                    view = np.cross(across, up)  # from there the source (offset to -across) is on the left
-                    centre, size = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
-                    client.camera.up_direction = tuple(up)
-                    centre = centre + 0.28 * size * across  # the panel covers the right of the page
-                    client.camera.position = tuple(centre + 0.9 * size * view + 0.15 * size * up)
-                    client.camera.look_at = tuple(centre)  # after the position: viser keeps the direction
-                    _close_notifications(page)
-                    _settle(page, frames=10, ms=15000)
-                    pngs.append(save_png(page.screenshot(), out / "gui_transfer.png"))
-                    target = Path(tmp) / "camel-transferred.obj"
-                    target.write_text("an earlier result\n")
-                    tab.out_path.value = str(target)
-                    page.get_by_role("button", name="Save result", exact=True).click()
-                    page.get_by_text("Overwrite camel-transferred.obj?").first.wait_for()
-                    _settle(page, ms=1500)
-                    pngs.append(save_png(page.screenshot(), out / "gui_overwrite.png"))
-                finally:
-                    ctx.close()
-        finally:
-            app.stop()
+    with app_page(app, width, height) as (page, client, tmp):
+        page.get_by_role("tab", name="Transfer").click()
+        for label, value in [("Source rest mesh", d / "horse-poses" / "horse_ref.obj"),
+                             ("Source pose mesh", d / "horse-poses" / "horse-03.obj"),
+                             ("Markers file", d / "horse_camel.cons")]:  # fmt: skip
+            row = f"xpath=//label[normalize-space(text())='{label}']/ancestor::div[contains(@class, "
+            box = page.locator(row + "'mantine-Flex-root')][1]").locator("input").first
+            box.fill(str(value))
+            box.press("Tab")
+        _wait(lambda: tab.markers_path.value.endswith(".cons"), "the markers field")
+        say("gui transfer: horse-03 -> camel through horse_camel.cons (the first pose sets up)")
+        page.get_by_role("button", name="Transfer", exact=True).click()
+        _wait(lambda: tab.source_node is not None, "the transfer", 900)
+        if not app.wait_idle(TIMEOUT):
+            raise SystemExit("readme_images: the gui's workers did not finish")
+        X, S = tab.result, np.asarray(tab.source[0]) + np.asarray(tab.source_node.position)
+        both = np.vstack([X, S])
+        lo, hi = both.min(axis=0), both.max(axis=0)
+        up = axis_vector(app.up)
+        across = np.zeros(3)
+        across[1 if abs(up[0]) > 0.9 else 0] = 1.0  # the axis the source is offset along
+        view = np.cross(across, up)  # from there the source (offset to -across) is on the left
+        centre, size = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
+        client.camera.up_direction = tuple(up)
+        centre = centre + 0.28 * size * across  # the panel covers the right of the page
+        client.camera.position = tuple(centre + 0.9 * size * view + 0.15 * size * up)
+        client.camera.look_at = tuple(centre)  # after the position: viser keeps the direction
+        _close_notifications(page)
+        _settle(page, frames=10, ms=15000)
+        pngs.append(save_png(page.screenshot(), out / "gui_transfer.png"))
+        target = Path(tmp) / "camel-transferred.obj"
+        target.write_text("an earlier result\n")
+        tab.out_path.value = str(target)
+        page.get_by_role("button", name="Save result", exact=True).click()
+        page.get_by_text("Overwrite camel-transferred.obj?").first.wait_for()
+        _settle(page, ms=1500)
+        pngs.append(save_png(page.screenshot(), out / "gui_overwrite.png"))
     return pngs
 
 
